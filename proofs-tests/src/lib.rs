@@ -1,0 +1,1 @@
+//! Shared strategies and helpers for the property tests.

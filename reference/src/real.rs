@@ -1,0 +1,251 @@
+//! [`Real`]: one algorithm, two arithmetics.
+//!
+//! Every equation in this crate is written once, generic over `R: Real`:
+//! - `f32` uses [`crate::detmath`] for `exp`, `ln`, `sin`, `cos` — built from
+//!   `+ − × ÷`, `sqrt`, `floor` and bit casts only, so that a WGSL twin can match
+//!   it bit for bit (the arithmetic contract of `shared/design.md`);
+//! - `f64` uses the standard library's math, for cross-checking f64
+//!   implementations such as RLPark. It is never compared against a GPU.
+//!
+//! Comparisons that IEEE 754 and WGSL disagree on (min/max on ±0 and NaN) are
+//! written out explicitly as [`Real::max_of`] and [`Real::min_of`], and NaN
+//! tests as [`Real::is_finite`], so that both languages evaluate the same
+//! expression.
+
+use std::fmt::{Debug, Display, LowerExp};
+use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
+
+/// A floating-point type the reference can compute in: `f32` (deterministic,
+/// GPU-matchable) or `f64` (std math).
+pub trait Real:
+    Copy
+    + Debug
+    + Display
+    + LowerExp
+    + Default
+    + PartialEq
+    + PartialOrd
+    + Send
+    + Sync
+    + 'static
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign
+{
+    /// 0.
+    const ZERO: Self;
+    /// 1.
+    const ONE: Self;
+    /// The largest argument [`Real::exp`] is given by the policy's exponent
+    /// guard: `exp(EXP_GUARD)` is finite with room to spare (f32: 80, f64: 700).
+    const EXP_GUARD: Self;
+    /// The type's name as the trace format spells it: `"f32"` or `"f64"`.
+    const NAME: &'static str;
+
+    /// The nearest value of this type to `x` (round to nearest, ties to even).
+    fn from_f64(x: f64) -> Self;
+    /// The exact value as an f64.
+    fn to_f64(self) -> f64;
+    /// `x` converted exactly (callers keep |x| < 2^24 for f32).
+    fn from_u32(x: u32) -> Self;
+    /// A uniform variate strictly inside (0, 1) from 32 random bits.
+    ///
+    /// f32: `((bits >> 8) + 0.5) · 2⁻²⁴`; f64: `(bits + 0.5) · 2⁻³²`. Both are
+    /// exact, never 0 and never 1.
+    fn unit_open(bits: u32) -> Self;
+    /// eˣ (f32: [`crate::detmath::exp`]).
+    fn exp(self) -> Self;
+    /// ln x (f32: [`crate::detmath::ln`]).
+    fn ln(self) -> Self;
+    /// sin x (f32: [`crate::detmath::sin`]).
+    fn sin(self) -> Self;
+    /// cos x (f32: [`crate::detmath::cos`]).
+    fn cos(self) -> Self;
+    /// √x, correctly rounded (IEEE 754; WGSL's `sqrt` on lavapipe agrees).
+    fn sqrt(self) -> Self;
+    /// ⌊x⌋.
+    fn floor(self) -> Self;
+    /// |x| (clears the sign bit).
+    fn abs(self) -> Self;
+    /// True when x is neither infinite nor NaN.
+    fn is_finite(self) -> bool;
+    /// The bits, widened to u64 (f32: `to_bits() as u64`).
+    fn bits(self) -> u64;
+    /// Truncation toward zero to an integer, for in-range, finite inputs.
+    fn trunc_to_i64(self) -> i64;
+
+    /// `if a > b { a } else { b }`: the larger of two values, written out so that
+    /// WGSL evaluates the same thing (`b` when either is NaN, `b` on a tie).
+    #[inline]
+    fn max_of(self, b: Self) -> Self {
+        if self > b { self } else { b }
+    }
+    /// `if a < b { a } else { b }`: the smaller of two values, written out
+    /// (`b` when either is NaN, `b` on a tie).
+    #[inline]
+    fn min_of(self, b: Self) -> Self {
+        if self < b { self } else { b }
+    }
+    /// `x` clamped to `[lo, hi]` as `min_of(max_of(x, lo), hi)`: NaN maps to `lo`.
+    #[inline]
+    fn clamp_to(self, lo: Self, hi: Self) -> Self {
+        self.max_of(lo).min_of(hi)
+    }
+}
+
+impl Real for f32 {
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    const EXP_GUARD: Self = 80.0;
+    const NAME: &'static str = "f32";
+
+    #[inline]
+    fn from_f64(x: f64) -> Self {
+        x as f32
+    }
+    #[inline]
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+    #[inline]
+    fn from_u32(x: u32) -> Self {
+        x as f32
+    }
+    #[inline]
+    fn unit_open(bits: u32) -> Self {
+        // 24 bits are exact in f32; + 0.5 keeps the value off 0 and off 1.
+        ((bits >> 8) as f32 + 0.5) * (1.0 / 16_777_216.0)
+    }
+    #[inline]
+    fn exp(self) -> Self {
+        crate::detmath::exp(self)
+    }
+    #[inline]
+    fn ln(self) -> Self {
+        crate::detmath::ln(self)
+    }
+    #[inline]
+    fn sin(self) -> Self {
+        crate::detmath::sin(self)
+    }
+    #[inline]
+    fn cos(self) -> Self {
+        crate::detmath::cos(self)
+    }
+    #[inline]
+    fn sqrt(self) -> Self {
+        f32::sqrt(self)
+    }
+    #[inline]
+    fn floor(self) -> Self {
+        f32::floor(self)
+    }
+    #[inline]
+    fn abs(self) -> Self {
+        f32::abs(self)
+    }
+    #[inline]
+    fn is_finite(self) -> bool {
+        f32::is_finite(self)
+    }
+    #[inline]
+    fn bits(self) -> u64 {
+        self.to_bits() as u64
+    }
+    #[inline]
+    fn trunc_to_i64(self) -> i64 {
+        self as i64
+    }
+}
+
+impl Real for f64 {
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    const EXP_GUARD: Self = 700.0;
+    const NAME: &'static str = "f64";
+
+    #[inline]
+    fn from_f64(x: f64) -> Self {
+        x
+    }
+    #[inline]
+    fn to_f64(self) -> f64 {
+        self
+    }
+    #[inline]
+    fn from_u32(x: u32) -> Self {
+        x as f64
+    }
+    #[inline]
+    fn unit_open(bits: u32) -> Self {
+        (bits as f64 + 0.5) * (1.0 / 4_294_967_296.0)
+    }
+    #[inline]
+    fn exp(self) -> Self {
+        f64::exp(self)
+    }
+    #[inline]
+    fn ln(self) -> Self {
+        f64::ln(self)
+    }
+    #[inline]
+    fn sin(self) -> Self {
+        f64::sin(self)
+    }
+    #[inline]
+    fn cos(self) -> Self {
+        f64::cos(self)
+    }
+    #[inline]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline]
+    fn floor(self) -> Self {
+        f64::floor(self)
+    }
+    #[inline]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline]
+    fn is_finite(self) -> bool {
+        f64::is_finite(self)
+    }
+    #[inline]
+    fn bits(self) -> u64 {
+        self.to_bits()
+    }
+    #[inline]
+    fn trunc_to_i64(self) -> i64 {
+        self as i64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Real;
+
+    #[test]
+    fn unit_open_never_reaches_zero_or_one() {
+        for bits in [0u32, 1, 255, 256, u32::MAX - 1, u32::MAX] {
+            let a = <f32 as Real>::unit_open(bits);
+            let b = <f64 as Real>::unit_open(bits);
+            assert!(a > 0.0 && a < 1.0, "f32 unit_open({bits:#x}) = {a}");
+            assert!(b > 0.0 && b < 1.0, "f64 unit_open({bits:#x}) = {b}");
+        }
+    }
+
+    #[test]
+    fn max_of_and_min_of_pick_the_second_on_nan_and_ties() {
+        assert_eq!(f32::NAN.max_of(1.0), 1.0);
+        assert_eq!(f32::NAN.min_of(1.0), 1.0);
+        assert_eq!(0.0f32.max_of(-0.0).to_bits(), (-0.0f32).to_bits());
+        assert_eq!(f64::NAN.clamp_to(-1.0, 1.0), -1.0);
+    }
+}
