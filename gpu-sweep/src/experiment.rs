@@ -1,0 +1,261 @@
+//! One learning run: environment, tile coder, agent and random numbers, the
+//! loop every backend implements.
+//!
+//! Per step t (counted from 0 across episodes):
+//! ```text
+//! x    = tiles(observation)                        (kept from the previous step)
+//! π    = agent.policy(x)                           μ(s), σ(s) — Section IV
+//! z    = gaussian(seed, run, t, stream 0)          Box–Muller on Threefry-2x32-20
+//! a    = z·σ + μ                                   unclipped; the environment clips
+//! r, s′ = env.step(a)
+//! x′   = tiles(s′), or none when s′ is terminal
+//! agent.update(x, a, r, x′)                        Section III-B
+//! if s′ is terminal or the episode is cut: record the episode, reset the
+//!   environment, and (starting-state setting) clear the traces
+//! ```
+//! The run stops after its length (steps or episodes) or at the first step the
+//! agent refuses because of divergence.
+
+use acrl_envs::{Environment, MountainCar, Pendulum, StepContext};
+use acrl_reference::agent::{Agent, AgentConfig, ConfigError, DivergenceCause, Transition};
+use acrl_reference::algorithm::Setting;
+use acrl_reference::rng::{DrawKey, Stream, gaussian};
+use acrl_reference::{Real, TileCoder};
+
+/// The paper's tasks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Task {
+    /// Continuous mountain car (starting state, per-episode curve).
+    MountainCar,
+    /// Pendulum swing-up (average reward, binned-reward curve).
+    Pendulum,
+}
+
+impl Task {
+    /// Every task.
+    pub const ALL: [Task; 2] = [Task::MountainCar, Task::Pendulum];
+
+    /// The command-line and trace-format name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::MountainCar => "mountain-car",
+            Self::Pendulum => "pendulum",
+        }
+    }
+
+    /// Parses [`Task::name`]'s spelling.
+    pub fn from_name(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|t| t.name() == s)
+    }
+
+    /// The task's environment, as the paper defines it.
+    pub fn environment<R: Real>(self) -> Box<dyn Environment<R>> {
+        match self {
+            Self::MountainCar => Box::new(MountainCar::paper()),
+            Self::Pendulum => Box::new(Pendulum::paper()),
+        }
+    }
+
+    /// The paper's setting for this task.
+    pub fn setting(self) -> Setting {
+        match self {
+            Self::MountainCar => Setting::StartingState,
+            Self::Pendulum => Setting::AverageReward,
+        }
+    }
+
+    /// The paper's features for this task: ten 10×10 tilings plus the constant.
+    pub fn tile_coder<R: Real>(self) -> TileCoder<R> {
+        let ranges = self.environment::<R>().observation_ranges();
+        TileCoder::paper_2d([ranges[0], ranges[1]])
+    }
+}
+
+/// How long a run lasts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Length {
+    /// A number of time steps.
+    Steps(u64),
+    /// A number of completed episodes.
+    Episodes(u64),
+}
+
+/// What a run records.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Recording {
+    /// Mean reward over consecutive bins of this many steps (the pendulum's
+    /// curve; the paper smooths over 10,000 steps).
+    pub bin_steps: u64,
+}
+
+impl Default for Recording {
+    fn default() -> Self {
+        Self { bin_steps: 10_000 }
+    }
+}
+
+/// Everything that determines one run, bit for bit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunSpec<R> {
+    /// The task.
+    pub task: Task,
+    /// The agent (its `n_features` must match the task's tile coder).
+    pub agent: AgentConfig<R>,
+    /// The seed.
+    pub seed: u32,
+    /// The run number (the second key word of the generator).
+    pub run: u32,
+    /// How long.
+    pub length: Length,
+    /// What to record.
+    pub recording: Recording,
+}
+
+/// One finished episode.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Episode {
+    /// The sum of rewards (undiscounted).
+    pub total_reward: f64,
+    /// Number of steps.
+    pub steps: u64,
+    /// Whether it ended at a terminal state (else it was cut by the time limit).
+    pub reached_terminal: bool,
+}
+
+/// Where a run diverged.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Divergence {
+    /// The step the agent refused.
+    pub step: u64,
+    /// What tripped the rule.
+    pub cause: DivergenceCause,
+}
+
+/// What a run produced. Curve values are computed in `R` and widened to f64.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunResult {
+    /// Completed episodes, in order.
+    pub episodes: Vec<Episode>,
+    /// Mean reward of each completed bin of `bin_steps` steps.
+    pub reward_bins: Vec<f64>,
+    /// Steps taken (updates applied).
+    pub steps: u64,
+    /// Set when the run stopped because of divergence.
+    pub diverged: Option<Divergence>,
+    /// [`acrl_reference::agent::Weights::fingerprint`] of the final weights.
+    pub fingerprint: u64,
+    /// The final weights' sums (v, u_μ, u_σ, w_μ, w_σ) and r̄.
+    pub weight_sums: [f64; 6],
+}
+
+/// Checks that `spec` can run, then runs it.
+pub fn run<R: Real>(spec: &RunSpec<R>) -> Result<RunResult, ConfigError> {
+    run_with_progress(spec, &mut |_| {})
+}
+
+/// [`run`], calling `progress(steps_done)` every 4,096 steps and at the end.
+pub fn run_with_progress<R: Real>(
+    spec: &RunSpec<R>,
+    progress: &mut dyn FnMut(u64),
+) -> Result<RunResult, ConfigError> {
+    let tiles = spec.task.tile_coder::<R>();
+    if spec.agent.n_features != tiles.n_features() {
+        return Err(ConfigError {
+            field: "n_features",
+            reason: format!(
+                "{} features, but task `{}` has {}",
+                spec.agent.n_features,
+                spec.task.name(),
+                tiles.n_features()
+            ),
+        });
+    }
+    let mut agent = Agent::new(spec.agent)?;
+    let mut env = spec.task.environment::<R>();
+    let starting_state = spec.agent.setting == Setting::StartingState;
+    let bin = spec.recording.bin_steps.max(1);
+
+    let mut out = RunResult {
+        episodes: Vec::new(),
+        reward_bins: Vec::new(),
+        steps: 0,
+        diverged: None,
+        fingerprint: 0,
+        weight_sums: [0.0; 6],
+    };
+    env.reset();
+    agent.begin_episode();
+    let mut x = tiles.active(env.observation());
+    let mut x_next = Vec::with_capacity(x.len());
+    let (mut episode_reward, mut episode_steps) = (R::ZERO, 0u64);
+    let mut bin_reward = R::ZERO;
+
+    let mut t: u64 = 0;
+    loop {
+        let done = match spec.length {
+            Length::Steps(n) => t >= n,
+            Length::Episodes(n) => out.episodes.len() as u64 >= n,
+        };
+        if done {
+            break;
+        }
+        let pi = agent.policy(&x);
+        let key = DrawKey { seed: spec.seed, run: spec.run, step: t as u32, stream: Stream::Action as u32 };
+        let a = pi.sample(gaussian::<R>(key));
+        let ctx = StepContext { seed: spec.seed, run: spec.run, step: t as u32 };
+        let outcome = env.step(a, ctx);
+        if !outcome.terminal {
+            tiles.active_into(env.observation(), &mut x_next);
+        }
+        let report = agent.update(&Transition {
+            x: &x,
+            a,
+            r: outcome.reward,
+            x_next: (!outcome.terminal).then_some(x_next.as_slice()),
+        });
+        if let Some(cause) = report.diverged {
+            out.diverged = Some(Divergence { step: t, cause });
+            break;
+        }
+        t += 1;
+        episode_reward += outcome.reward;
+        episode_steps += 1;
+        bin_reward += outcome.reward;
+        if t % bin == 0 {
+            out.reward_bins.push((bin_reward / R::from_f64(bin as f64)).to_f64());
+            bin_reward = R::ZERO;
+        }
+        if outcome.terminal || outcome.truncated {
+            out.episodes.push(Episode {
+                total_reward: episode_reward.to_f64(),
+                steps: episode_steps,
+                reached_terminal: outcome.terminal,
+            });
+            (episode_reward, episode_steps) = (R::ZERO, 0);
+            env.reset();
+            if starting_state {
+                agent.begin_episode();
+            }
+            tiles.active_into(env.observation(), &mut x);
+        } else {
+            std::mem::swap(&mut x, &mut x_next);
+        }
+        if t % 4096 == 0 {
+            progress(t);
+        }
+    }
+    progress(t);
+    out.steps = t;
+    let w = agent.weights();
+    out.fingerprint = w.fingerprint();
+    let sums = w.sums();
+    out.weight_sums = [
+        sums[0].to_f64(),
+        sums[1].to_f64(),
+        sums[2].to_f64(),
+        sums[3].to_f64(),
+        sums[4].to_f64(),
+        w.r_bar.to_f64(),
+    ];
+    Ok(out)
+}

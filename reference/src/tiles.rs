@@ -1,0 +1,265 @@
+//! Tile coding without hashing, in RLPark's layout.
+//!
+//! The paper (Section V) uses "ten 10×10 tilings over the joint space of both
+//! state variables, and a single constant feature": 1001 binary features of
+//! which 11 are active. The robot (Section VI) uses five groups of ten
+//! 10×10×10 tilings plus the constant: 50,001 features, 51 active. This module
+//! implements both with the arithmetic of RLPark's `TileCodersNoHashing` over a
+//! `BoundedBigPartitionFactory` without random shift (shared/reference-notes.md):
+//!
+//! For one input with range `[lo, hi]`, resolution `r` and `n` tilings, tiling `k`:
+//! ```text
+//! offset = (hi − lo) / (r·n − n + 1)
+//! min_k  = lo − k·offset
+//! max_k  = min_k + (offset·n)·r
+//! width  = (max_k − min_k) / r
+//! margin = width · 0.0001
+//! c      = trunc((clamp(x, min_k + margin, max_k − margin) − min_k) / width)
+//! ```
+//! The input is clamped per tiling (not to the problem's range), so any value,
+//! however far outside the range, and NaN (which maps to the lowest tile) gets a
+//! valid tile. The index of the active tile of tiling `k` in group `g` is
+//! `base_g + k·Π r + c₀ + r₀·c₁ + r₀·r₁·c₂ + …` (first input fastest); the
+//! constant feature, when present, is the last index. Active indices are listed
+//! in group, then tiling order, the constant last — the order every sum over
+//! active features runs in.
+
+use crate::real::Real;
+
+/// One joint tiling group: `n_tilings` offset tilings over the same inputs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TilingGroup {
+    /// Which entries of the observation this group tiles, in order (first fastest).
+    pub inputs: Vec<usize>,
+    /// Tiles per input dimension (the same in every dimension, as RLPark).
+    pub resolution: u32,
+    /// Number of offset tilings.
+    pub n_tilings: u32,
+}
+
+/// Why a tile coder could not be built.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum TileCoderError {
+    /// A range with `hi ≤ lo` or a non-finite bound.
+    BadRange {
+        /// The input index.
+        input: usize,
+    },
+    /// A group names an input that has no range.
+    NoSuchInput {
+        /// The group.
+        group: usize,
+        /// The missing input index.
+        input: usize,
+    },
+    /// A group with no inputs, resolution 0 or no tilings.
+    EmptyGroup {
+        /// The group.
+        group: usize,
+    },
+    /// The features would not fit in a `u32` index.
+    TooManyFeatures,
+}
+
+impl std::fmt::Display for TileCoderError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::BadRange { input } => {
+                write!(f, "tile coder input {input}: range must be finite with lo < hi")
+            }
+            Self::NoSuchInput { group, input } => {
+                write!(f, "tile coder group {group}: input {input} has no range")
+            }
+            Self::EmptyGroup { group } => write!(
+                f,
+                "tile coder group {group}: needs at least one input, resolution and tiling"
+            ),
+            Self::TooManyFeatures => write!(f, "tile coder: more features than a u32 can index"),
+        }
+    }
+}
+
+impl std::error::Error for TileCoderError {}
+
+/// The per-tiling, per-input partition bounds, precomputed in `R` exactly as
+/// RLPark computes them.
+#[derive(Clone, Debug)]
+struct Partition<R> {
+    min: R,
+    max: R,
+    width: R,
+    margin: R,
+}
+
+impl<R: Real> Partition<R> {
+    /// RLPark `BoundedBigPartitionFactory.createDiscretizer` (no random shift)
+    /// and `AbstractPartition`'s interval width.
+    fn new(lo: R, hi: R, resolution: u32, tiling: u32, n_tilings: u32) -> Self {
+        let r = R::from_u32(resolution);
+        let n = R::from_u32(n_tilings);
+        let offset = (hi - lo) / R::from_u32(resolution * n_tilings - n_tilings + 1);
+        let shift = R::from_u32(tiling) * offset;
+        let span = (offset * n) * r;
+        let min = lo - shift;
+        let max = min + span;
+        let width = (max - min) / r;
+        let margin = width * R::from_f64(0.0001);
+        Self { min, max, width, margin }
+    }
+
+    /// RLPark `BoundedBigPartition.discretize`: the tile coordinate of `x`.
+    fn coordinate(&self, x: R, resolution: u32) -> u32 {
+        let bounded = x.clamp_to(self.min + self.margin, self.max - self.margin);
+        let c = ((bounded - self.min) / self.width).trunc_to_i64();
+        // The margin keeps c inside [0, r) in exact arithmetic; the guard below
+        // only matters for absurd ranges where rounding eats the margin.
+        c.clamp(0, resolution as i64 - 1) as u32
+    }
+}
+
+/// A tile coder: groups of joint tilings plus an optional constant feature.
+#[derive(Clone, Debug)]
+pub struct TileCoder<R> {
+    groups: Vec<TilingGroup>,
+    /// `partitions[g][k][d]`: group g, tiling k, d-th input of the group.
+    partitions: Vec<Vec<Vec<Partition<R>>>>,
+    /// First feature index of each group.
+    bases: Vec<u32>,
+    n_features: u32,
+    bias: bool,
+}
+
+impl<R: Real> TileCoder<R> {
+    /// A coder over inputs with the given `ranges` (`[lo, hi]` per input).
+    pub fn new(
+        ranges: &[(R, R)],
+        groups: Vec<TilingGroup>,
+        bias: bool,
+    ) -> Result<Self, TileCoderError> {
+        for (input, &(lo, hi)) in ranges.iter().enumerate() {
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return Err(TileCoderError::BadRange { input });
+            }
+        }
+        let mut partitions = Vec::with_capacity(groups.len());
+        let mut bases = Vec::with_capacity(groups.len());
+        let mut next: u64 = 0;
+        for (g, group) in groups.iter().enumerate() {
+            if group.inputs.is_empty() || group.resolution == 0 || group.n_tilings == 0 {
+                return Err(TileCoderError::EmptyGroup { group: g });
+            }
+            let mut per_tiling = Vec::with_capacity(group.n_tilings as usize);
+            for k in 0..group.n_tilings {
+                let mut per_input = Vec::with_capacity(group.inputs.len());
+                for &input in &group.inputs {
+                    let &(lo, hi) = ranges
+                        .get(input)
+                        .ok_or(TileCoderError::NoSuchInput { group: g, input })?;
+                    per_input.push(Partition::new(lo, hi, group.resolution, k, group.n_tilings));
+                }
+                per_tiling.push(per_input);
+            }
+            partitions.push(per_tiling);
+            let tiles = (group.resolution as u64)
+                .checked_pow(group.inputs.len() as u32)
+                .ok_or(TileCoderError::TooManyFeatures)?;
+            bases.push(u32::try_from(next).map_err(|_| TileCoderError::TooManyFeatures)?);
+            next += tiles * group.n_tilings as u64;
+        }
+        let n_features = next + bias as u64;
+        let n_features = u32::try_from(n_features).map_err(|_| TileCoderError::TooManyFeatures)?;
+        Ok(Self { groups, partitions, bases, n_features, bias })
+    }
+
+    /// The paper's coder for a two-variable task: ten 10×10 tilings over both
+    /// inputs jointly plus the constant feature (1001 features, 11 active).
+    pub fn paper_2d(ranges: [(R, R); 2]) -> Self {
+        let group = TilingGroup { inputs: vec![0, 1], resolution: 10, n_tilings: 10 };
+        Self::new(&ranges, vec![group], true).expect("the paper's layout is valid")
+    }
+
+    /// Length of the feature vector.
+    pub fn n_features(&self) -> usize {
+        self.n_features as usize
+    }
+
+    /// Number of active features in every vector (tilings, plus 1 for the constant).
+    pub fn n_active(&self) -> usize {
+        self.groups.iter().map(|g| g.n_tilings as usize).sum::<usize>() + self.bias as usize
+    }
+
+    /// The groups this coder was built from.
+    pub fn groups(&self) -> &[TilingGroup] {
+        &self.groups
+    }
+
+    /// Whether the constant feature (last index) is included.
+    pub fn has_bias(&self) -> bool {
+        self.bias
+    }
+
+    /// Writes the active feature indices of `obs` into `out` (cleared first), in
+    /// group, tiling order, the constant last.
+    ///
+    /// # Panics
+    /// When `obs` is shorter than an input index a group uses.
+    pub fn active_into(&self, obs: &[R], out: &mut Vec<u32>) {
+        out.clear();
+        for (g, group) in self.groups.iter().enumerate() {
+            let tiles_per_tiling = group.resolution.pow(group.inputs.len() as u32);
+            for (k, parts) in self.partitions[g].iter().enumerate() {
+                let mut index = 0u32;
+                let mut stride = 1u32;
+                for (d, &input) in group.inputs.iter().enumerate() {
+                    index += stride * parts[d].coordinate(obs[input], group.resolution);
+                    stride *= group.resolution;
+                }
+                out.push(self.bases[g] + k as u32 * tiles_per_tiling + index);
+            }
+        }
+        if self.bias {
+            out.push(self.n_features - 1);
+        }
+    }
+
+    /// The active feature indices of `obs`, as a new vector.
+    pub fn active(&self, obs: &[R]) -> Vec<u32> {
+        let mut out = Vec::with_capacity(self.n_active());
+        self.active_into(obs, &mut out);
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_layout_has_1001_features_11_active() {
+        let tc = TileCoder::<f64>::paper_2d([(-1.2, 0.6), (-0.07, 0.07)]);
+        assert_eq!(tc.n_features(), 1001);
+        assert_eq!(tc.n_active(), 11);
+        let x = tc.active(&[-0.5, 0.0]);
+        assert_eq!(x.len(), 11);
+        assert_eq!(*x.last().unwrap(), 1000);
+    }
+
+    #[test]
+    fn bad_ranges_and_groups_are_rejected() {
+        let g = || TilingGroup { inputs: vec![0], resolution: 10, n_tilings: 10 };
+        assert_eq!(
+            TileCoder::<f32>::new(&[(1.0, 1.0)], vec![g()], true).unwrap_err(),
+            TileCoderError::BadRange { input: 0 }
+        );
+        let missing = TilingGroup { inputs: vec![3], ..g() };
+        assert_eq!(
+            TileCoder::<f32>::new(&[(0.0, 1.0)], vec![missing], false).unwrap_err(),
+            TileCoderError::NoSuchInput { group: 0, input: 3 }
+        );
+        let empty = TilingGroup { n_tilings: 0, ..g() };
+        assert_eq!(
+            TileCoder::<f32>::new(&[(0.0, 1.0)], vec![empty], false).unwrap_err(),
+            TileCoderError::EmptyGroup { group: 0 }
+        );
+    }
+}
