@@ -1,0 +1,614 @@
+//! The flags of `acrl run` and their validation into a [`RunPlan`].
+//!
+//! Every check happens here, before any work is done or anything is written:
+//! a [`RunPlan`] is a run that can start.
+
+use std::path::PathBuf;
+
+use acrl_reference::agent::{AgentConfig, ConfigError, DivergenceRule};
+use acrl_reference::{Algorithm, PolicyParams, Real, Setting, SigmaScaling};
+use clap::{Args, ValueEnum};
+
+use crate::cli_error::CliError;
+use crate::experiment::{Length, Recording, Task};
+
+/// Default step-size factors (each is divided by the number of active
+/// features, 11) and trace decay, per task.
+///
+/// Chosen by a quick experiment (seed 1, run 0, f32, τ = 4, γ = 1, the paper's
+/// policy), see the crate's report of that experiment in `cli_run`'s tests:
+/// - pendulum, AC-S, 200,000 steps: factors α_v ∈ {0.1, 0.5, 1}, α_u ∈ {0.01,
+///   0.05, 0.1, 0.5}, α_r ∈ {0.001, 0.01}; the defaults below gave the best
+///   final 10,000-step mean reward among those tried, see [`DEFAULTS_NOTE`].
+/// - mountain car, AC, 100 episodes: factors α_v ∈ {0.1, 0.5, 1}, α_u ∈ {0.01,
+///   0.05, 0.1, 0.5}; α_r = 0 (starting-state setting).
+pub mod defaults {
+    /// Pendulum: α_v factor.
+    pub const PENDULUM_ALPHA_V: f64 = 0.5;
+    /// Pendulum: α_u factor.
+    pub const PENDULUM_ALPHA_U: f64 = 0.1;
+    /// Pendulum: α_r factor.
+    pub const PENDULUM_ALPHA_R: f64 = 0.01;
+    /// Mountain car: α_v factor.
+    pub const MOUNTAIN_CAR_ALPHA_V: f64 = 0.5;
+    /// Mountain car: α_u factor.
+    pub const MOUNTAIN_CAR_ALPHA_U: f64 = 0.1;
+    /// Mountain car: α_r factor (0: the starting-state setting has no r̄).
+    pub const MOUNTAIN_CAR_ALPHA_R: f64 = 0.0;
+    /// τ = 1/(1 − λ), both tasks.
+    pub const TAU: f64 = 4.0;
+    /// Pendulum: steps per run.
+    pub const PENDULUM_STEPS: u64 = 200_000;
+    /// Pendulum: steps per bin of the learning curve (the paper's smoothing).
+    pub const PENDULUM_BIN: u64 = 10_000;
+    /// Mountain car: episodes per run.
+    pub const MOUNTAIN_CAR_EPISODES: u64 = 100;
+}
+
+/// How the step-size defaults were chosen (shown in `acrl run --help`).
+pub const DEFAULTS_NOTE: &str = "";
+
+/// The longest episode (mountain car's 5,000-step limit), used to bound
+/// `--episodes` so that the generator's 32-bit step counter cannot wrap.
+const MAX_EPISODE_STEPS: u64 = 5_000;
+
+/// `--task`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum TaskArg {
+    /// Pendulum swing-up (average reward; curve: mean reward per bin of steps).
+    Pendulum,
+    /// Continuous mountain car (starting state; curve: steps per episode).
+    MountainCar,
+}
+
+impl From<TaskArg> for Task {
+    fn from(t: TaskArg) -> Self {
+        match t {
+            TaskArg::Pendulum => Task::Pendulum,
+            TaskArg::MountainCar => Task::MountainCar,
+        }
+    }
+}
+
+/// `--algorithm`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum AlgorithmArg {
+    /// Actor only (no critic).
+    #[value(name = "A")]
+    A,
+    /// Actor–critic with eligibility traces.
+    #[value(name = "AC")]
+    Ac,
+    /// AC with σ²-scaled compatible features.
+    #[value(name = "AC-S", alias = "ACS")]
+    AcS,
+    /// Incremental natural actor–critic.
+    #[value(name = "INAC")]
+    Inac,
+    /// INAC with σ²-scaled compatible features.
+    #[value(name = "INAC-S", alias = "INACS")]
+    InacS,
+}
+
+impl From<AlgorithmArg> for Algorithm {
+    fn from(a: AlgorithmArg) -> Self {
+        match a {
+            AlgorithmArg::A => Algorithm::A,
+            AlgorithmArg::Ac => Algorithm::AC,
+            AlgorithmArg::AcS => Algorithm::ACS,
+            AlgorithmArg::Inac => Algorithm::INAC,
+            AlgorithmArg::InacS => Algorithm::INACS,
+        }
+    }
+}
+
+/// `--setting`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SettingArg {
+    /// Continuing; objective the average reward, r̄ learnt with α_r.
+    AverageReward,
+    /// Episodic from a start state; traces cleared at each episode start.
+    StartingState,
+}
+
+impl From<SettingArg> for Setting {
+    fn from(s: SettingArg) -> Self {
+        match s {
+            SettingArg::AverageReward => Setting::AverageReward,
+            SettingArg::StartingState => Setting::StartingState,
+        }
+    }
+}
+
+/// `--sigma-scaling`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ScalingArg {
+    /// Eq. (9)–(10) as written (AC, INAC).
+    None,
+    /// Both parts × σ² (AC-S, INAC-S).
+    Both,
+    /// Only the mean's part × σ² (the robot of Section VI).
+    Mean,
+}
+
+impl From<ScalingArg> for SigmaScaling {
+    fn from(s: ScalingArg) -> Self {
+        match s {
+            ScalingArg::None => SigmaScaling::None,
+            ScalingArg::Both => SigmaScaling::Both,
+            ScalingArg::Mean => SigmaScaling::MeanOnly,
+        }
+    }
+}
+
+/// `--precision`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Precision {
+    /// Deterministic f32 arithmetic, bit-reproducible (and GPU-matchable).
+    F32,
+    /// f64 with the standard library's math.
+    F64,
+}
+
+impl Precision {
+    /// `"f32"` or `"f64"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::F32 => "f32",
+            Self::F64 => "f64",
+        }
+    }
+}
+
+/// The flags of `acrl run`.
+#[derive(Args, Clone, Debug)]
+#[command(
+    about = "One learning run of any algorithm on either task, with its learning curve",
+    long_about = "One learning run of any of the paper's algorithms on either task. \
+        A progress bar goes to stderr, a summary to stdout, and the output directory \
+        receives curve.csv, curve.png, curve.svg and run.json.\n\n\
+        Step sizes are given as factors and divided by the tile coder's number of \
+        active features (ten tilings + the constant feature = 11), as the paper does: \
+        --alpha-v 0.5 applies α_v = 0.5/11.\n\n\
+        Files are written under temporary names (*.partial.*) and renamed when \
+        complete, run.json last: a directory with run.json holds a complete run, \
+        one without it does not.\n\n\
+        Bad flags print `error: --flag: …` and exit with status 2 before anything \
+        is written; I/O errors exit with status 1."
+)]
+pub struct RunArgs {
+    /// The task.
+    #[arg(long, value_enum, default_value_t = TaskArg::Pendulum)]
+    pub task: TaskArg,
+
+    /// The algorithm (case-insensitive).
+    #[arg(long, value_enum, default_value_t = AlgorithmArg::AcS, ignore_case = true)]
+    pub algorithm: AlgorithmArg,
+
+    /// Critic step-size factor: α_v = FACTOR/11 [default: 0.5 on both tasks].
+    #[arg(long, value_name = "FACTOR", allow_negative_numbers = true)]
+    pub alpha_v: Option<f64>,
+
+    /// Actor step-size factor: α_u = FACTOR/11 [default: 0.1 on both tasks].
+    #[arg(long, value_name = "FACTOR", allow_negative_numbers = true)]
+    pub alpha_u: Option<f64>,
+
+    /// Average-reward step-size factor: α_r = FACTOR/11; only the
+    /// average-reward setting uses r̄ [default: pendulum 0.01, mountain car 0].
+    #[arg(long, value_name = "FACTOR", allow_negative_numbers = true)]
+    pub alpha_r: Option<f64>,
+
+    /// INAC's natural-gradient step-size factor: α_w = FACTOR/11 [default: the α_v factor].
+    #[arg(long, value_name = "FACTOR", allow_negative_numbers = true)]
+    pub alpha_w: Option<f64>,
+
+    /// Trace decay as the paper's τ = 1/(1 − λ), τ ≥ 1 (1: no traces) [default: 4].
+    #[arg(long, value_name = "T", allow_negative_numbers = true, conflicts_with = "lambda")]
+    pub tau: Option<f64>,
+
+    /// Trace decay λ ∈ [0, 1] (instead of --tau).
+    #[arg(long, value_name = "L", allow_negative_numbers = true)]
+    pub lambda: Option<f64>,
+
+    /// Discount rate γ ∈ [0, 1].
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub gamma: f64,
+
+    /// The setting [default: the task's: pendulum average-reward, mountain car starting-state].
+    #[arg(long, value_enum)]
+    pub setting: Option<SettingArg>,
+
+    /// Which compatible features are scaled by σ² [default: the algorithm's:
+    /// both for AC-S and INAC-S, none otherwise].
+    #[arg(long, value_enum)]
+    pub sigma_scaling: Option<ScalingArg>,
+
+    /// σ0 > 0: σ(s) = max(σ_min, σ0·exp(u_σ·x(s)) + ε).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub sigma0: f64,
+
+    /// ε ≥ 0 added to σ [default: 0, or 1e-7 with --rlpark].
+    #[arg(long, allow_negative_numbers = true)]
+    pub sigma_epsilon: Option<f64>,
+
+    /// σ_min ≥ 0, a lower bound on σ (0: none).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub sigma_min: f64,
+
+    /// μ0, added to the policy mean u_μ·x(s).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub mu0: f64,
+
+    /// Trace entries with |e| ≤ this are zeroed after each step [default: 0
+    /// (the paper's dense equations), or 1e-8 with --rlpark].
+    #[arg(long, allow_negative_numbers = true)]
+    pub trace_threshold: Option<f64>,
+
+    /// RLPark's constants: ε = 1e-7 in σ and a trace threshold of 1e-8
+    /// (explicit --sigma-epsilon / --trace-threshold override them).
+    #[arg(long)]
+    pub rlpark: bool,
+
+    /// Run this many time steps [default: pendulum 200000].
+    #[arg(long, conflicts_with = "episodes")]
+    pub steps: Option<u64>,
+
+    /// Run this many episodes (mountain car only; the pendulum is continuing)
+    /// [default: mountain car 100].
+    #[arg(long)]
+    pub episodes: Option<u64>,
+
+    /// Pendulum only: steps per point of the learning curve (mean reward per
+    /// bin); must divide --steps [default: 10000, the paper's smoothing].
+    #[arg(long, value_name = "N")]
+    pub bin: Option<u64>,
+
+    /// The seed (first key word of the random-number generator).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u32,
+
+    /// The run number (second key word of the generator).
+    #[arg(long, default_value_t = 0)]
+    pub run: u32,
+
+    /// Arithmetic.
+    #[arg(long, value_enum, default_value_t = Precision::F32)]
+    pub precision: Precision,
+
+    /// Output directory [default: runs/<task>-<algorithm>-<seed>-<run>].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+
+    /// Do not show the progress bar.
+    #[arg(long)]
+    pub no_progress: bool,
+}
+
+/// A step size: the factor given on the command line and the step size it
+/// implies (factor / number of active features), in f64.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepSize {
+    /// The factor, as given (or defaulted).
+    pub factor: f64,
+    /// `factor / active_features`.
+    pub applied: f64,
+}
+
+/// A validated `acrl run`: everything needed to start, every value checked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunPlan {
+    /// The task.
+    pub task: Task,
+    /// The algorithm.
+    pub algorithm: Algorithm,
+    /// The setting.
+    pub setting: Setting,
+    /// σ² scaling.
+    pub sigma_scaling: SigmaScaling,
+    /// Active features per state (the step-size divisor).
+    pub active_features: usize,
+    /// Length of x(s).
+    pub n_features: usize,
+    /// α_v.
+    pub alpha_v: StepSize,
+    /// α_u.
+    pub alpha_u: StepSize,
+    /// α_r.
+    pub alpha_r: StepSize,
+    /// α_w.
+    pub alpha_w: StepSize,
+    /// λ.
+    pub lambda: f64,
+    /// τ = 1/(1 − λ) (infinite for λ = 1).
+    pub tau: f64,
+    /// Whether the decay was given as `--lambda` (for error messages).
+    pub lambda_given: bool,
+    /// γ.
+    pub gamma: f64,
+    /// The policy's constants.
+    pub policy: PolicyParams<f64>,
+    /// The trace threshold.
+    pub trace_threshold: f64,
+    /// Whether `--rlpark` was given.
+    pub rlpark: bool,
+    /// How long.
+    pub length: Length,
+    /// Steps per bin (pendulum); `None` for mountain car's per-episode curve.
+    pub bin_steps: Option<u64>,
+    /// The seed.
+    pub seed: u32,
+    /// The run number.
+    pub run: u32,
+    /// Arithmetic.
+    pub precision: Precision,
+    /// Output directory.
+    pub out: PathBuf,
+    /// Whether to show the progress bar.
+    pub progress: bool,
+}
+
+fn nonneg(flag: &str, x: f64) -> Result<f64, CliError> {
+    if x.is_finite() && x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(CliError::flag(flag, format!("must be finite and ≥ 0, got {x}")))
+    }
+}
+
+fn unit(flag: &str, x: f64) -> Result<f64, CliError> {
+    if x.is_finite() && (0.0..=1.0).contains(&x) {
+        Ok(x)
+    } else {
+        Err(CliError::flag(flag, format!("must be in [0, 1], got {x}")))
+    }
+}
+
+impl RunArgs {
+    /// Checks every flag and fills in the task's and algorithm's defaults.
+    /// Nothing is written.
+    pub fn plan(&self) -> Result<RunPlan, CliError> {
+        let task = Task::from(self.task);
+        let algorithm = Algorithm::from(self.algorithm);
+        let tiles = task.tile_coder::<f64>();
+        let (active_features, n_features) = (tiles.n_active(), tiles.n_features());
+        let divisor = active_features as f64;
+
+        let (dv, du, dr) = match task {
+            Task::Pendulum => (
+                defaults::PENDULUM_ALPHA_V,
+                defaults::PENDULUM_ALPHA_U,
+                defaults::PENDULUM_ALPHA_R,
+            ),
+            Task::MountainCar => (
+                defaults::MOUNTAIN_CAR_ALPHA_V,
+                defaults::MOUNTAIN_CAR_ALPHA_U,
+                defaults::MOUNTAIN_CAR_ALPHA_R,
+            ),
+        };
+        let step = |flag: &str, given: Option<f64>, default: f64| -> Result<StepSize, CliError> {
+            let factor = nonneg(flag, given.unwrap_or(default))?;
+            Ok(StepSize { factor, applied: factor / divisor })
+        };
+        let alpha_v = step("--alpha-v", self.alpha_v, dv)?;
+        let alpha_u = step("--alpha-u", self.alpha_u, du)?;
+        let alpha_r = step("--alpha-r", self.alpha_r, dr)?;
+        let alpha_w = step("--alpha-w", self.alpha_w, alpha_v.factor)?;
+
+        let (lambda, tau) = match (self.lambda, self.tau) {
+            (Some(_), Some(_)) => {
+                return Err(CliError::flag("--tau", "cannot be used with --lambda"));
+            }
+            (Some(l), None) => {
+                let l = unit("--lambda", l)?;
+                (l, 1.0 / (1.0 - l))
+            }
+            (None, t) => {
+                let t = t.unwrap_or(defaults::TAU);
+                if !(t.is_finite() && t >= 1.0) {
+                    return Err(CliError::flag("--tau", format!("must be finite and ≥ 1, got {t}")));
+                }
+                (1.0 - 1.0 / t, t)
+            }
+        };
+        let gamma = unit("--gamma", self.gamma)?;
+
+        if !(self.sigma0.is_finite() && self.sigma0 > 0.0) {
+            return Err(CliError::flag(
+                "--sigma0",
+                format!("must be finite and > 0, got {}", self.sigma0),
+            ));
+        }
+        let preset = if self.rlpark { PolicyParams::<f64>::rlpark() } else { PolicyParams::paper() };
+        let sigma_epsilon =
+            nonneg("--sigma-epsilon", self.sigma_epsilon.unwrap_or(preset.sigma_epsilon))?;
+        let sigma_min = nonneg("--sigma-min", self.sigma_min)?;
+        if !self.mu0.is_finite() {
+            return Err(CliError::flag("--mu0", format!("must be finite, got {}", self.mu0)));
+        }
+        let policy = PolicyParams {
+            mean_offset: self.mu0,
+            sigma_scale: self.sigma0,
+            sigma_epsilon,
+            sigma_min,
+        };
+        let default_threshold = if self.rlpark { 1e-8 } else { 0.0 };
+        let trace_threshold =
+            nonneg("--trace-threshold", self.trace_threshold.unwrap_or(default_threshold))?;
+
+        let (length, bin_steps) = self.length(task)?;
+
+        let out = self.out.clone().unwrap_or_else(|| {
+            PathBuf::from("runs").join(format!(
+                "{}-{}-{}-{}",
+                task.name(),
+                algorithm.name(),
+                self.seed,
+                self.run
+            ))
+        });
+        if out.as_os_str().is_empty() {
+            return Err(CliError::flag("--out", "must not be empty"));
+        }
+
+        let plan = RunPlan {
+            task,
+            algorithm,
+            setting: self.setting.map_or(task.setting(), Setting::from),
+            sigma_scaling: self
+                .sigma_scaling
+                .map_or(algorithm.default_sigma_scaling(), SigmaScaling::from),
+            active_features,
+            n_features,
+            alpha_v,
+            alpha_u,
+            alpha_r,
+            alpha_w,
+            lambda,
+            tau,
+            lambda_given: self.lambda.is_some(),
+            gamma,
+            policy,
+            trace_threshold,
+            rlpark: self.rlpark,
+            length,
+            bin_steps,
+            seed: self.seed,
+            run: self.run,
+            precision: self.precision,
+            out,
+            progress: !self.no_progress,
+        };
+        // The agent's own checks, in the arithmetic that will run.
+        match plan.precision {
+            Precision::F32 => plan.agent_config::<f32>().map(drop)?,
+            Precision::F64 => plan.agent_config::<f64>().map(drop)?,
+        }
+        Ok(plan)
+    }
+
+    fn length(&self, task: Task) -> Result<(Length, Option<u64>), CliError> {
+        let max_steps = u64::from(u32::MAX);
+        let length = match (self.steps, self.episodes) {
+            (Some(_), Some(_)) => {
+                return Err(CliError::flag("--steps", "cannot be used with --episodes"));
+            }
+            (Some(n), None) => {
+                if n == 0 || n > max_steps {
+                    return Err(CliError::flag(
+                        "--steps",
+                        format!("must be in 1..={max_steps} (the generator's step key is 32 bits), got {n}"),
+                    ));
+                }
+                Length::Steps(n)
+            }
+            (None, Some(n)) => {
+                if task == Task::Pendulum {
+                    return Err(CliError::flag(
+                        "--episodes",
+                        "the pendulum is a continuing task with no episodes; use --steps",
+                    ));
+                }
+                let max = max_steps / MAX_EPISODE_STEPS;
+                if n == 0 || n > max {
+                    return Err(CliError::flag(
+                        "--episodes",
+                        format!("must be in 1..={max} (the generator's step key is 32 bits), got {n}"),
+                    ));
+                }
+                Length::Episodes(n)
+            }
+            (None, None) => match task {
+                Task::Pendulum => Length::Steps(defaults::PENDULUM_STEPS),
+                Task::MountainCar => Length::Episodes(defaults::MOUNTAIN_CAR_EPISODES),
+            },
+        };
+        let bin = match (task, self.bin) {
+            (Task::MountainCar, Some(_)) => {
+                return Err(CliError::flag(
+                    "--bin",
+                    "applies to the pendulum only (mountain car's curve is per episode)",
+                ));
+            }
+            (Task::MountainCar, None) => None,
+            (Task::Pendulum, given) => {
+                let bin = given.unwrap_or(defaults::PENDULUM_BIN);
+                let Length::Steps(steps) = length else { unreachable!("pendulum runs steps") };
+                if bin == 0 {
+                    return Err(CliError::flag("--bin", "must be at least 1, got 0"));
+                }
+                if steps % bin != 0 {
+                    let which = if given.is_some() { "" } else { " (the default)" };
+                    return Err(CliError::flag(
+                        "--bin",
+                        format!("{bin}{which} must divide --steps {steps}"),
+                    ));
+                }
+                Some(bin)
+            }
+        };
+        Ok((length, bin))
+    }
+}
+
+impl RunPlan {
+    /// The agent's configuration in `R`, checked by [`AgentConfig::validate`]
+    /// with its field names mapped to flags.
+    pub fn agent_config<R: Real>(&self) -> Result<AgentConfig<R>, CliError> {
+        let r = R::from_f64;
+        let config = AgentConfig {
+            algorithm: self.algorithm,
+            sigma_scaling: self.sigma_scaling,
+            setting: self.setting,
+            gamma: r(self.gamma),
+            lambda: r(self.lambda),
+            alpha_v: r(self.alpha_v.applied),
+            alpha_u: r(self.alpha_u.applied),
+            alpha_r: r(self.alpha_r.applied),
+            alpha_w: r(self.alpha_w.applied),
+            policy: PolicyParams {
+                mean_offset: r(self.policy.mean_offset),
+                sigma_scale: r(self.policy.sigma_scale),
+                sigma_epsilon: r(self.policy.sigma_epsilon),
+                sigma_min: r(self.policy.sigma_min),
+            },
+            trace_threshold: r(self.trace_threshold),
+            n_features: self.n_features,
+            divergence: DivergenceRule::default(),
+            r_bar0: R::ZERO,
+        };
+        config.validate().map_err(|e| self.config_error(e))?;
+        Ok(config)
+    }
+
+    /// What the run records.
+    pub fn recording(&self) -> Recording {
+        Recording { bin_steps: self.bin_steps.unwrap_or(Recording::default().bin_steps) }
+    }
+
+    fn config_error(&self, e: ConfigError) -> CliError {
+        let flag = match e.field {
+            "gamma" => "--gamma",
+            "lambda" if self.lambda_given => "--lambda",
+            "lambda" => "--tau",
+            "alpha_v" => "--alpha-v",
+            "alpha_u" => "--alpha-u",
+            "alpha_r" => "--alpha-r",
+            "alpha_w" => "--alpha-w",
+            "trace_threshold" => "--trace-threshold",
+            "sigma_epsilon" => "--sigma-epsilon",
+            "sigma_min" => "--sigma-min",
+            "sigma_scale" => "--sigma0",
+            "mean_offset" => "--mu0",
+            other => return CliError::Usage(format!("agent `{other}`: {}", e.reason)),
+        };
+        let what = if e.field.starts_with("alpha_") {
+            format!("the applied step size (factor/{}) ", self.active_features)
+        } else {
+            String::new()
+        };
+        CliError::flag(
+            flag,
+            format!("{what}{} in {} arithmetic", e.reason, self.precision.name()),
+        )
+    }
+}
