@@ -1,1 +1,48 @@
-fn main() {}
+//! `acrl`: learning runs of continuous-action actor–critic with eligibility
+//! traces (Degris, Pilarski & Sutton, ACC 2012) from the command line.
+//!
+//! Each subcommand is a variant of [`Command`] with its own flags and its own
+//! `main` in the library; add one by adding a variant and a match arm.
+
+use std::process::ExitCode;
+
+use acrl_gpu_sweep::cli_error::CliError;
+use acrl_gpu_sweep::cli_run;
+use acrl_gpu_sweep::run_args::RunArgs;
+use clap::{Parser, Subcommand};
+
+/// The command line.
+#[derive(Parser, Debug)]
+#[command(
+    name = "acrl",
+    version,
+    about = "Continuous-action actor–critic with eligibility traces (Degris, Pilarski & Sutton 2012): \
+             learning runs of the paper's algorithms on its tasks, with learning curves.",
+    arg_required_else_help = true,
+    propagate_version = true
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// The subcommands.
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// One learning run: any algorithm on either task, its learning curve as CSV, PNG and SVG.
+    Run(RunArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result: Result<(), CliError> = match &cli.command {
+        Command::Run(args) => cli_run::main(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}
