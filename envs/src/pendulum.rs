@@ -72,13 +72,20 @@ impl<R: Real> Pendulum<R> {
 
     /// The dynamics of one step from `state` under action `a`, RLPark's order.
     pub fn dynamics(state: [R; 2], a: R) -> [R; 2] {
+        let torque = a.clamp_to(-Self::u_max(), Self::u_max());
+        Self::integrate(state, torque, R::from_f64(0.01))
+    }
+
+    /// One step with an already clipped `torque` and a velocity damping
+    /// coefficient `friction` (RLPark: the time step, 0.01): semi-implicit
+    /// Euler, ω first, then θ with the new ω.
+    pub fn integrate(state: [R; 2], torque: R, friction: R) -> [R; 2] {
         let [theta, omega] = state;
         let dt = R::from_f64(0.01);
         let mgl = R::from_f64(9.8);
         let pi = R::from_f64(std::f64::consts::PI);
         let two_pi = R::from_f64(std::f64::consts::TAU);
-        let torque = a.clamp_to(-Self::u_max(), Self::u_max());
-        let acc = (-dt * omega + mgl * theta.sin()) + torque;
+        let acc = (-friction * omega + mgl * theta.sin()) + torque;
         let omega = (omega + acc).clamp_to(-Self::max_velocity(), Self::max_velocity());
         let mut theta = theta + omega * dt;
         if theta >= pi {

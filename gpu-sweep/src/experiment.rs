@@ -132,7 +132,12 @@ pub struct Divergence {
 }
 
 /// What a run produced. Curve values are computed in `R` and widened to f64.
-#[derive(Clone, Debug, PartialEq)]
+///
+/// Equality compares every float by its bits, so two results are equal
+/// exactly when the runs were bit-for-bit the same (NaN included: the last
+/// accepted update of a diverging run may leave non-finite weights, which the
+/// next step's divergence check then catches).
+#[derive(Clone, Debug)]
 pub struct RunResult {
     /// Completed episodes, in order.
     pub episodes: Vec<Episode>,
@@ -146,6 +151,19 @@ pub struct RunResult {
     pub fingerprint: u64,
     /// The final weights' sums (v, u_μ, u_σ, w_μ, w_σ) and r̄.
     pub weight_sums: [f64; 6],
+}
+
+impl PartialEq for RunResult {
+    fn eq(&self, other: &Self) -> bool {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let episode = |e: &Episode| (e.total_reward.to_bits(), e.steps, e.reached_terminal);
+        self.episodes.iter().map(episode).eq(other.episodes.iter().map(episode))
+            && bits(&self.reward_bins) == bits(&other.reward_bins)
+            && self.steps == other.steps
+            && self.diverged == other.diverged
+            && self.fingerprint == other.fingerprint
+            && bits(&self.weight_sums) == bits(&other.weight_sums)
+    }
 }
 
 /// Checks that `spec` can run, then runs it.

@@ -514,7 +514,7 @@ const INAC_THETA: Theta = [0.4, -0.2, 0.6, 0.5, -0.4, 0.3];
 /// far inside the discarded first half.
 const INAC_ALPHA_W: f64 = 2e-3;
 /// Steps per run; w is averaged over the second half.
-const INAC_STEPS: u32 = 1_000_000;
+const INAC_STEPS: u32 = 4_000_000;
 /// Batches of the batch-means standard error of the average (25 000 steps
 /// each, ≫ the ~3e3-step correlation time of w).
 const INAC_BATCHES: usize = 20;
@@ -637,6 +637,8 @@ fn check_inac_converges_to_natural_gradient(lambda: f64, run: u32) {
         "the average is too noisy for the bound to mean anything: SE {rel_se}"
     );
     assert!(rel_err <= INAC_REL_TOL, "w̄ {mean_w:?} vs G⁻¹∇J {natural:?}: {rel_err}");
+    let z_max = max_abs(&std::array::from_fn::<f64, NP, _>(|i| (mean_w[i] - natural[i]) / se[i]));
+    println!("  max_i |w̄_i − (G⁻¹∇J)_i| / SE_i = {z_max:.2}");
     // Negative control: the plain gradient is not what w converges to.
     assert!(
         rel_vs_plain > 4.0 * INAC_REL_TOL,
