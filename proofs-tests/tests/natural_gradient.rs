@@ -164,7 +164,10 @@ fn gauss_hermite(n: usize) -> GaussHermite {
         w[i] = 2.0 / (pp * pp);
         w[n - 1 - i] = w[i];
     }
-    GaussHermite { nodes: x, weights: w }
+    GaussHermite {
+        nodes: x,
+        weights: w,
+    }
 }
 
 fn gh() -> &'static GaussHermite {
@@ -222,7 +225,12 @@ type Theta = [f64; NP];
 
 /// The reference's Gaussian at state s for θ (tabular features x(s) = e_s).
 fn policy_at(theta: &Theta, s: usize) -> Gaussian<f64> {
-    Gaussian::at(&theta[..N], &theta[N..], &[s as u32], &PolicyParams::paper())
+    Gaussian::at(
+        &theta[..N],
+        &theta[N..],
+        &[s as u32],
+        &PolicyParams::paper(),
+    )
 }
 
 /// Everything exact about one policy.
@@ -305,7 +313,13 @@ fn exact(theta: &Theta, objective: Objective) -> Exact {
             (d, v, v[S0])
         }
     };
-    Exact { objective, pi, d, v, j }
+    Exact {
+        objective,
+        pi,
+        d,
+        v,
+        j,
+    }
 }
 
 /// ∇J by the policy-gradient theorem, eq. (3)/(4):
@@ -363,7 +377,11 @@ fn norm(x: &[f64]) -> f64 {
 }
 
 fn dist(x: &[f64], y: &[f64]) -> f64 {
-    x.iter().zip(y).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt()
+    x.iter()
+        .zip(y)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        .sqrt()
 }
 
 fn theta_strategy() -> impl Strategy<Value = Theta> {
@@ -449,7 +467,10 @@ proptest! {
 fn gauss_hermite_rule_reproduces_closed_forms() {
     let rule = gh();
     let total: f64 = rule.weights.iter().sum();
-    assert!((total - std::f64::consts::PI.sqrt()).abs() < 1e-14, "Σw = {total}");
+    assert!(
+        (total - std::f64::consts::PI.sqrt()).abs() < 1e-14,
+        "Σw = {total}"
+    );
     // Exact values ~1, sums of 100 positive-weight terms: 1e-13 is ~500 ulp.
     let tol = 1e-13;
     for (mu, sigma) in [(0.0, 1.0), (1.5, 2.01), (-1.5, 0.5), (0.3, 1.7)] {
@@ -486,16 +507,31 @@ fn exact_solutions_satisfy_their_equations() {
             let pv: f64 = (0..N).map(|t| p[s][t] * ex.v[t]).sum();
             assert!((ex.v[s] - (r[s] - ex.r_ref() + gamma * pv)).abs() < 1e-12);
             let eq = expect(ex.pi[s], |a| ex.q_value(s, a, Transitions::ActionDependent));
-            assert!((eq - ex.v[s]).abs() < 1e-12, "{objective:?} E[Q(s, ·)] = {eq} vs v = {}", ex.v[s]);
+            assert!(
+                (eq - ex.v[s]).abs() < 1e-12,
+                "{objective:?} E[Q(s, ·)] = {eq} vs v = {}",
+                ex.v[s]
+            );
             // d: stationary (dᵀP = dᵀ) or occupancy (dᵀ = e_{s0}ᵀ + γ dᵀP).
             let dp: f64 = (0..N).map(|t| ex.d[t] * p[t][s]).sum();
-            let start = if objective == Objective::StartingState && s == S0 { 1.0 } else { 0.0 };
+            let start = if objective == Objective::StartingState && s == S0 {
+                1.0
+            } else {
+                0.0
+            };
             assert!((ex.d[s] - (start + gamma * dp)).abs() < 1e-12);
         }
         match objective {
             Objective::AverageReward => {
                 assert!((ex.d.iter().sum::<f64>() - 1.0).abs() < 1e-14);
-                assert!(ex.d.iter().zip(&ex.v).map(|(d, v)| d * v).sum::<f64>().abs() < 1e-12);
+                assert!(
+                    ex.d.iter()
+                        .zip(&ex.v)
+                        .map(|(d, v)| d * v)
+                        .sum::<f64>()
+                        .abs()
+                        < 1e-12
+                );
             }
             Objective::StartingState => {
                 // Σ_s d(s) = Σ_t γᵗ = 1/(1 − γ).
@@ -508,21 +544,30 @@ fn exact_solutions_satisfy_their_equations() {
 /// The policy of the INAC runs: σ = e^{u_σ} ∈ {1.65, 0.67, 1.35} ≠ 1 and means
 /// away from the reward targets, so G is far from the identity and ∇J sizeable.
 const INAC_THETA: Theta = [0.4, -0.2, 0.6, 0.5, -0.4, 0.3];
-/// INAC's step size α_w. The Polyak average of constant-step linear stochastic
-/// approximation with Markov noise is biased by O(α_w) relative (here ~1e-3),
-/// and w forgets its start in ~1/(α_w·λ_min(G)) ≈ 1/(2e-3·0.15) ≈ 3e3 steps,
-/// far inside the discarded first half.
+/// INAC's step size α_w. w forgets its start in ~1/(α_w·λ_min(G)) steps;
+/// here λ_min(G) = d(0)/σ(0)² ≈ 0.13, so ~4e3 steps, far inside the discarded
+/// first half. The Polyak average of constant-step linear stochastic
+/// approximation with Markov noise is biased by O(α_w) (relative ~1e-3 here).
 const INAC_ALPHA_W: f64 = 2e-3;
-/// Steps per run; w is averaged over the second half.
+/// Steps per run (~0.7 s each in the dev build); w is averaged over the
+/// second half.
 const INAC_STEPS: u32 = 4_000_000;
-/// Batches of the batch-means standard error of the average (25 000 steps
-/// each, ≫ the ~3e3-step correlation time of w).
+/// Batches of the batch-means standard error of the average (100 000 steps
+/// each, ≫ the ~4e3-step correlation time of w).
 const INAC_BATCHES: usize = 20;
-/// Bound on |w̄ − G⁻¹∇J| / |G⁻¹∇J|: the statistical error of the average
-/// (printed, ~1%, and asserted below to be ≤ TOL/4, so the bound is a ≥ 4σ
-/// statement) plus the O(α_w) bias; a wrong fixed point (∇J, or a Fisher
-/// matrix off by any state's σ² or d(s)) is off by tens of percent.
-const INAC_REL_TOL: f64 = 0.05;
+/// Bound on |w̄ − G⁻¹∇J| / |G⁻¹∇J|. The statistical error of the average is
+/// measured by batch means (printed: ~0.05% for λ = 0, ~0.2% for λ = 0.6, the
+/// trace correlating successive updates) and asserted to be ≤ 1/4 of this, so
+/// the bound is a ≥ 4σ statement; the O(α_w) bias is ~0.1%. The fixed points
+/// of plausible mistakes are much farther (negative controls, asserted to be
+/// > 4× this away): ∇J itself (G = I) by 113%, a Fisher matrix without the
+/// d(s) weighting by 180%, one with E[ψ_σ²] = 1 instead of 2 by 45%.
+const INAC_REL_TOL: f64 = 0.02;
+/// Bound on each component's error in batch-means standard errors. With 20
+/// batches the standard error is itself known to ±16%, and the O(α_w) bias is
+/// below one standard error here; 6 keeps a deterministic run far from the
+/// edge while catching a single wrong component the norm above could hide.
+const INAC_Z_MAX: f64 = 6.0;
 
 struct InacRun {
     mean_w: Theta,
@@ -566,7 +611,12 @@ fn run_inac(theta: &Theta, ex: &Exact, lambda: f64, run: u32) -> InacRun {
     for step in 0..INAC_STEPS {
         let x = [s as u32];
         let pi = agent.policy(&x);
-        let a = pi.sample(gaussian::<f64>(DrawKey::new(SIM_SEED, run, step, Stream::Action)));
+        let a = pi.sample(gaussian::<f64>(DrawKey::new(
+            SIM_SEED,
+            run,
+            step,
+            Stream::Action,
+        )));
         let r = reward(s, a);
         let row = p_row(s, q(s, a));
         let u: f64 = uniform(DrawKey::new(SIM_SEED, run, step, Stream::Env));
@@ -579,8 +629,16 @@ fn run_inac(theta: &Theta, ex: &Exact, lambda: f64, run: u32) -> InacRun {
                 break;
             }
         }
-        let report = agent.update(&Transition { x: &x, a, r, x_next: Some(&[next as u32]) });
-        assert!(report.diverged.is_none(), "diverged at step {step}: {report:?}");
+        let report = agent.update(&Transition {
+            x: &x,
+            a,
+            r,
+            x_next: Some(&[next as u32]),
+        });
+        assert!(
+            report.diverged.is_none(),
+            "diverged at step {step}: {report:?}"
+        );
         if step >= half {
             let w = agent.weights();
             let b = ((step - half) as usize / batch_len).min(INAC_BATCHES - 1);
@@ -597,14 +655,23 @@ fn run_inac(theta: &Theta, ex: &Exact, lambda: f64, run: u32) -> InacRun {
         (&end.v, &end.u_mu, &end.u_sigma, end.r_bar),
         (&start.v, &start.u_mu, &start.u_sigma, start.r_bar)
     );
-    assert!(end.w_mu.iter().chain(&end.w_sigma).all(|w| w.is_finite()), "w = {end:?}");
+    assert!(
+        end.w_mu.iter().chain(&end.w_sigma).all(|w| w.is_finite()),
+        "w = {end:?}"
+    );
 
-    let batch_means: Vec<Theta> =
-        batch_sums.iter().map(|b| b.map(|x| x / batch_len as f64)).collect();
+    let batch_means: Vec<Theta> = batch_sums
+        .iter()
+        .map(|b| b.map(|x| x / batch_len as f64))
+        .collect();
     let nb = INAC_BATCHES as f64;
     let mean_w: Theta = std::array::from_fn(|i| batch_means.iter().map(|b| b[i]).sum::<f64>() / nb);
     let se: Theta = std::array::from_fn(|i| {
-        let var = batch_means.iter().map(|b| (b[i] - mean_w[i]).powi(2)).sum::<f64>() / (nb - 1.0);
+        let var = batch_means
+            .iter()
+            .map(|b| (b[i] - mean_w[i]).powi(2))
+            .sum::<f64>()
+            / (nb - 1.0);
         (var / nb).sqrt()
     });
     InacRun { mean_w, se }
@@ -616,34 +683,76 @@ fn check_inac_converges_to_natural_gradient(lambda: f64, run: u32) {
     let grad = pgt_gradient(&ex, &ex.v, Transitions::ActionDependent);
     // The exact gradient is the one the FD test validates; re-check it here.
     let fd = fd_gradient(&theta, Objective::AverageReward);
-    assert!(dist(&grad, &fd) <= FD_TOL * max_abs(&grad).max(1.0));
+    let fd_err = max_abs(&std::array::from_fn::<f64, NP, _>(|i| grad[i] - fd[i]));
+    assert!(
+        fd_err <= FD_TOL * max_abs(&grad).max(1.0),
+        "PGT vs FD: {fd_err:e}"
+    );
     let g = fisher(&ex);
     let natural = natural_gradient(&g, &grad);
 
     let InacRun { mean_w, se } = run_inac(&theta, &ex, lambda, run);
     let rel_err = dist(&mean_w, &natural) / norm(&natural);
     let rel_se = norm(&se) / norm(&natural);
-    let rel_vs_plain = dist(&mean_w, &grad) / norm(&grad);
-    println!("λ = {lambda}: J = {:.6}, d = {:.4?}, σ = {:.3?}", ex.j, ex.d, ex.pi.map(|g| g.sigma));
-    println!("  ∇J       = {grad:.4?} (|∇J| = {:.4})", norm(&grad));
-    println!("  G⁻¹∇J    = {natural:.4?}");
-    println!("  w̄ (INAC) = {mean_w:.4?}");
-    println!(
-        "  |w̄ − G⁻¹∇J|/|G⁻¹∇J| = {rel_err:.4} (tol {INAC_REL_TOL}), batch-means SE {rel_se:.4}; \
-         |w̄ − ∇J|/|∇J| = {rel_vs_plain:.3}"
+    let z_max = max_abs(&std::array::from_fn::<f64, NP, _>(|i| {
+        (mean_w[i] - natural[i]) / se[i]
+    }));
+    // Negative controls: the fixed points of plausible mistakes must all be
+    // far outside the bound, so passing it means INAC found G⁻¹∇J and nothing
+    // else.
+    let mut g_without_d = g.clone(); // Σ_s E[ψψᵀ], the d(s) weighting dropped
+    let mut g_half_sigma = g.clone(); // E[ψ_σ²] = 1 instead of 2
+    for s in 0..N {
+        for k in 0..NP {
+            for row in [s, N + s] {
+                g_without_d[(row, k)] /= ex.d[s];
+            }
+        }
+        g_half_sigma[(N + s, N + s)] /= 2.0;
+    }
+    let controls = [
+        ("∇J (G = I)", grad),
+        ("G without d(s)", natural_gradient(&g_without_d, &grad)),
+        ("G with E[ψ_σ²] = 1", natural_gradient(&g_half_sigma, &grad)),
+    ]
+    .map(|(name, wrong)| (name, dist(&mean_w, &wrong) / norm(&wrong)));
+
+    // One println, so the two tests' reports do not interleave.
+    let mut report = format!(
+        "INAC λ = {lambda}: J = {:.6}, d = {:.4?}, σ = {:.3?}\n  \
+         ∇J       = {grad:.4?} (|∇J| = {:.4})\n  \
+         G⁻¹∇J    = {natural:.4?}\n  \
+         w̄ (INAC) = {mean_w:.4?}\n  \
+         |w̄ − G⁻¹∇J|/|G⁻¹∇J| = {rel_err:.4} (tol {INAC_REL_TOL}), batch-means SE {rel_se:.4}, \
+         max_i |w̄_i − (G⁻¹∇J)_i|/SE_i = {z_max:.2} (tol {INAC_Z_MAX})",
+        ex.j,
+        ex.d,
+        ex.pi.map(|g| g.sigma),
+        norm(&grad),
     );
+    for (name, rel) in controls {
+        report += &format!("\n  negative control, {name}: |w̄ − w_wrong|/|w_wrong| = {rel:.3}");
+    }
+    println!("{report}");
+
     assert!(
         rel_se <= INAC_REL_TOL / 4.0,
         "the average is too noisy for the bound to mean anything: SE {rel_se}"
     );
-    assert!(rel_err <= INAC_REL_TOL, "w̄ {mean_w:?} vs G⁻¹∇J {natural:?}: {rel_err}");
-    let z_max = max_abs(&std::array::from_fn::<f64, NP, _>(|i| (mean_w[i] - natural[i]) / se[i]));
-    println!("  max_i |w̄_i − (G⁻¹∇J)_i| / SE_i = {z_max:.2}");
-    // Negative control: the plain gradient is not what w converges to.
     assert!(
-        rel_vs_plain > 4.0 * INAC_REL_TOL,
-        "w̄ is within {rel_vs_plain} of ∇J: the test cannot tell G from I"
+        rel_err <= INAC_REL_TOL,
+        "w̄ {mean_w:?} vs G⁻¹∇J {natural:?}: {rel_err}"
     );
+    assert!(
+        z_max <= INAC_Z_MAX,
+        "w̄ {mean_w:?} vs G⁻¹∇J {natural:?}, SE {se:?}"
+    );
+    for (name, rel) in controls {
+        assert!(
+            rel > 4.0 * INAC_REL_TOL,
+            "w̄ is within {rel} of the fixed point with {name}: the test cannot tell them apart"
+        );
+    }
 }
 
 #[test]
