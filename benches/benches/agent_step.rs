@@ -33,11 +33,20 @@ fn config<R: Real>(algorithm: Algorithm, threshold: f64) -> AgentConfig<R> {
 fn transitions<R: Real>(n: usize) -> Vec<(Vec<u32>, R, R, Vec<u32>)> {
     let tiles: TileCoder<R> = Task::Pendulum.tile_coder();
     let mut env = Task::Pendulum.environment::<R>();
-    let ctx = acrl_envs::StepContext { seed: 0, run: 0, step: 0 };
+    let ctx = acrl_envs::StepContext {
+        seed: 0,
+        run: 0,
+        step: 0,
+    };
     let mut x = tiles.active(env.observation());
     (0..n)
         .map(|t| {
-            let z = gaussian::<R>(DrawKey { seed: 1, run: 0, step: t as u32, stream: Stream::Action as u32 });
+            let z = gaussian::<R>(DrawKey {
+                seed: 1,
+                run: 0,
+                step: t as u32,
+                stream: Stream::Action as u32,
+            });
             let out = env.step(z, ctx);
             let x_next = tiles.active(env.observation());
             let step = (x.clone(), z, out.reward, x_next.clone());
@@ -52,14 +61,26 @@ fn bench_step<R: Real>(c: &mut Criterion) {
     let mut group = c.benchmark_group(format!("pendulum_step_{}", R::NAME));
     for threshold in [0.0, 1e-8] {
         for algorithm in Algorithm::ALL {
-            let id = BenchmarkId::new(algorithm.name(), if threshold > 0.0 { "threshold-1e-8" } else { "dense" });
+            let id = BenchmarkId::new(
+                algorithm.name(),
+                if threshold > 0.0 {
+                    "threshold-1e-8"
+                } else {
+                    "dense"
+                },
+            );
             group.bench_function(id, |b| {
                 let mut agent = Agent::new(config::<R>(algorithm, threshold)).unwrap();
                 let mut i = 0;
                 b.iter(|| {
                     let (x, a, r, x_next) = &data[i % data.len()];
                     i += 1;
-                    black_box(agent.update(&Transition { x, a: *a, r: *r, x_next: Some(x_next) }))
+                    black_box(agent.update(&Transition {
+                        x,
+                        a: *a,
+                        r: *r,
+                        x_next: Some(x_next),
+                    }))
                 });
             });
         }

@@ -72,6 +72,9 @@ pub(crate) fn expect_len<R>(obs: &[R], n: usize, env: &str) -> Result<(), String
     if obs.len() == n {
         Ok(())
     } else {
-        Err(format!("{env}: observation has {} entries, expected {n}", obs.len()))
+        Err(format!(
+            "{env}: observation has {} entries, expected {n}",
+            obs.len()
+        ))
     }
 }

@@ -60,7 +60,12 @@ impl<R: Real> MountainCar<R> {
 
     /// A car whose episodes are cut after `max_steps` steps.
     pub fn new(max_steps: u32, time_limit: TimeLimit) -> Self {
-        Self { state: Self::start(), max_steps, time_limit, episode_steps: 0 }
+        Self {
+            state: Self::start(),
+            max_steps,
+            time_limit,
+            episode_steps: 0,
+        }
     }
 
     /// Position and velocity.
@@ -96,7 +101,10 @@ impl<R: Real> Environment<R> for MountainCar<R> {
         &self.state
     }
     fn observation_ranges(&self) -> Vec<(R, R)> {
-        vec![(R::from_f64(-1.2), R::from_f64(0.6)), (R::from_f64(-0.07), R::from_f64(0.07))]
+        vec![
+            (R::from_f64(-1.2), R::from_f64(0.6)),
+            (R::from_f64(-0.07), R::from_f64(0.07)),
+        ]
     }
     fn action_range(&self) -> (R, R) {
         (-R::ONE, R::ONE)

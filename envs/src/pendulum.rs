@@ -62,7 +62,11 @@ impl<R: Real> Pendulum<R> {
     /// A pendulum re-initialised every `reset_period` steps (`None`: never,
     /// RLPark's plain `SwingPendulum(null)`).
     pub fn new(reset_period: Option<u64>) -> Self {
-        Self { state: Self::start(), reset_period, steps: 0 }
+        Self {
+            state: Self::start(),
+            reset_period,
+            steps: 0,
+        }
     }
 
     /// θ and ω.
@@ -121,8 +125,16 @@ impl<R: Real> Environment<R> for Pendulum<R> {
     fn step(&mut self, a: R, _ctx: StepContext) -> StepOutcome<R> {
         let reinit = self.reset_period.is_some_and(|p| self.steps % p == 0);
         self.steps += 1;
-        self.state = if reinit { Self::start() } else { Self::dynamics(self.state, a) };
-        StepOutcome { reward: self.state[0].cos(), terminal: false, truncated: false }
+        self.state = if reinit {
+            Self::start()
+        } else {
+            Self::dynamics(self.state, a)
+        };
+        StepOutcome {
+            reward: self.state[0].cos(),
+            terminal: false,
+            truncated: false,
+        }
     }
     fn set_observation(&mut self, obs: &[R]) -> Result<(), String> {
         expect_len(obs, 2, "pendulum")?;

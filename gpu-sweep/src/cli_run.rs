@@ -2,7 +2,6 @@
 //! (CSV, PNG, SVG) and `run.json`, print a summary.
 
 use std::fmt::Write as _;
-use std::path::Path;
 
 use acrl_reference::Real;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -48,7 +47,8 @@ fn execute<R: Real>(plan: &RunPlan) -> Result<(), CliError> {
     let out = OutputDir::create(&plan.out, RUN_JSON)?;
 
     let bar = progress_bar(plan);
-    let result = experiment::run_with_progress(&spec, &mut |t| bar.set_position(t))
+    let implementation = plan.implementation.into();
+    let result = experiment::run_with_progress(&spec, implementation, &mut |t| bar.set_position(t))
         .map_err(|e| CliError::Usage(e.to_string()))?;
     bar.finish_and_clear();
 
@@ -66,21 +66,32 @@ fn progress_bar(plan: &RunPlan) -> ProgressBar {
     match plan.length {
         Length::Steps(n) => {
             let style = ProgressStyle::with_template(
-                "{msg} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} steps · {per_sec} · ETA {eta}",
+                "{msg} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} steps · {rate} · ETA {eta}",
             )
-            .expect("a valid template");
+            .expect("a valid template")
+            .with_key("rate", rate);
             ProgressBar::new(n).with_style(style).with_message(what)
         }
         Length::Episodes(n) => {
             let style = ProgressStyle::with_template(
-                "{spinner} {msg} [{elapsed_precise}] {human_pos} steps · {per_sec}",
+                "{spinner} {msg} [{elapsed_precise}] {human_pos} steps · {rate}",
             )
-            .expect("a valid template");
+            .expect("a valid template")
+            .with_key("rate", rate);
             ProgressBar::new_spinner()
                 .with_style(style)
                 .with_message(format!("{what}, {n} episodes"))
         }
     }
+}
+
+/// Steps per second, rounded: `12,345 steps/s`.
+fn rate(state: &indicatif::ProgressState, w: &mut dyn std::fmt::Write) {
+    let _ = write!(
+        w,
+        "{} steps/s",
+        indicatif::HumanCount(state.per_sec() as u64)
+    );
 }
 
 fn write_outputs(
@@ -96,6 +107,11 @@ fn write_outputs(
         title: title(plan),
         caption: caption(plan, result),
         curve,
+        x_max: match plan.length {
+            Length::Steps(n) if plan.task == Task::Pendulum => n as f64,
+            Length::Episodes(n) => n as f64,
+            Length::Steps(_) => result.episodes.len() as f64,
+        },
         divergence: result.diverged.map(|d| {
             let x = match plan.task {
                 Task::MountainCar => (result.episodes.len() + 1) as f64,
@@ -106,10 +122,15 @@ fn write_outputs(
     };
     let png = out.staging_path(CURVE_PNG);
     plot::write_png(&png, &spec).map_err(|e| CliError::io("cannot write", &png, e))?;
-    let svg = plot::svg(&spec).map_err(|e| CliError::io("cannot draw", &out.path().join(CURVE_SVG), e))?;
+    let svg_path = out.path().join(CURVE_SVG);
+    let svg = plot::svg(&spec).map_err(|e| CliError::io("cannot draw", &svg_path, e))?;
     out.stage(CURVE_SVG, svg.as_bytes())?;
 
-    let files = FilesRecord { curve_csv: CURVE_CSV, curve_png: CURVE_PNG, curve_svg: CURVE_SVG };
+    let files = FilesRecord {
+        curve_csv: CURVE_CSV,
+        curve_png: CURVE_PNG,
+        curve_svg: CURVE_SVG,
+    };
     let record = RunRecord::new(plan, applied, result, curve, files);
     let mut json = serde_json::to_string_pretty(&record).expect("run.json serialises");
     json.push('\n');
@@ -204,11 +225,7 @@ fn summary(plan: &RunPlan, result: &RunResult, curve: &Curve) -> String {
     let _ = writeln!(
         s,
         "wrote {CURVE_CSV}, {CURVE_PNG}, {CURVE_SVG}, {RUN_JSON} in {}",
-        display_dir(&plan.out)
+        plan.out.display()
     );
     s
-}
-
-fn display_dir(p: &Path) -> String {
-    p.display().to_string()
 }

@@ -30,7 +30,10 @@ impl Curve {
     /// The curve of `result`: per bin when `bin_steps` is given, else per episode.
     pub fn from_result(result: &RunResult, bin_steps: Option<u64>) -> Self {
         match bin_steps {
-            Some(bin_steps) => Self::Bins { bin_steps, means: result.reward_bins.clone() },
+            Some(bin_steps) => Self::Bins {
+                bin_steps,
+                means: result.reward_bins.clone(),
+            },
             None => Self::Episodes(result.episodes.clone()),
         }
     }
@@ -133,9 +136,19 @@ mod tests {
 
     #[test]
     fn csv_rows() {
-        let c = Curve::Bins { bin_steps: 10, means: vec![0.5, -0.25] };
-        assert_eq!(c.to_csv(), "bin,end_step,mean_reward\n1,10,0.5\n2,20,-0.25\n");
-        let e = Episode { total_reward: -120.0, steps: 120, reached_terminal: true };
+        let c = Curve::Bins {
+            bin_steps: 10,
+            means: vec![0.5, -0.25],
+        };
+        assert_eq!(
+            c.to_csv(),
+            "bin,end_step,mean_reward\n1,10,0.5\n2,20,-0.25\n"
+        );
+        let e = Episode {
+            total_reward: -120.0,
+            steps: 120,
+            reached_terminal: true,
+        };
         let c = Curve::Episodes(vec![e]);
         assert_eq!(
             c.to_csv(),

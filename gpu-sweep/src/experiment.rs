@@ -17,8 +17,11 @@
 //! agent refuses because of divergence.
 
 use acrl_envs::{Environment, MountainCar, Pendulum, StepContext};
-use acrl_reference::agent::{Agent, AgentConfig, ConfigError, DivergenceCause, Transition};
+use acrl_reference::agent::{
+    Agent, AgentConfig, ConfigError, DivergenceCause, Learner, Transition,
+};
 use acrl_reference::algorithm::Setting;
+use acrl_reference::fast::FastAgent;
 use acrl_reference::rng::{DrawKey, Stream, gaussian};
 use acrl_reference::{Real, TileCoder};
 
@@ -157,7 +160,10 @@ impl PartialEq for RunResult {
     fn eq(&self, other: &Self) -> bool {
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         let episode = |e: &Episode| (e.total_reward.to_bits(), e.steps, e.reached_terminal);
-        self.episodes.iter().map(episode).eq(other.episodes.iter().map(episode))
+        self.episodes
+            .iter()
+            .map(episode)
+            .eq(other.episodes.iter().map(episode))
             && bits(&self.reward_bins) == bits(&other.reward_bins)
             && self.steps == other.steps
             && self.diverged == other.diverged
@@ -166,14 +172,36 @@ impl PartialEq for RunResult {
     }
 }
 
-/// Checks that `spec` can run, then runs it.
-pub fn run<R: Real>(spec: &RunSpec<R>) -> Result<RunResult, ConfigError> {
-    run_with_progress(spec, &mut |_| {})
+/// Which implementation of the update a run uses; both give the same bits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Implementation {
+    /// [`acrl_reference::agent::Agent`], the readable definition.
+    Reference,
+    /// [`acrl_reference::fast::FastAgent`], fused dense passes or sparse traces.
+    Fast,
 }
 
-/// [`run`], calling `progress(steps_done)` every 4,096 steps and at the end.
+/// Checks that `spec` can run, then runs it (with the fast implementation).
+pub fn run<R: Real>(spec: &RunSpec<R>) -> Result<RunResult, ConfigError> {
+    run_with_progress(spec, Implementation::Fast, &mut |_| {})
+}
+
+/// [`run`] with a chosen implementation, calling `progress(steps_done)` every
+/// 4,096 steps and at the end.
 pub fn run_with_progress<R: Real>(
     spec: &RunSpec<R>,
+    implementation: Implementation,
+    progress: &mut dyn FnMut(u64),
+) -> Result<RunResult, ConfigError> {
+    match implementation {
+        Implementation::Reference => run_learner(spec, Agent::new(spec.agent)?, progress),
+        Implementation::Fast => run_learner(spec, FastAgent::new(spec.agent)?, progress),
+    }
+}
+
+fn run_learner<R: Real>(
+    spec: &RunSpec<R>,
+    mut agent: impl Learner<R>,
     progress: &mut dyn FnMut(u64),
 ) -> Result<RunResult, ConfigError> {
     let tiles = spec.task.tile_coder::<R>();
@@ -188,7 +216,6 @@ pub fn run_with_progress<R: Real>(
             ),
         });
     }
-    let mut agent = Agent::new(spec.agent)?;
     let mut env = spec.task.environment::<R>();
     let starting_state = spec.agent.setting == Setting::StartingState;
     let bin = spec.recording.bin_steps.max(1);
@@ -218,9 +245,18 @@ pub fn run_with_progress<R: Real>(
             break;
         }
         let pi = agent.policy(&x);
-        let key = DrawKey { seed: spec.seed, run: spec.run, step: t as u32, stream: Stream::Action as u32 };
+        let key = DrawKey {
+            seed: spec.seed,
+            run: spec.run,
+            step: t as u32,
+            stream: Stream::Action as u32,
+        };
         let a = pi.sample(gaussian::<R>(key));
-        let ctx = StepContext { seed: spec.seed, run: spec.run, step: t as u32 };
+        let ctx = StepContext {
+            seed: spec.seed,
+            run: spec.run,
+            step: t as u32,
+        };
         let outcome = env.step(a, ctx);
         if !outcome.terminal {
             tiles.active_into(env.observation(), &mut x_next);
@@ -240,7 +276,8 @@ pub fn run_with_progress<R: Real>(
         episode_steps += 1;
         bin_reward += outcome.reward;
         if t % bin == 0 {
-            out.reward_bins.push((bin_reward / R::from_f64(bin as f64)).to_f64());
+            out.reward_bins
+                .push((bin_reward / R::from_f64(bin as f64)).to_f64());
             bin_reward = R::ZERO;
         }
         if outcome.terminal || outcome.truncated {

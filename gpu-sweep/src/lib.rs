@@ -5,10 +5,10 @@
 
 #![warn(missing_docs)]
 
-pub mod experiment;
 pub mod cli_error;
 pub mod cli_run;
 pub mod curve;
+pub mod experiment;
 pub mod output_dir;
 pub mod plot;
 pub mod run_args;

@@ -30,6 +30,9 @@ pub struct PlotSpec<'a> {
     pub caption: String,
     /// The curve.
     pub curve: &'a Curve,
+    /// The right end of the x axis (the run's planned length in episodes or
+    /// steps), extended to fit the curve.
+    pub x_max: f64,
     /// Where the run diverged, in the curve's x units (episode number or time
     /// step), with a short label.
     pub divergence: Option<(f64, String)>,
@@ -65,7 +68,10 @@ pub fn svg(spec: &PlotSpec<'_>) -> Result<String, String> {
     Ok(out)
 }
 
-fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, spec: &PlotSpec<'_>) -> Result<(), String> {
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    spec: &PlotSpec<'_>,
+) -> Result<(), String> {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(err)?;
     let area = root.titled(&spec.title, (FONT, 24)).map_err(err)?;
@@ -77,19 +83,29 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, spec: &PlotSpec<'_>) 
 
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
-fn draw_episodes<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, spec: &PlotSpec<'_>) -> DrawResult<DB> {
+fn draw_episodes<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    spec: &PlotSpec<'_>,
+) -> DrawResult<DB> {
     let steps = spec.curve.values();
     let smooth = smoothed(&steps, EPISODE_WINDOW);
     let div_x = spec.divergence.as_ref().map(|d| d.0);
     let n = steps.len() as f64;
-    let x_max = n.max(div_x.unwrap_or(0.0)).max(2.0);
+    let x_max = n.max(div_x.unwrap_or(0.0)).max(spec.x_max).max(2.0);
     let lo = steps.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = steps.iter().copied().fold(0.0, f64::max);
-    let (y_lo, y_hi) = if steps.is_empty() { (1.0, 10_000.0) } else { ((lo / 1.5).max(1.0), hi * 1.5) };
+    // The log axis labels powers of ten from the first one above its start
+    // (plotters' rule), so start at a power of ten.
+    let (y_lo, y_hi) = if steps.is_empty() {
+        (1.0, 10_000.0)
+    } else {
+        (10f64.powf(lo.max(1.0).log10().floor()), hi * 1.5)
+    };
 
     let mut chart = ChartBuilder::on(area)
         .caption(&spec.caption, (FONT, 15))
         .margin(14)
+        .margin_right(40)
         .x_label_area_size(45)
         .y_label_area_size(70)
         .build_cartesian_2d(1.0..x_max, (y_lo..y_hi).log_scale())?;
@@ -97,13 +113,18 @@ fn draw_episodes<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, spec: &PlotS
         .configure_mesh()
         .x_desc("episode")
         .y_desc("steps per episode (log scale)")
+        .y_labels(20)
+        .max_light_lines(2)
         .x_label_formatter(&|x| format!("{x:.0}"))
         .y_label_formatter(&|y| format!("{y:.0}"))
         .label_style((FONT, 14))
         .draw()?;
     let xs = (1..=steps.len()).map(|i| i as f64);
     chart
-        .draw_series(LineSeries::new(xs.clone().zip(steps.iter().copied()), BLUE_LINE.mix(0.3)))?
+        .draw_series(LineSeries::new(
+            xs.clone().zip(steps.iter().copied()),
+            BLUE_LINE.mix(0.3),
+        ))?
         .label("each episode")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE_LINE.mix(0.3)));
     chart
@@ -126,7 +147,7 @@ fn draw_episodes<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, spec: &PlotS
             (FONT, 20),
         )))?;
     }
-    legend(&mut chart)
+    legend(&mut chart, SeriesLabelPosition::UpperRight)
 }
 
 fn draw_bins<DB: DrawingBackend>(
@@ -136,7 +157,10 @@ fn draw_bins<DB: DrawingBackend>(
     means: &[f64],
 ) -> DrawResult<DB> {
     let div_x = spec.divergence.as_ref().map(|d| d.0);
-    let x_max = ((means.len() as u64 * bin_steps) as f64).max(div_x.unwrap_or(0.0)).max(bin_steps as f64);
+    let x_max = ((means.len() as u64 * bin_steps) as f64)
+        .max(div_x.unwrap_or(0.0))
+        .max(spec.x_max)
+        .max(bin_steps as f64);
     let lo = means.iter().copied().fold(-1.0, f64::min);
     let hi = means.iter().copied().fold(1.0, f64::max);
     let (y_lo, y_hi) = (lo - 0.05, hi + 0.05);
@@ -144,6 +168,7 @@ fn draw_bins<DB: DrawingBackend>(
     let mut chart = ChartBuilder::on(area)
         .caption(&spec.caption, (FONT, 15))
         .margin(14)
+        .margin_right(40)
         .x_label_area_size(45)
         .y_label_area_size(70)
         .build_cartesian_2d(0.0..x_max, y_lo..y_hi)?;
@@ -152,16 +177,27 @@ fn draw_bins<DB: DrawingBackend>(
         .x_desc("time step")
         .y_desc(format!("mean reward per step (bins of {bin_steps} steps)"))
         .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_label_formatter(&|y| format!("{:.1}", if y.abs() < 1e-9 { 0.0 } else { *y }))
         .label_style((FONT, 14))
         .draw()?;
-    let points: Vec<(f64, f64)> =
-        means.iter().enumerate().map(|(i, &m)| (((i as u64 + 1) * bin_steps) as f64, m)).collect();
+    let points: Vec<(f64, f64)> = means
+        .iter()
+        .enumerate()
+        .map(|(i, &m)| (((i as u64 + 1) * bin_steps) as f64, m))
+        .collect();
     chart
-        .draw_series(LineSeries::new(points.iter().copied(), BLUE_LINE.stroke_width(2)))?
+        .draw_series(LineSeries::new(
+            points.iter().copied(),
+            BLUE_LINE.stroke_width(2),
+        ))?
         .label(format!("mean reward over each {bin_steps} steps"))
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE_LINE.stroke_width(2)));
     if points.len() <= 200 {
-        chart.draw_series(points.iter().map(|&p| Circle::new(p, 3, BLUE_LINE.mix(0.5).filled())))?;
+        chart.draw_series(
+            points
+                .iter()
+                .map(|&p| Circle::new(p, 3, BLUE_LINE.mix(0.5).filled())),
+        )?;
     }
     if let Some((x, label)) = &spec.divergence {
         chart
@@ -179,15 +215,16 @@ fn draw_bins<DB: DrawingBackend>(
             (FONT, 20),
         )))?;
     }
-    legend(&mut chart)
+    legend(&mut chart, SeriesLabelPosition::LowerRight)
 }
 
 fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
 ) -> DrawResult<DB> {
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(position)
         .label_font((FONT, 14))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK.mix(0.4))

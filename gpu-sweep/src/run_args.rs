@@ -10,29 +10,48 @@ use acrl_reference::{Algorithm, PolicyParams, Real, Setting, SigmaScaling};
 use clap::{Args, ValueEnum};
 
 use crate::cli_error::CliError;
-use crate::experiment::{Length, Recording, Task};
+use crate::experiment::{Implementation, Length, Recording, Task};
 
 /// Default step-size factors (each is divided by the number of active
-/// features, 11) and trace decay, per task.
+/// features, 11), trace decay and lengths, per task.
 ///
-/// Chosen by a quick experiment (seed 1, run 0, f32, τ = 4, γ = 1, the paper's
-/// policy), see the crate's report of that experiment in `cli_run`'s tests:
-/// - pendulum, AC-S, 200,000 steps: factors α_v ∈ {0.1, 0.5, 1}, α_u ∈ {0.01,
-///   0.05, 0.1, 0.5}, α_r ∈ {0.001, 0.01}; the defaults below gave the best
-///   final 10,000-step mean reward among those tried, see [`DEFAULTS_NOTE`].
-/// - mountain car, AC, 100 episodes: factors α_v ∈ {0.1, 0.5, 1}, α_u ∈ {0.01,
-///   0.05, 0.1, 0.5}; α_r = 0 (starting-state setting).
+/// How the step-size factors were chosen: a quick experiment with this
+/// command (f32, τ = 4 unless said, γ = 1, the paper's policy; "final" is the
+/// last point of the curve, "mean" the curve's mean; seeds 1–3):
+/// - pendulum, AC-S, 100,000 steps, α_v ∈ {0.1, 0.5, 1} × α_u ∈ {0.001,
+///   0.005, 0.01, 0.05} × α_r ∈ {0.001, 0.01}, seeds 1–2: α_u ≥ 0.01 or
+///   α_v = 1 diverged in most runs; α_u = 0.005 with α_r = 0.001 was best
+///   (final 0.42–0.52). Then 200,000 steps, α_u = 0.005, α_r = 0.001, τ ∈ {2,
+///   4, 8}, seeds 1–3: α_v = 0.1, τ = 4 gave final 0.93 / 0.62 / 0.64, mean
+///   0.53 / 0.42 / 0.43, no divergence (α_v = 0.5: final 0.47 / 0.52 / 0.42;
+///   τ = 8 diverged in 2 of 3 seeds with either α_v). Reward is cos θ, so
+///   −1 is hanging down and 1 upright; with α_u = 0 the mean is −0.92.
+/// - mountain car, AC, 50 episodes, α_v ∈ {0.1, 0.5, 1} × α_u ∈ {0.001, 0.01,
+///   0.05, 0.1, 0.5}, seeds 1–2: every α_u ≥ 0.01 diverged; α_u = 0.001
+///   learnt. Then 100 episodes, α_v ∈ {0.1, 0.5} × α_u ∈ {0.0005, 0.001,
+///   0.005} × τ ∈ {4, 8}, seeds 1–3: α_v = 0.1, α_u = 0.001 learnt with both
+///   τ (τ = 4: last-10-episode mean 136 / 178 / 180 steps, from 5,000 at the
+///   start; τ = 8: 129 / 162 / 151); α_v = 0.5 was faster at τ = 4 (120 / 120
+///   / 125) but failed at τ = 8, so the default is the robust α_v = 0.1,
+///   which is also the paper's rule of thumb (Section VII: α_v ≈ 10% of
+///   1/‖x‖²-scale, i.e. factor 0.1). AC-S with these defaults also learns
+///   (166 / 165).
+/// - α_r: the paper's Section VII advice ("low, e.g. 0.001"); 0.01 was worse
+///   on the pendulum. Mountain car is starting-state, so α_r = 0.
+///
+/// INAC and INAC-S need other step sizes (with these defaults INAC diverges
+/// on both tasks and INAC-S learns little): pass them explicitly.
 pub mod defaults {
     /// Pendulum: α_v factor.
-    pub const PENDULUM_ALPHA_V: f64 = 0.5;
+    pub const PENDULUM_ALPHA_V: f64 = 0.1;
     /// Pendulum: α_u factor.
-    pub const PENDULUM_ALPHA_U: f64 = 0.1;
+    pub const PENDULUM_ALPHA_U: f64 = 0.005;
     /// Pendulum: α_r factor.
-    pub const PENDULUM_ALPHA_R: f64 = 0.01;
+    pub const PENDULUM_ALPHA_R: f64 = 0.001;
     /// Mountain car: α_v factor.
-    pub const MOUNTAIN_CAR_ALPHA_V: f64 = 0.5;
+    pub const MOUNTAIN_CAR_ALPHA_V: f64 = 0.1;
     /// Mountain car: α_u factor.
-    pub const MOUNTAIN_CAR_ALPHA_U: f64 = 0.1;
+    pub const MOUNTAIN_CAR_ALPHA_U: f64 = 0.001;
     /// Mountain car: α_r factor (0: the starting-state setting has no r̄).
     pub const MOUNTAIN_CAR_ALPHA_R: f64 = 0.0;
     /// τ = 1/(1 − λ), both tasks.
@@ -44,9 +63,6 @@ pub mod defaults {
     /// Mountain car: episodes per run.
     pub const MOUNTAIN_CAR_EPISODES: u64 = 100;
 }
-
-/// How the step-size defaults were chosen (shown in `acrl run --help`).
-pub const DEFAULTS_NOTE: &str = "";
 
 /// The longest episode (mountain car's 5,000-step limit), used to bound
 /// `--episodes` so that the generator's 32-bit step counter cannot wrap.
@@ -160,6 +176,34 @@ impl Precision {
     }
 }
 
+/// `--implementation`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ImplementationArg {
+    /// The optimised update (same bits as the reference).
+    Fast,
+    /// The readable reference update.
+    Reference,
+}
+
+impl ImplementationArg {
+    /// `"fast"` or `"reference"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Fast => "fast",
+            Self::Reference => "reference",
+        }
+    }
+}
+
+impl From<ImplementationArg> for Implementation {
+    fn from(i: ImplementationArg) -> Self {
+        match i {
+            ImplementationArg::Fast => Implementation::Fast,
+            ImplementationArg::Reference => Implementation::Reference,
+        }
+    }
+}
+
 /// The flags of `acrl run`.
 #[derive(Args, Clone, Debug)]
 #[command(
@@ -169,7 +213,7 @@ impl Precision {
         receives curve.csv, curve.png, curve.svg and run.json.\n\n\
         Step sizes are given as factors and divided by the tile coder's number of \
         active features (ten tilings + the constant feature = 11), as the paper does: \
-        --alpha-v 0.5 applies α_v = 0.5/11.\n\n\
+        --alpha-v 0.1 applies α_v = 0.1/11.\n\n\
         Files are written under temporary names (*.partial.*) and renamed when \
         complete, run.json last: a directory with run.json holds a complete run, \
         one without it does not.\n\n\
@@ -185,25 +229,30 @@ pub struct RunArgs {
     #[arg(long, value_enum, default_value_t = AlgorithmArg::AcS, ignore_case = true)]
     pub algorithm: AlgorithmArg,
 
-    /// Critic step-size factor: α_v = FACTOR/11 [default: 0.5 on both tasks].
+    /// Critic step-size factor: α_v = FACTOR/11 [default: 0.1]
     #[arg(long, value_name = "FACTOR", allow_negative_numbers = true)]
     pub alpha_v: Option<f64>,
 
-    /// Actor step-size factor: α_u = FACTOR/11 [default: 0.1 on both tasks].
+    /// Actor step-size factor: α_u = FACTOR/11 [default: pendulum 0.005, mountain car 0.001]
     #[arg(long, value_name = "FACTOR", allow_negative_numbers = true)]
     pub alpha_u: Option<f64>,
 
     /// Average-reward step-size factor: α_r = FACTOR/11; only the
-    /// average-reward setting uses r̄ [default: pendulum 0.01, mountain car 0].
+    /// average-reward setting uses r̄ [default: pendulum 0.001, mountain car 0]
     #[arg(long, value_name = "FACTOR", allow_negative_numbers = true)]
     pub alpha_r: Option<f64>,
 
-    /// INAC's natural-gradient step-size factor: α_w = FACTOR/11 [default: the α_v factor].
+    /// INAC's natural-gradient step-size factor: α_w = FACTOR/11 [default: the α_v factor]
     #[arg(long, value_name = "FACTOR", allow_negative_numbers = true)]
     pub alpha_w: Option<f64>,
 
-    /// Trace decay as the paper's τ = 1/(1 − λ), τ ≥ 1 (1: no traces) [default: 4].
-    #[arg(long, value_name = "T", allow_negative_numbers = true, conflicts_with = "lambda")]
+    /// Trace decay as the paper's τ = 1/(1 − λ), τ ≥ 1 (1: no traces) [default: 4]
+    #[arg(
+        long,
+        value_name = "T",
+        allow_negative_numbers = true,
+        conflicts_with = "lambda"
+    )]
     pub tau: Option<f64>,
 
     /// Trace decay λ ∈ [0, 1] (instead of --tau).
@@ -250,32 +299,36 @@ pub struct RunArgs {
     pub rlpark: bool,
 
     /// Run this many time steps [default: pendulum 200000].
-    #[arg(long, conflicts_with = "episodes")]
+    #[arg(long, conflicts_with = "episodes", allow_negative_numbers = true)]
     pub steps: Option<u64>,
 
     /// Run this many episodes (mountain car only; the pendulum is continuing)
     /// [default: mountain car 100].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub episodes: Option<u64>,
 
     /// Pendulum only: steps per point of the learning curve (mean reward per
     /// bin); must divide --steps [default: 10000, the paper's smoothing].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub bin: Option<u64>,
 
     /// The seed (first key word of the random-number generator).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     pub seed: u32,
 
     /// The run number (second key word of the generator).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub run: u32,
 
     /// Arithmetic.
     #[arg(long, value_enum, default_value_t = Precision::F32)]
     pub precision: Precision,
 
-    /// Output directory [default: runs/<task>-<algorithm>-<seed>-<run>].
+    /// Which implementation of the agent's update runs (both give the same bits).
+    #[arg(long, value_enum, default_value_t = ImplementationArg::Fast)]
+    pub implementation: ImplementationArg,
+
+    /// Output directory [default: runs/TASK-ALGORITHM-SEED-RUN, e.g. runs/pendulum-AC-S-1-0].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
 
@@ -341,6 +394,8 @@ pub struct RunPlan {
     pub run: u32,
     /// Arithmetic.
     pub precision: Precision,
+    /// Which update implementation.
+    pub implementation: ImplementationArg,
     /// Output directory.
     pub out: PathBuf,
     /// Whether to show the progress bar.
@@ -351,7 +406,10 @@ fn nonneg(flag: &str, x: f64) -> Result<f64, CliError> {
     if x.is_finite() && x >= 0.0 {
         Ok(x)
     } else {
-        Err(CliError::flag(flag, format!("must be finite and ≥ 0, got {x}")))
+        Err(CliError::flag(
+            flag,
+            format!("must be finite and ≥ 0, got {x}"),
+        ))
     }
 }
 
@@ -387,7 +445,10 @@ impl RunArgs {
         };
         let step = |flag: &str, given: Option<f64>, default: f64| -> Result<StepSize, CliError> {
             let factor = nonneg(flag, given.unwrap_or(default))?;
-            Ok(StepSize { factor, applied: factor / divisor })
+            Ok(StepSize {
+                factor,
+                applied: factor / divisor,
+            })
         };
         let alpha_v = step("--alpha-v", self.alpha_v, dv)?;
         let alpha_u = step("--alpha-u", self.alpha_u, du)?;
@@ -405,7 +466,10 @@ impl RunArgs {
             (None, t) => {
                 let t = t.unwrap_or(defaults::TAU);
                 if !(t.is_finite() && t >= 1.0) {
-                    return Err(CliError::flag("--tau", format!("must be finite and ≥ 1, got {t}")));
+                    return Err(CliError::flag(
+                        "--tau",
+                        format!("must be finite and ≥ 1, got {t}"),
+                    ));
                 }
                 (1.0 - 1.0 / t, t)
             }
@@ -418,12 +482,21 @@ impl RunArgs {
                 format!("must be finite and > 0, got {}", self.sigma0),
             ));
         }
-        let preset = if self.rlpark { PolicyParams::<f64>::rlpark() } else { PolicyParams::paper() };
-        let sigma_epsilon =
-            nonneg("--sigma-epsilon", self.sigma_epsilon.unwrap_or(preset.sigma_epsilon))?;
+        let preset = if self.rlpark {
+            PolicyParams::<f64>::rlpark()
+        } else {
+            PolicyParams::paper()
+        };
+        let sigma_epsilon = nonneg(
+            "--sigma-epsilon",
+            self.sigma_epsilon.unwrap_or(preset.sigma_epsilon),
+        )?;
         let sigma_min = nonneg("--sigma-min", self.sigma_min)?;
         if !self.mu0.is_finite() {
-            return Err(CliError::flag("--mu0", format!("must be finite, got {}", self.mu0)));
+            return Err(CliError::flag(
+                "--mu0",
+                format!("must be finite, got {}", self.mu0),
+            ));
         }
         let policy = PolicyParams {
             mean_offset: self.mu0,
@@ -432,8 +505,10 @@ impl RunArgs {
             sigma_min,
         };
         let default_threshold = if self.rlpark { 1e-8 } else { 0.0 };
-        let trace_threshold =
-            nonneg("--trace-threshold", self.trace_threshold.unwrap_or(default_threshold))?;
+        let trace_threshold = nonneg(
+            "--trace-threshold",
+            self.trace_threshold.unwrap_or(default_threshold),
+        )?;
 
         let (length, bin_steps) = self.length(task)?;
 
@@ -475,6 +550,7 @@ impl RunArgs {
             seed: self.seed,
             run: self.run,
             precision: self.precision,
+            implementation: self.implementation,
             out,
             progress: !self.no_progress,
         };
@@ -496,7 +572,9 @@ impl RunArgs {
                 if n == 0 || n > max_steps {
                     return Err(CliError::flag(
                         "--steps",
-                        format!("must be in 1..={max_steps} (the generator's step key is 32 bits), got {n}"),
+                        format!(
+                            "must be in 1..={max_steps} (the generator's step key is 32 bits), got {n}"
+                        ),
                     ));
                 }
                 Length::Steps(n)
@@ -512,7 +590,9 @@ impl RunArgs {
                 if n == 0 || n > max {
                     return Err(CliError::flag(
                         "--episodes",
-                        format!("must be in 1..={max} (the generator's step key is 32 bits), got {n}"),
+                        format!(
+                            "must be in 1..={max} (the generator's step key is 32 bits), got {n}"
+                        ),
                     ));
                 }
                 Length::Episodes(n)
@@ -532,12 +612,18 @@ impl RunArgs {
             (Task::MountainCar, None) => None,
             (Task::Pendulum, given) => {
                 let bin = given.unwrap_or(defaults::PENDULUM_BIN);
-                let Length::Steps(steps) = length else { unreachable!("pendulum runs steps") };
+                let Length::Steps(steps) = length else {
+                    unreachable!("pendulum runs steps")
+                };
                 if bin == 0 {
                     return Err(CliError::flag("--bin", "must be at least 1, got 0"));
                 }
                 if steps % bin != 0 {
-                    let which = if given.is_some() { "" } else { " (the default)" };
+                    let which = if given.is_some() {
+                        ""
+                    } else {
+                        " (the default)"
+                    };
                     return Err(CliError::flag(
                         "--bin",
                         format!("{bin}{which} must divide --steps {steps}"),
@@ -582,7 +668,9 @@ impl RunPlan {
 
     /// What the run records.
     pub fn recording(&self) -> Recording {
-        Recording { bin_steps: self.bin_steps.unwrap_or(Recording::default().bin_steps) }
+        Recording {
+            bin_steps: self.bin_steps.unwrap_or(Recording::default().bin_steps),
+        }
     }
 
     fn config_error(&self, e: ConfigError) -> CliError {

@@ -68,6 +68,8 @@ pub struct ConfigRecord {
     pub sigma_scaling: &'static str,
     /// `f32` or `f64`.
     pub precision: &'static str,
+    /// `fast` or `reference`.
+    pub implementation: &'static str,
     /// Seed.
     pub seed: u32,
     /// Run number.
@@ -163,7 +165,10 @@ pub struct FilesRecord {
 }
 
 fn step(s: StepSize, applied: f64) -> StepSizeRecord {
-    StepSizeRecord { factor: s.factor, applied }
+    StepSizeRecord {
+        factor: s.factor,
+        applied,
+    }
 }
 
 impl RunRecord {
@@ -189,6 +194,7 @@ impl RunRecord {
                 setting: plan.setting.name(),
                 sigma_scaling: plan.sigma_scaling.name(),
                 precision: plan.precision.name(),
+                implementation: plan.implementation.name(),
                 seed: plan.seed,
                 run: plan.run,
                 steps,
@@ -218,9 +224,10 @@ impl RunRecord {
                 curve_mean: curve.mean(),
                 curve_final: curve.final_value(),
                 diverged: result.diverged.is_some(),
-                divergence: result
-                    .diverged
-                    .map(|d| DivergenceRecord { step: d.step, cause: d.cause.name() }),
+                divergence: result.diverged.map(|d| DivergenceRecord {
+                    step: d.step,
+                    cause: d.cause.name(),
+                }),
                 fingerprint: format!("{:016x}", result.fingerprint),
                 weight_sums: WeightSumsRecord {
                     v: s[0],

@@ -35,21 +35,27 @@ pub fn weights() -> impl Strategy<Value = Vec<f64>> {
 
 /// An episode of 1 to `max_len` transitions; the last s′ is terminal when
 /// `terminal_end` is true, and no other is.
-pub fn episode(max_len: usize, terminal_end: bool) -> impl Strategy<Value = Vec<RecordedStep<f64>>> {
-    proptest::collection::vec((active_features(), VALUE_RANGE, VALUE_RANGE), 2..=max_len + 1)
-        .prop_map(move |states| {
-            let n = states.len() - 1;
-            (0..n)
-                .map(|t| RecordedStep {
-                    x: states[t].0.clone(),
-                    a: states[t].1,
-                    r: states[t].2,
-                    x_next: if terminal_end && t == n - 1 {
-                        None
-                    } else {
-                        Some(states[t + 1].0.clone())
-                    },
-                })
-                .collect()
-        })
+pub fn episode(
+    max_len: usize,
+    terminal_end: bool,
+) -> impl Strategy<Value = Vec<RecordedStep<f64>>> {
+    proptest::collection::vec(
+        (active_features(), VALUE_RANGE, VALUE_RANGE),
+        2..=max_len + 1,
+    )
+    .prop_map(move |states| {
+        let n = states.len() - 1;
+        (0..n)
+            .map(|t| RecordedStep {
+                x: states[t].0.clone(),
+                a: states[t].1,
+                r: states[t].2,
+                x_next: if terminal_end && t == n - 1 {
+                    None
+                } else {
+                    Some(states[t + 1].0.clone())
+                },
+            })
+            .collect()
+    })
 }

@@ -23,21 +23,38 @@ fn spec<R: Real>(task: Task, algorithm: Algorithm, alpha_v: f64) -> RunSpec<R> {
         R::from_f64(0.75),
         R::from_f64(alpha_v / m),
         R::from_f64(0.05 / m),
-        R::from_f64(if task == Task::Pendulum { 0.01 / m } else { 0.0 }),
+        R::from_f64(if task == Task::Pendulum {
+            0.01 / m
+        } else {
+            0.0
+        }),
     );
     agent.alpha_w = R::from_f64(0.1 / m);
     let length = match task {
         Task::Pendulum => Length::Steps(20_000),
         Task::MountainCar => Length::Episodes(2),
     };
-    RunSpec { task, agent, seed: 7, run: 3, length, recording: Recording { bin_steps: 1000 } }
+    RunSpec {
+        task,
+        agent,
+        seed: 7,
+        run: 3,
+        length,
+        recording: Recording { bin_steps: 1000 },
+    }
 }
 
 fn a_equals_ac_without_critic<R: Real>() {
     for task in Task::ALL {
         let a = run(&spec::<R>(task, Algorithm::A, 0.0)).unwrap();
         let ac = run(&spec::<R>(task, Algorithm::AC, 0.0)).unwrap();
-        assert_eq!(a, ac, "{} in {}: A differs from AC with α_v = 0", task.name(), R::NAME);
+        assert_eq!(
+            a,
+            ac,
+            "{} in {}: A differs from AC with α_v = 0",
+            task.name(),
+            R::NAME
+        );
         assert!(a.steps > 1000);
         // …and the critic matters: AC with α_v > 0 is a different run.
         let critic = run(&spec::<R>(task, Algorithm::AC, 0.1)).unwrap();

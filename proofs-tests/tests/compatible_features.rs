@@ -24,9 +24,17 @@ const REL: f64 = 1e-6;
 const ABS: f64 = 1e-7;
 
 fn params() -> impl Strategy<Value = PolicyParams<f64>> {
-    (-1.0..1.0f64, 0.2..3.0f64, prop_oneof![Just(0.0), 0.0..0.2f64]).prop_map(|(m, s, e)| {
-        PolicyParams { mean_offset: m, sigma_scale: s, sigma_epsilon: e, sigma_min: 0.0 }
-    })
+    (
+        -1.0..1.0f64,
+        0.2..3.0f64,
+        prop_oneof![Just(0.0), 0.0..0.2f64],
+    )
+        .prop_map(|(m, s, e)| PolicyParams {
+            mean_offset: m,
+            sigma_scale: s,
+            sigma_epsilon: e,
+            sigma_min: 0.0,
+        })
 }
 
 fn log_density(u_mu: &[f64], u_sigma: &[f64], x: &[u32], p: &PolicyParams<f64>, a: f64) -> f64 {
@@ -123,9 +131,18 @@ fn scaled_step_stays_bounded_as_sigma_vanishes_where_unscaled_explodes() {
         let a = pi.sample(z);
         let plain = pi.compatible(a, SigmaScaling::None).mean;
         let scaled = pi.compatible(a, SigmaScaling::Both).mean;
-        assert!(plain.abs() >= 0.99 * z / sigma, "σ = {sigma:e}: unscaled {plain:e}");
-        assert!(plain.abs() > previous_plain, "unscaled step must grow as σ shrinks");
-        assert!(scaled.abs() <= 1.01 * z * sigma, "σ = {sigma:e}: scaled {scaled:e}");
+        assert!(
+            plain.abs() >= 0.99 * z / sigma,
+            "σ = {sigma:e}: unscaled {plain:e}"
+        );
+        assert!(
+            plain.abs() > previous_plain,
+            "unscaled step must grow as σ shrinks"
+        );
+        assert!(
+            scaled.abs() <= 1.01 * z * sigma,
+            "σ = {sigma:e}: scaled {scaled:e}"
+        );
         previous_plain = plain.abs();
     }
 }

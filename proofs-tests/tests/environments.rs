@@ -10,7 +10,11 @@ use acrl_reference::algorithm::Algorithm;
 use acrl_reference::{Real, TileCoder};
 use proptest::prelude::*;
 
-const CTX: StepContext = StepContext { seed: 0, run: 0, step: 0 };
+const CTX: StepContext = StepContext {
+    seed: 0,
+    run: 0,
+    step: 0,
+};
 
 proptest! {
     #[test]
@@ -53,7 +57,10 @@ fn pump_to_goal<R: Real>() -> u32 {
             return t;
         }
     }
-    panic!("{}: the energy-pumping policy did not reach the goal in 1000 steps", R::NAME);
+    panic!(
+        "{}: the energy-pumping policy did not reach the goal in 1000 steps",
+        R::NAME
+    );
 }
 
 #[test]
@@ -65,7 +72,10 @@ fn energy_pumping_reaches_the_goal() {
     assert!(t32 < 200 && t64 < 200);
     let mut idle = MountainCar::<f64>::new(5000, TimeLimit::Terminate);
     let steps = (1..=5000).find(|_| idle.step(0.0, CTX).terminal).unwrap();
-    assert!(!MountainCar::at_goal(idle.state()), "the time limit, not the goal, ended it ({steps})");
+    assert!(
+        !MountainCar::at_goal(idle.state()),
+        "the time limit, not the goal, ended it ({steps})"
+    );
 }
 
 /// Without friction or torque the pendulum obeys dω/dt = k·sin θ with
@@ -93,16 +103,27 @@ fn frictionless_pendulum_energy_error_stays_bounded() {
             late = late.max(err);
         }
     }
-    println!("energy error: first 10% {early:.3}, last 10% {late:.3}, bound {bound:.3} (E0 = {e0})");
-    assert!(early <= 1.5 * bound && late <= 1.5 * bound, "error beyond the integrator's bound");
-    assert!(late <= 1.1 * early, "energy drifts: {early} early, {late} late");
+    println!(
+        "energy error: first 10% {early:.3}, last 10% {late:.3}, bound {bound:.3} (E0 = {e0})"
+    );
+    assert!(
+        early <= 1.5 * bound && late <= 1.5 * bound,
+        "error beyond the integrator's bound"
+    );
+    assert!(
+        late <= 1.1 * early,
+        "energy drifts: {early} early, {late} late"
+    );
     // Explicit Euler (θ with the old ω) gains energy steadily: the bound bites.
     let mut s = Pendulum::<f64>::start();
     for _ in 0..2000 {
         let [theta, omega] = s;
         s = [theta + omega * h, omega + 9.8 * theta.sin()];
     }
-    assert!((energy(s) - e0).abs() > 1.5 * bound, "explicit Euler should drift out");
+    assert!(
+        (energy(s) - e0).abs() > 1.5 * bound,
+        "explicit Euler should drift out"
+    );
 }
 
 fn spec<R: Real>(task: Task, seed: u32) -> RunSpec<R> {
@@ -117,9 +138,24 @@ fn spec<R: Real>(task: Task, seed: u32) -> RunSpec<R> {
         R::from_f64(0.01) / m,
         R::from_f64(0.001) / m,
     );
-    agent.alpha_r = if task == Task::Pendulum { agent.alpha_r } else { R::ZERO };
-    let length = if task == Task::Pendulum { Length::Steps(5000) } else { Length::Episodes(1) };
-    RunSpec { task, agent, seed, run: 0, length, recording: Recording { bin_steps: 500 } }
+    agent.alpha_r = if task == Task::Pendulum {
+        agent.alpha_r
+    } else {
+        R::ZERO
+    };
+    let length = if task == Task::Pendulum {
+        Length::Steps(5000)
+    } else {
+        Length::Episodes(1)
+    };
+    RunSpec {
+        task,
+        agent,
+        seed,
+        run: 0,
+        length,
+        recording: Recording { bin_steps: 500 },
+    }
 }
 
 #[test]
@@ -129,6 +165,11 @@ fn same_seed_same_trajectory_other_seed_other_trajectory() {
         let b = run(&spec::<f32>(task, 11)).unwrap();
         let c = run(&spec::<f32>(task, 12)).unwrap();
         assert_eq!(a, b, "{}: same seed, different run", task.name());
-        assert_ne!(a.fingerprint, c.fingerprint, "{}: the seed has no effect", task.name());
+        assert_ne!(
+            a.fingerprint,
+            c.fingerprint,
+            "{}: the seed has no effect",
+            task.name()
+        );
     }
 }

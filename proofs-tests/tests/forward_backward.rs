@@ -26,7 +26,11 @@ fn algorithm() -> impl Strategy<Value = Algorithm> {
 }
 
 fn scaling() -> impl Strategy<Value = SigmaScaling> {
-    prop::sample::select(vec![SigmaScaling::None, SigmaScaling::Both, SigmaScaling::MeanOnly])
+    prop::sample::select(vec![
+        SigmaScaling::None,
+        SigmaScaling::Both,
+        SigmaScaling::MeanOnly,
+    ])
 }
 
 #[derive(Debug, Clone)]
@@ -48,34 +52,59 @@ fn case(setting: Setting) -> impl Strategy<Value = Case> {
         gamma,
         0.0..=1.0f64,
         (ALPHA_RANGE, ALPHA_RANGE, ALPHA_RANGE, ALPHA_RANGE),
-        (weights(), weights(), weights(), weights(), weights(), -1.0..1.0f64),
+        (
+            weights(),
+            weights(),
+            weights(),
+            weights(),
+            weights(),
+            -1.0..1.0f64,
+        ),
         prop_oneof![episode(30, terminal), episode(30, false)],
     )
-        .prop_map(move |(algorithm, sigma_scaling, gamma, lambda, alphas, w, steps)| {
-            let (alpha_v, alpha_u, alpha_r, alpha_w) = alphas;
-            let mut cfg = AgentConfig::new(
-                algorithm,
-                setting,
-                N_FEATURES,
-                lambda,
-                alpha_v,
-                alpha_u,
-                if setting == Setting::AverageReward { alpha_r } else { 0.0 },
-            );
-            cfg.gamma = gamma;
-            cfg.alpha_w = alpha_w;
-            cfg.sigma_scaling = sigma_scaling;
-            // u_σ scaled down so σ stays within [e^-1, e^1]: ψ stays moderate.
-            let weights = Weights {
-                v: if algorithm.has_critic() { w.0 } else { vec![0.0; N_FEATURES] },
-                u_mu: w.1,
-                u_sigma: w.2.iter().map(|u| u / 8.0).collect(),
-                w_mu: w.3,
-                w_sigma: w.4,
-                r_bar: if setting == Setting::AverageReward { w.5 } else { 0.0 },
-            };
-            Case { cfg, weights, steps }
-        })
+        .prop_map(
+            move |(algorithm, sigma_scaling, gamma, lambda, alphas, w, steps)| {
+                let (alpha_v, alpha_u, alpha_r, alpha_w) = alphas;
+                let mut cfg = AgentConfig::new(
+                    algorithm,
+                    setting,
+                    N_FEATURES,
+                    lambda,
+                    alpha_v,
+                    alpha_u,
+                    if setting == Setting::AverageReward {
+                        alpha_r
+                    } else {
+                        0.0
+                    },
+                );
+                cfg.gamma = gamma;
+                cfg.alpha_w = alpha_w;
+                cfg.sigma_scaling = sigma_scaling;
+                // u_σ scaled down so σ stays within [e^-1, e^1]: ψ stays moderate.
+                let weights = Weights {
+                    v: if algorithm.has_critic() {
+                        w.0
+                    } else {
+                        vec![0.0; N_FEATURES]
+                    },
+                    u_mu: w.1,
+                    u_sigma: w.2.iter().map(|u| u / 8.0).collect(),
+                    w_mu: w.3,
+                    w_sigma: w.4,
+                    r_bar: if setting == Setting::AverageReward {
+                        w.5
+                    } else {
+                        0.0
+                    },
+                };
+                Case {
+                    cfg,
+                    weights,
+                    steps,
+                }
+            },
+        )
 }
 
 fn backward_sums(case: &Case) -> Weights<f64> {
@@ -143,7 +172,15 @@ fn forward_view_with_another_lambda_disagrees() {
             x_next: Some(vec![(t + 1) % 7, 7 + (t + 1) % 5, 12 + (t + 1) % 3, 23]),
         })
         .collect();
-    let mut cfg = AgentConfig::new(Algorithm::AC, Setting::AverageReward, N_FEATURES, 0.7, 0.1, 0.1, 0.01);
+    let mut cfg = AgentConfig::new(
+        Algorithm::AC,
+        Setting::AverageReward,
+        N_FEATURES,
+        0.7,
+        0.1,
+        0.1,
+        0.01,
+    );
     let weights = Weights {
         v: (0..N_FEATURES).map(|i| (i as f64).sin()).collect(),
         u_mu: vec![0.1; N_FEATURES],
@@ -152,11 +189,21 @@ fn forward_view_with_another_lambda_disagrees() {
         w_sigma: vec![0.0; N_FEATURES],
         r_bar: 0.2,
     };
-    let case = Case { cfg, weights: weights.clone(), steps: steps.clone() };
+    let case = Case {
+        cfg,
+        weights: weights.clone(),
+        steps: steps.clone(),
+    };
     let backward = backward_sums(&case);
     assert!(backward.v.iter().any(|x| x.abs() > 1e-2));
     assert!(check(&case).is_ok());
     cfg.lambda = 0.6;
     let forward = forward_view(&cfg, &weights, &steps);
-    assert!(backward.v.iter().zip(&forward.v).any(|(b, f)| (b - f).abs() > 1e-6));
+    assert!(
+        backward
+            .v
+            .iter()
+            .zip(&forward.v)
+            .any(|(b, f)| (b - f).abs() > 1e-6)
+    );
 }

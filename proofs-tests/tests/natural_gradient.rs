@@ -43,12 +43,19 @@
 //!    critic E[δ_t ψ_{t−k}] = 0 for k ≥ 1, so the trace adds no bias). The
 //!    plain gradient ∇J is far from w, so the comparison is not vacuous.
 //!
-//! Seen to fail: with the sign of the reference-computed ψ_σ flipped in the
-//! policy-gradient sum, the finite-difference test fails at every case
-//! (errors of order 1, tolerance 1e-6); comparing INAC's w to ∇J instead of
-//! G⁻¹∇J fails (that comparison is kept below as a negative control); and a
-//! copy of the reference with the sign of the Fisher term of the w update
-//! flipped makes w diverge (non-finite), failing the INAC tests.
+//! Seen to fail (each broken on purpose once, then restored):
+//! - ψ_σ's sign flipped in the policy-gradient sum here: both FD tests fail
+//!   at the first case (|PGT − FD|∞ ≈ 1.6 and 15 against tolerances ~1e-6 and
+//!   ~1e-5), and so do the INAC tests (they re-check ∇J against FD);
+//! - INAC's w compared to ∇J instead of G⁻¹∇J: relative error 1.13 against
+//!   0.02 (kept below as an asserted negative control, with two wrong Fisher
+//!   matrices);
+//! - in a scratch copy of the reference (not in reference/): the Fisher term
+//!   of the w update with a + sign makes w overflow and the run diverge near
+//!   step 5e5; ψ_σ's sign flipped in `Gaussian::compatible` fails both FD
+//!   tests and the INAC tests; the actor trace adding ψ before decaying
+//!   (e ← γλ(e + ψ)) moves w's fixed point to λ·G⁻¹∇J: w̄ = 0 for λ = 0 and
+//!   relative error 0.40 for λ = 0.6.
 
 use acrl_reference::agent::Weights;
 use acrl_reference::rng::{DrawKey, Stream, gaussian, uniform};
@@ -560,7 +567,7 @@ const INAC_BATCHES: usize = 20;
 /// trace correlating successive updates) and asserted to be ≤ 1/4 of this, so
 /// the bound is a ≥ 4σ statement; the O(α_w) bias is ~0.1%. The fixed points
 /// of plausible mistakes are much farther (negative controls, asserted to be
-/// > 4× this away): ∇J itself (G = I) by 113%, a Fisher matrix without the
+/// more than 4× this away): ∇J itself (G = I) by 113%, a Fisher matrix without the
 /// d(s) weighting by 180%, one with E[ψ_σ²] = 1 instead of 2 by 45%.
 const INAC_REL_TOL: f64 = 0.02;
 /// Bound on each component's error in batch-means standard errors. With 20

@@ -34,7 +34,11 @@ fn floats(v: &Value) -> Vec<f64> {
 }
 
 fn indices(v: &Value) -> Vec<u32> {
-    v.as_array().expect("array").iter().map(|i| i.as_u64().expect("index") as u32).collect()
+    v.as_array()
+        .expect("array")
+        .iter()
+        .map(|i| i.as_u64().expect("index") as u32)
+        .collect()
 }
 
 /// |a − b| ≤ rel·|b| + abs.
@@ -53,13 +57,22 @@ fn tile_indices_equal_rlparks_on_edges_and_outside_the_ranges() {
         .map(|r| (f(&r[0]), f(&r[1])))
         .collect();
     let tc = TileCoder::paper_2d([ranges[0], ranges[1]]);
-    assert_eq!(tc.n_features() as u64, header["n_features"].as_u64().unwrap());
+    assert_eq!(
+        tc.n_features() as u64,
+        header["n_features"].as_u64().unwrap()
+    );
     let mut checked = 0;
     for (line, step) in trace.iter().enumerate().skip(1) {
         let obs = floats(&step["obs"]);
         let ours = tc.active(&obs);
         let theirs = indices(&step["x"]);
-        assert_eq!(ours, theirs, "line {}: obs {obs:?} ({})", line + 1, step["case"]);
+        assert_eq!(
+            ours,
+            theirs,
+            "line {}: obs {obs:?} ({})",
+            line + 1,
+            step["case"]
+        );
         checked += 1;
     }
     assert_eq!(checked, 1000);
@@ -69,7 +82,11 @@ fn tile_indices_equal_rlparks_on_edges_and_outside_the_ranges() {
 fn pendulum_dynamics_equal_rlparks_to_a_few_ulps() {
     let trace = lines("env-pendulum.jsonl");
     let mut env = Pendulum::<f64>::new(None);
-    let ctx = StepContext { seed: 0, run: 0, step: 0 };
+    let ctx = StepContext {
+        seed: 0,
+        run: 0,
+        step: 0,
+    };
     let mut exact = 0;
     let mut worst = 0.0f64;
     for (line, step) in trace.iter().enumerate().skip(1) {
@@ -79,13 +96,20 @@ fn pendulum_dynamics_equal_rlparks_to_a_few_ulps() {
         let ours = env.observation();
         let r = f(&step["r"]);
         for (a, b) in ours.iter().zip(&next).chain([(&out.reward, &r)]) {
-            assert!(close(*a, *b, 1e-12, 1e-15), "line {}: ours {a:e}, RLPark {b:e}", line + 1);
+            assert!(
+                close(*a, *b, 1e-12, 1e-15),
+                "line {}: ours {a:e}, RLPark {b:e}",
+                line + 1
+            );
             worst = worst.max((a - b).abs() / b.abs().max(1e-300));
             exact += (a.to_bits() == b.to_bits()) as usize;
         }
         assert!(!out.terminal);
     }
-    println!("pendulum: {exact} of {} values bit-equal, worst relative error {worst:e}", 3 * 2000);
+    println!(
+        "pendulum: {exact} of {} values bit-equal, worst relative error {worst:e}",
+        3 * 2000
+    );
 }
 
 #[test]
@@ -113,7 +137,16 @@ fn average_reward_ac_replays_rlparks_run_within_1e_9() {
     assert_eq!(cfg.policy, PolicyParams::rlpark());
     let mut agent = Agent::new(cfg).unwrap();
     let mut worst = [0.0f64; 8];
-    let names = ["v", "mu", "sigma", "delta", "r_bar", "sum_v", "sum_u_mu", "sum_u_sigma"];
+    let names = [
+        "v",
+        "mu",
+        "sigma",
+        "delta",
+        "r_bar",
+        "sum_v",
+        "sum_u_mu",
+        "sum_u_sigma",
+    ];
     for (line, step) in trace.iter().enumerate().skip(1) {
         if step["episode_start"].as_bool().unwrap() {
             agent.begin_episode();
@@ -142,7 +175,11 @@ fn average_reward_ac_replays_rlparks_run_within_1e_9() {
             let theirs = f(&step[*name]);
             // Sums are over 1001 weights in a different order: allow the
             // rounding of that many additions on the largest weight's scale.
-            let abs = if name.starts_with("sum") { 1e-15 * 1001.0 } else { 1e-300 };
+            let abs = if name.starts_with("sum") {
+                1e-15 * 1001.0
+            } else {
+                1e-300
+            };
             assert!(
                 close(ours[k], theirs, 1e-9, abs),
                 "line {}: step {}: {name}: ours {:e}, RLPark {theirs:e}",

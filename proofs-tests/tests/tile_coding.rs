@@ -20,7 +20,11 @@ fn inside() -> impl Strategy<Value = [f64; 2]> {
 
 fn shared(a: &[u32], b: &[u32]) -> usize {
     // Tiling k's index lies in [100k, 100k + 100): compare tiling by tiling.
-    a.iter().zip(b).take(N_TILINGS).filter(|(x, y)| x == y).count()
+    a.iter()
+        .zip(b)
+        .take(N_TILINGS)
+        .filter(|(x, y)| x == y)
+        .count()
 }
 
 proptest! {
@@ -89,7 +93,11 @@ proptest! {
 #[test]
 fn nan_and_infinities_get_valid_tiles() {
     let tc = coder();
-    for obs in [[f64::NAN, 0.0], [f64::INFINITY, f64::NEG_INFINITY], [0.0, f64::NAN]] {
+    for obs in [
+        [f64::NAN, 0.0],
+        [f64::INFINITY, f64::NEG_INFINITY],
+        [0.0, f64::NAN],
+    ] {
         let x = tc.active(&obs);
         assert_eq!(x.len(), 11);
         assert!(x.iter().all(|&i| (i as usize) < tc.n_features()));
@@ -101,7 +109,11 @@ fn robot_layout_has_50001_features_51_active() {
     // Five groups of ten 10×10×10 tilings over (ẋ, i, a) at lags 0…4 (Section VI).
     let ranges: Vec<(f32, f32)> = (0..15).map(|_| (-1.0, 1.0)).collect();
     let groups = (0..5)
-        .map(|k| TilingGroup { inputs: vec![3 * k, 3 * k + 1, 3 * k + 2], resolution: 10, n_tilings: 10 })
+        .map(|k| TilingGroup {
+            inputs: vec![3 * k, 3 * k + 1, 3 * k + 2],
+            resolution: 10,
+            n_tilings: 10,
+        })
         .collect();
     let tc = TileCoder::new(&ranges, groups, true).unwrap();
     assert_eq!(tc.n_features(), 50_001);
@@ -110,7 +122,10 @@ fn robot_layout_has_50001_features_51_active() {
     let x = tc.active(&obs);
     assert_eq!(x.len(), 51);
     for (j, &i) in x.iter().take(50).enumerate() {
-        assert!((1000 * j as u32..1000 * j as u32 + 1000).contains(&i), "tiling {j}: index {i}");
+        assert!(
+            (1000 * j as u32..1000 * j as u32 + 1000).contains(&i),
+            "tiling {j}: index {i}"
+        );
     }
     assert_eq!(x[50], 50_000);
 }

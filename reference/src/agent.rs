@@ -30,8 +30,9 @@
 //! 5. [`Agent::begin_episode`] clears all traces (starting-state setting);
 //!    r̄ and the weights carry over.
 //! 6. Divergence (see [`DivergenceRule`]) is checked before any update: a step
-//!    that would update with a non-finite or huge δ, v(s), v(s′), μ or u_σ·x
-//!    is refused, the agent is marked diverged and refuses every later step.
+//!    that would update with a non-finite or huge δ, v(s), v(s′), μ, or a
+//!    non-finite u_σ·x, ψ or ψᵀw is refused; the agent is marked diverged
+//!    and refuses every later step.
 //!
 //! Offline mode ([`UpdateMode::Offline`]) holds every weight (and r̄) fixed
 //! and accumulates the same increments into a pending buffer, applied at
@@ -45,7 +46,8 @@ use crate::real::Real;
 /// When a run is declared diverged. Every backend applies the same rule.
 ///
 /// A step diverges when any of δ, v(s), v(s′), μ(s) is non-finite or has
-/// magnitude above `max_abs`, or u_σ·x(s) is non-finite. Rewards in the
+/// magnitude above `max_abs`, or u_σ·x(s), the compatible features' two
+/// coefficients or (INAC) ψᵀw is non-finite. Rewards in the
 /// paper's tasks are bounded by a few units per step, so with the default
 /// 1e6 only runaway weights trip it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -56,7 +58,9 @@ pub struct DivergenceRule<R> {
 
 impl<R: Real> Default for DivergenceRule<R> {
     fn default() -> Self {
-        Self { max_abs: R::from_f64(1e6) }
+        Self {
+            max_abs: R::from_f64(1e6),
+        }
     }
 }
 
@@ -71,6 +75,10 @@ pub enum DivergenceCause {
     Mean,
     /// The argument of σ's exponential.
     LogSigma,
+    /// The compatible features (σ² underflowed, or a − μ overflowed).
+    Compatible,
+    /// INAC's ψᵀw.
+    NaturalGradient,
 }
 
 impl DivergenceCause {
@@ -81,6 +89,8 @@ impl DivergenceCause {
             Self::Value => "value",
             Self::Mean => "mean",
             Self::LogSigma => "log-sigma",
+            Self::Compatible => "compatible-features",
+            Self::NaturalGradient => "natural-gradient",
         }
     }
 }
@@ -183,14 +193,20 @@ impl<R: Real> AgentConfig<R> {
             if x.is_finite() && x >= R::ZERO && x <= R::ONE {
                 Ok(())
             } else {
-                Err(ConfigError { field, reason: format!("must be in [0, 1], got {x}") })
+                Err(ConfigError {
+                    field,
+                    reason: format!("must be in [0, 1], got {x}"),
+                })
             }
         };
         let nonneg = |field, x: R| {
             if x.is_finite() && x >= R::ZERO {
                 Ok(())
             } else {
-                Err(ConfigError { field, reason: format!("must be finite and ≥ 0, got {x}") })
+                Err(ConfigError {
+                    field,
+                    reason: format!("must be finite and ≥ 0, got {x}"),
+                })
             }
         };
         unit("gamma", self.gamma)?;
@@ -209,13 +225,22 @@ impl<R: Real> AgentConfig<R> {
             });
         }
         if !self.policy.mean_offset.is_finite() || !self.r_bar0.is_finite() {
-            return Err(ConfigError { field: "mean_offset", reason: "must be finite".into() });
+            return Err(ConfigError {
+                field: "mean_offset",
+                reason: "must be finite".into(),
+            });
         }
-        if !(self.divergence.max_abs > R::ZERO) {
-            return Err(ConfigError { field: "divergence", reason: "max_abs must be > 0".into() });
+        if self.divergence.max_abs.partial_cmp(&R::ZERO) != Some(std::cmp::Ordering::Greater) {
+            return Err(ConfigError {
+                field: "divergence",
+                reason: "max_abs must be > 0".into(),
+            });
         }
         if self.n_features == 0 {
-            return Err(ConfigError { field: "n_features", reason: "must be at least 1".into() });
+            return Err(ConfigError {
+                field: "n_features",
+                reason: "must be at least 1".into(),
+            });
         }
         Ok(())
     }
@@ -284,13 +309,20 @@ impl<R: Real> Weights<R> {
 
     /// Every weight vector in a fixed order: v, u_μ, u_σ, w_μ, w_σ.
     pub fn vectors(&self) -> [&[R]; 5] {
-        [&self.v, &self.u_mu, &self.u_sigma, &self.w_mu, &self.w_sigma]
+        [
+            &self.v,
+            &self.u_mu,
+            &self.u_sigma,
+            &self.w_mu,
+            &self.w_sigma,
+        ]
     }
 
     /// Plain sums of each vector (the trace format's `sum_*` fingerprint),
     /// summed in index order.
     pub fn sums(&self) -> [R; 5] {
-        self.vectors().map(|w| w.iter().fold(R::ZERO, |s, &x| s + x))
+        self.vectors()
+            .map(|w| w.iter().fold(R::ZERO, |s, &x| s + x))
     }
 
     /// FNV-1a over the bits of r̄ and every weight (little-endian, in
@@ -392,7 +424,12 @@ impl<R: Real> Agent<R> {
 
     /// The policy at features `x`, with the current weights.
     pub fn policy(&self, x: &[u32]) -> Gaussian<R> {
-        Gaussian::at(&self.weights.u_mu, &self.weights.u_sigma, x, &self.cfg.policy)
+        Gaussian::at(
+            &self.weights.u_mu,
+            &self.weights.u_sigma,
+            x,
+            &self.cfg.policy,
+        )
     }
 
     /// v·x, the critic's value of features `x`.
@@ -402,7 +439,11 @@ impl<R: Real> Agent<R> {
 
     /// Clears every trace: the start of an episode in the starting-state setting.
     pub fn begin_episode(&mut self) {
-        for e in [&mut self.traces.e_v, &mut self.traces.e_mu, &mut self.traces.e_sigma] {
+        for e in [
+            &mut self.traces.e_v,
+            &mut self.traces.e_mu,
+            &mut self.traces.e_sigma,
+        ] {
             e.iter_mut().for_each(|x| *x = R::ZERO);
         }
     }
@@ -443,40 +484,26 @@ impl<R: Real> Agent<R> {
     /// When a feature index is `≥ n_features`.
     pub fn update(&mut self, t: &Transition<'_, R>) -> StepReport<R> {
         let cfg = self.cfg;
-        let Self { weights, traces, pending, diverged, .. } = self;
+        let Self {
+            weights,
+            traces,
+            pending,
+            diverged,
+            ..
+        } = self;
 
-        // Policy at s with the weights that sampled a (Section IV).
-        let pi = Gaussian::at(&weights.u_mu, &weights.u_sigma, t.x, &cfg.policy);
-        let log_sigma_arg = dot_active(&weights.u_sigma, t.x);
-
-        // TD error (Section III-A): δ = r − r̄ + γ v(s′) − v(s).
-        let v = dot_active(&weights.v, t.x);
-        let v_next = t.x_next.map_or(R::ZERO, |xn| dot_active(&weights.v, xn));
-        let delta = ((t.r - weights.r_bar) + cfg.gamma * v_next) - v;
-
-        let mut report = StepReport {
-            v,
-            v_next,
-            mu: pi.mu,
-            sigma: pi.sigma,
-            delta,
-            r_bar: weights.r_bar,
-            diverged: *diverged,
+        let Some(Prologue {
+            mut report,
+            psi,
+            psi_w,
+        }) = prologue(&cfg, weights, t, diverged)
+        else {
+            return StepReport {
+                diverged: *diverged,
+                ..prologue_report(&cfg, weights, t)
+            };
         };
-        if report.diverged.is_some() {
-            return report;
-        }
-        if let Some(cause) = check_divergence(&cfg.divergence, delta, v, v_next, pi.mu, log_sigma_arg)
-        {
-            *diverged = Some(cause);
-            report.diverged = Some(cause);
-            return report;
-        }
-
-        // ψᵀw for INAC, with the w this step starts from.
-        let psi = pi.compatible(t.a, cfg.sigma_scaling);
-        let psi_w = psi.mean * dot_active(&weights.w_mu, t.x)
-            + psi.sigma * dot_active(&weights.w_sigma, t.x);
+        let delta = report.delta;
 
         // Online, the updates go to the weights; offline, to the pending sums,
         // and `fixed` keeps the weights the whole episode reads.
@@ -532,7 +559,13 @@ impl<R: Real> Agent<R> {
                     axpy(&mut out.u_sigma, cfg.alpha_u, &fixed.w_sigma);
                 }
                 None => {
-                    let Weights { u_mu, u_sigma, w_mu, w_sigma, .. } = &mut *out;
+                    let Weights {
+                        u_mu,
+                        u_sigma,
+                        w_mu,
+                        w_sigma,
+                        ..
+                    } = &mut *out;
                     axpy(u_mu, cfg.alpha_u, w_mu);
                     axpy(u_sigma, cfg.alpha_u, w_sigma);
                 }
@@ -543,25 +576,113 @@ impl<R: Real> Agent<R> {
     }
 }
 
-/// The [`DivergenceRule`] applied to one step's quantities.
-fn check_divergence<R: Real>(
+/// What every implementation of the update computes before touching a
+/// weight: the report (μ, σ, v, δ, with `diverged` unset), ψ and ψᵀw.
+pub(crate) struct Prologue<R> {
+    pub(crate) report: StepReport<R>,
+    pub(crate) psi: crate::policy::Compatible<R>,
+    pub(crate) psi_w: R,
+}
+
+/// μ, σ, v(s), v(s′) and δ with the weights before this step.
+pub(crate) fn prologue_report<R: Real>(
+    cfg: &AgentConfig<R>,
+    weights: &Weights<R>,
+    t: &Transition<'_, R>,
+) -> StepReport<R> {
+    // Policy at s with the weights that sampled a (Section IV).
+    let pi = Gaussian::at(&weights.u_mu, &weights.u_sigma, t.x, &cfg.policy);
+    // TD error (Section III-A): δ = r − r̄ + γ v(s′) − v(s).
+    let v = dot_active(&weights.v, t.x);
+    let v_next = t.x_next.map_or(R::ZERO, |xn| dot_active(&weights.v, xn));
+    let delta = ((t.r - weights.r_bar) + cfg.gamma * v_next) - v;
+    StepReport {
+        v,
+        v_next,
+        mu: pi.mu,
+        sigma: pi.sigma,
+        delta,
+        r_bar: weights.r_bar,
+        diverged: None,
+    }
+}
+
+/// The prologue of a step, or `None` when the agent has diverged before or
+/// diverges now (then `diverged` is set).
+pub(crate) fn prologue<R: Real>(
+    cfg: &AgentConfig<R>,
+    weights: &Weights<R>,
+    t: &Transition<'_, R>,
+    diverged: &mut Option<DivergenceCause>,
+) -> Option<Prologue<R>> {
+    if diverged.is_some() {
+        return None;
+    }
+    let report = prologue_report(cfg, weights, t);
+    let log_sigma_arg = dot_active(&weights.u_sigma, t.x);
+    let StepReport {
+        v,
+        v_next,
+        mu,
+        delta,
+        ..
+    } = report;
+    // ψ (eq. 9–10, σ²-scaled per variant) and ψᵀw for INAC, with the w this
+    // step starts from.
+    let psi = Gaussian {
+        mu,
+        sigma: report.sigma,
+    }
+    .compatible(t.a, cfg.sigma_scaling);
+    let psi_w =
+        psi.mean * dot_active(&weights.w_mu, t.x) + psi.sigma * dot_active(&weights.w_sigma, t.x);
+    let quantities = StepQuantities {
+        delta,
+        v,
+        v_next,
+        mu,
+        log_sigma_arg,
+        psi,
+        psi_w,
+    };
+    if let Some(cause) = check_divergence(&cfg.divergence, &quantities) {
+        *diverged = Some(cause);
+        return None;
+    }
+    Some(Prologue { report, psi, psi_w })
+}
+
+/// The quantities of one step the [`DivergenceRule`] looks at.
+pub(crate) struct StepQuantities<R> {
+    pub(crate) delta: R,
+    pub(crate) v: R,
+    pub(crate) v_next: R,
+    pub(crate) mu: R,
+    pub(crate) log_sigma_arg: R,
+    pub(crate) psi: crate::policy::Compatible<R>,
+    pub(crate) psi_w: R,
+}
+
+/// The [`DivergenceRule`] applied to one step's quantities, in this order:
+/// δ, the values, μ, u_σ·x, ψ, ψᵀw.
+pub(crate) fn check_divergence<R: Real>(
     rule: &DivergenceRule<R>,
-    delta: R,
-    v: R,
-    v_next: R,
-    mu: R,
-    log_sigma_arg: R,
+    q: &StepQuantities<R>,
 ) -> Option<DivergenceCause> {
-    // `!(|x| <= max)` is true for NaN as well as for large values.
-    let bad = |x: R| !(x.abs() <= rule.max_abs);
-    if bad(delta) {
+    // Written as "not within" so that NaN counts as out of bounds.
+    let within = |x: R| x.abs() <= rule.max_abs;
+    if !within(q.delta) {
         Some(DivergenceCause::Delta)
-    } else if bad(v) || bad(v_next) {
+    } else if !within(q.v) || !within(q.v_next) {
         Some(DivergenceCause::Value)
-    } else if bad(mu) {
+    } else if !within(q.mu) {
         Some(DivergenceCause::Mean)
-    } else if !log_sigma_arg.is_finite() {
+    } else if !q.log_sigma_arg.is_finite() {
         Some(DivergenceCause::LogSigma)
+    } else if !q.psi.mean.is_finite() || !q.psi.sigma.is_finite() {
+        Some(DivergenceCause::Compatible)
+    } else if !q.psi_w.is_finite() {
+        Some(DivergenceCause::NaturalGradient)
     } else {
         None
     }
@@ -569,13 +690,13 @@ fn check_divergence<R: Real>(
 
 /// e ← c·e, element-wise.
 #[inline]
-fn decay<R: Real>(e: &mut [R], c: R) {
+pub(crate) fn decay<R: Real>(e: &mut [R], c: R) {
     e.iter_mut().for_each(|x| *x = c * *x);
 }
 
 /// e_i ← 0 where |e_i| ≤ θ (only when θ > 0).
 #[inline]
-fn threshold<R: Real>(e: &mut [R], theta: R) {
+pub(crate) fn threshold<R: Real>(e: &mut [R], theta: R) {
     if theta > R::ZERO {
         e.iter_mut().for_each(|x| {
             if x.abs() <= theta {
@@ -587,6 +708,49 @@ fn threshold<R: Real>(e: &mut [R], theta: R) {
 
 /// y ← y + a·x, element-wise.
 #[inline]
-fn axpy<R: Real>(y: &mut [R], a: R, x: &[R]) {
+pub(crate) fn axpy<R: Real>(y: &mut [R], a: R, x: &[R]) {
     y.iter_mut().zip(x).for_each(|(y, &x)| *y += a * x);
+}
+
+/// What the learning loop needs of an agent: [`Agent`] (the definition) and
+/// [`crate::fast::FastAgent`] (the same bits, faster) both provide it.
+pub trait Learner<R: Real> {
+    /// The policy at features `x`, with the current weights.
+    fn policy(&self, x: &[u32]) -> Gaussian<R>;
+    /// Processes one transition.
+    fn update(&mut self, t: &Transition<'_, R>) -> StepReport<R>;
+    /// Clears the traces at an episode start.
+    fn begin_episode(&mut self);
+    /// The current weights.
+    fn weights(&self) -> &Weights<R>;
+}
+
+impl<R: Real> Learner<R> for Agent<R> {
+    fn policy(&self, x: &[u32]) -> Gaussian<R> {
+        Agent::policy(self, x)
+    }
+    fn update(&mut self, t: &Transition<'_, R>) -> StepReport<R> {
+        Agent::update(self, t)
+    }
+    fn begin_episode(&mut self) {
+        Agent::begin_episode(self)
+    }
+    fn weights(&self) -> &Weights<R> {
+        Agent::weights(self)
+    }
+}
+
+impl<R: Real> Learner<R> for crate::fast::FastAgent<R> {
+    fn policy(&self, x: &[u32]) -> Gaussian<R> {
+        crate::fast::FastAgent::policy(self, x)
+    }
+    fn update(&mut self, t: &Transition<'_, R>) -> StepReport<R> {
+        crate::fast::FastAgent::update(self, t)
+    }
+    fn begin_episode(&mut self) {
+        crate::fast::FastAgent::begin_episode(self)
+    }
+    fn weights(&self) -> &Weights<R> {
+        crate::fast::FastAgent::weights(self)
+    }
 }

@@ -40,14 +40,19 @@ pub fn lambda_returns<R: Real>(
     let mut out = vec![R::ZERO; steps.len()];
     // R^λ_{t+1}, starting from R^λ_T := v(s_T).
     let mut next_return = match steps.last() {
-        Some(last) => last.x_next.as_deref().map_or(R::ZERO, |xn| dot_active(v, xn)),
+        Some(last) => last
+            .x_next
+            .as_deref()
+            .map_or(R::ZERO, |xn| dot_active(v, xn)),
         None => return out,
     };
     for (t, step) in steps.iter().enumerate().rev() {
-        let v_next = step.x_next.as_deref().map_or(R::ZERO, |xn| dot_active(v, xn));
-        let ret = (step.r - r_bar)
-            + gamma * (R::ONE - lambda) * v_next
-            + gamma * lambda * next_return;
+        let v_next = step
+            .x_next
+            .as_deref()
+            .map_or(R::ZERO, |xn| dot_active(v, xn));
+        let ret =
+            (step.r - r_bar) + gamma * (R::ONE - lambda) * v_next + gamma * lambda * next_return;
         out[t] = ret;
         next_return = ret;
     }

@@ -52,6 +52,7 @@
 pub mod agent;
 pub mod algorithm;
 pub mod detmath;
+pub mod fast;
 pub mod forward;
 pub mod policy;
 pub mod real;

@@ -74,12 +74,20 @@ pub struct PolicyParams<R> {
 impl<R: Real> PolicyParams<R> {
     /// The paper's policy: μ0 = 0, σ0 = 1, ε = 0, no lower bound.
     pub fn paper() -> Self {
-        Self { mean_offset: R::ZERO, sigma_scale: R::ONE, sigma_epsilon: R::ZERO, sigma_min: R::ZERO }
+        Self {
+            mean_offset: R::ZERO,
+            sigma_scale: R::ONE,
+            sigma_epsilon: R::ZERO,
+            sigma_min: R::ZERO,
+        }
     }
 
     /// RLPark's `NormalDistribution(random, 0, 1)`: ε = 1e-7 (`Utils.EPSILON`).
     pub fn rlpark() -> Self {
-        Self { sigma_epsilon: R::from_f64(1e-7), ..Self::paper() }
+        Self {
+            sigma_epsilon: R::from_f64(1e-7),
+            ..Self::paper()
+        }
     }
 }
 
@@ -134,11 +142,18 @@ impl<R: Real> Gaussian<R> {
         let d = a - self.mu;
         let sigma2 = self.sigma * self.sigma;
         match scaling {
-            SigmaScaling::None => {
-                Compatible { mean: d / sigma2, sigma: (d * d) / sigma2 - R::ONE }
-            }
-            SigmaScaling::Both => Compatible { mean: d, sigma: d * d - sigma2 },
-            SigmaScaling::MeanOnly => Compatible { mean: d, sigma: (d * d) / sigma2 - R::ONE },
+            SigmaScaling::None => Compatible {
+                mean: d / sigma2,
+                sigma: (d * d) / sigma2 - R::ONE,
+            },
+            SigmaScaling::Both => Compatible {
+                mean: d,
+                sigma: d * d - sigma2,
+            },
+            SigmaScaling::MeanOnly => Compatible {
+                mean: d,
+                sigma: (d * d) / sigma2 - R::ONE,
+            },
         }
     }
 
@@ -156,7 +171,10 @@ mod tests {
 
     #[test]
     fn scaled_coefficients_are_sigma_squared_times_unscaled() {
-        let g = Gaussian { mu: 0.25f64, sigma: 0.5 };
+        let g = Gaussian {
+            mu: 0.25f64,
+            sigma: 0.5,
+        };
         let a = 1.0;
         let plain = g.compatible(a, SigmaScaling::None);
         let both = g.compatible(a, SigmaScaling::Both);
@@ -170,7 +188,10 @@ mod tests {
     #[test]
     fn sigma_is_bounded_below_and_the_exponent_guarded() {
         let x = [0u32];
-        let p = PolicyParams { sigma_min: 1.0f32, ..PolicyParams::paper() };
+        let p = PolicyParams {
+            sigma_min: 1.0f32,
+            ..PolicyParams::paper()
+        };
         assert_eq!(Gaussian::at(&[0.0], &[-50.0], &x, &p).sigma, 1.0);
         let g = Gaussian::at(&[0.0], &[1e30f32], &x, &PolicyParams::paper());
         assert!(g.sigma.is_finite());

@@ -55,8 +55,8 @@ pub trait Real:
     fn from_u32(x: u32) -> Self;
     /// A uniform variate strictly inside (0, 1) from 32 random bits.
     ///
-    /// f32: `((bits >> 8) + 0.5) · 2⁻²⁴`; f64: `(bits + 0.5) · 2⁻³²`. Both are
-    /// exact, never 0 and never 1.
+    /// f32: `((bits >> 9) + 0.5) · 2⁻²³`; f64: `(bits + 0.5) · 2⁻³²`. Both are
+    /// exact (the f32 sum needs 24 significant bits), never 0 and never 1.
     fn unit_open(bits: u32) -> Self;
     /// eˣ (f32: [`crate::detmath::exp`]).
     fn exp(self) -> Self;
@@ -118,8 +118,9 @@ impl Real for f32 {
     }
     #[inline]
     fn unit_open(bits: u32) -> Self {
-        // 24 bits are exact in f32; + 0.5 keeps the value off 0 and off 1.
-        ((bits >> 8) as f32 + 0.5) * (1.0 / 16_777_216.0)
+        // 23 bits plus the half fit f32's 24-bit significand exactly; the
+        // half keeps the value off 0 and off 1.
+        ((bits >> 9) as f32 + 0.5) * (1.0 / 8_388_608.0)
     }
     #[inline]
     fn exp(self) -> Self {

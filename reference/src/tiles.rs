@@ -65,7 +65,10 @@ impl std::fmt::Display for TileCoderError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Self::BadRange { input } => {
-                write!(f, "tile coder input {input}: range must be finite with lo < hi")
+                write!(
+                    f,
+                    "tile coder input {input}: range must be finite with lo < hi"
+                )
             }
             Self::NoSuchInput { group, input } => {
                 write!(f, "tile coder group {group}: input {input} has no range")
@@ -104,7 +107,12 @@ impl<R: Real> Partition<R> {
         let max = min + span;
         let width = (max - min) / r;
         let margin = width * R::from_f64(0.0001);
-        Self { min, max, width, margin }
+        Self {
+            min,
+            max,
+            width,
+            margin,
+        }
     }
 
     /// RLPark `BoundedBigPartition.discretize`: the tile coordinate of `x`.
@@ -168,13 +176,23 @@ impl<R: Real> TileCoder<R> {
         }
         let n_features = next + bias as u64;
         let n_features = u32::try_from(n_features).map_err(|_| TileCoderError::TooManyFeatures)?;
-        Ok(Self { groups, partitions, bases, n_features, bias })
+        Ok(Self {
+            groups,
+            partitions,
+            bases,
+            n_features,
+            bias,
+        })
     }
 
     /// The paper's coder for a two-variable task: ten 10×10 tilings over both
     /// inputs jointly plus the constant feature (1001 features, 11 active).
     pub fn paper_2d(ranges: [(R, R); 2]) -> Self {
-        let group = TilingGroup { inputs: vec![0, 1], resolution: 10, n_tilings: 10 };
+        let group = TilingGroup {
+            inputs: vec![0, 1],
+            resolution: 10,
+            n_tilings: 10,
+        };
         Self::new(&ranges, vec![group], true).expect("the paper's layout is valid")
     }
 
@@ -185,7 +203,11 @@ impl<R: Real> TileCoder<R> {
 
     /// Number of active features in every vector (tilings, plus 1 for the constant).
     pub fn n_active(&self) -> usize {
-        self.groups.iter().map(|g| g.n_tilings as usize).sum::<usize>() + self.bias as usize
+        self.groups
+            .iter()
+            .map(|g| g.n_tilings as usize)
+            .sum::<usize>()
+            + self.bias as usize
     }
 
     /// The groups this coder was built from.
@@ -246,17 +268,27 @@ mod tests {
 
     #[test]
     fn bad_ranges_and_groups_are_rejected() {
-        let g = || TilingGroup { inputs: vec![0], resolution: 10, n_tilings: 10 };
+        let g = || TilingGroup {
+            inputs: vec![0],
+            resolution: 10,
+            n_tilings: 10,
+        };
         assert_eq!(
             TileCoder::<f32>::new(&[(1.0, 1.0)], vec![g()], true).unwrap_err(),
             TileCoderError::BadRange { input: 0 }
         );
-        let missing = TilingGroup { inputs: vec![3], ..g() };
+        let missing = TilingGroup {
+            inputs: vec![3],
+            ..g()
+        };
         assert_eq!(
             TileCoder::<f32>::new(&[(0.0, 1.0)], vec![missing], false).unwrap_err(),
             TileCoderError::NoSuchInput { group: 0, input: 3 }
         );
-        let empty = TilingGroup { n_tilings: 0, ..g() };
+        let empty = TilingGroup {
+            n_tilings: 0,
+            ..g()
+        };
         assert_eq!(
             TileCoder::<f32>::new(&[(0.0, 1.0)], vec![empty], false).unwrap_err(),
             TileCoderError::EmptyGroup { group: 0 }

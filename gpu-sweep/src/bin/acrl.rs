@@ -29,7 +29,7 @@ struct Cli {
 /// The subcommands.
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// One learning run: any algorithm on either task, its learning curve as CSV, PNG and SVG.
+    // `acrl run`'s help text is on `RunArgs`.
     Run(RunArgs),
 }
 

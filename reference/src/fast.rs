@@ -1,0 +1,404 @@
+//! [`FastAgent`]: the same update as [`crate::agent::Agent`], bit for bit,
+//! computed faster.
+//!
+//! [`crate::agent`] is the readable definition; this module reorganises the
+//! same per-element arithmetic without changing any element's operations or
+//! their order:
+//! - **dense** (trace threshold 0, the paper's exact equations): each trace's
+//!   decay, the feature add, and the weight update it feeds are fused into one
+//!   pass over memory, split at the (sorted) active indices so that the long
+//!   runs between them are branch-free loops the compiler vectorises.
+//!   Element-wise updates are exact under any vectorisation when each
+//!   element's operation order is kept.
+//! - **sparse** (trace threshold θ > 0, RLPark's 1e-8): each trace keeps the
+//!   list of its non-zero entries and only those are touched. This is exact
+//!   because a skipped entry is exactly 0: decaying it gives 0, the threshold
+//!   keeps it 0, and `w + c·0 = w` for every weight the update can produce
+//!   (no weight is ever −0: IEEE round-to-nearest sums of opposite values give
+//!   +0), and `c` is finite whenever the update runs (the divergence rule
+//!   refuses non-finite δ).
+//!
+//! INAC's `u ← u + α_u·w` stays a dense pass in both modes: `w` is dense.
+//! Offline mode is not offered here; use [`crate::agent::Agent`].
+
+use crate::agent::{
+    AgentConfig, ConfigError, DivergenceCause, Prologue, StepReport, Traces, Transition, Weights,
+    axpy, prologue, prologue_report,
+};
+use crate::policy::{Gaussian, dot_active};
+use crate::real::Real;
+
+/// The indices of a trace's non-zero entries, with a membership flag per
+/// feature so that adding the active features stays O(active).
+#[derive(Clone, Debug)]
+struct Support {
+    list: Vec<u32>,
+    member: Vec<bool>,
+}
+
+impl Support {
+    fn new(n: usize) -> Self {
+        Self {
+            list: Vec::new(),
+            member: vec![false; n],
+        }
+    }
+
+    fn insert_all(&mut self, x: &[u32]) {
+        for &i in x {
+            if !self.member[i as usize] {
+                self.member[i as usize] = true;
+                self.list.push(i);
+            }
+        }
+    }
+
+    fn clear(&mut self) {
+        for &i in &self.list {
+            self.member[i as usize] = false;
+        }
+        self.list.clear();
+    }
+}
+
+/// A learning agent with the update of [`crate::agent::Agent`] (online),
+/// computed with fused dense passes or sparse traces.
+#[derive(Clone, Debug)]
+pub struct FastAgent<R> {
+    cfg: AgentConfig<R>,
+    weights: Weights<R>,
+    traces: Traces<R>,
+    /// Sparse mode: the non-zero entries of e_v and of (e_μ, e_σ) jointly.
+    support: Option<[Support; 2]>,
+    /// `active[i]`: feature i is active in the current step (sparse mode).
+    active: Vec<bool>,
+    sorted: Vec<u32>,
+    diverged: Option<DivergenceCause>,
+}
+
+impl<R: Real> FastAgent<R> {
+    /// A new agent with all weights and traces 0 and r̄ = `r_bar0`; sparse
+    /// when `cfg.trace_threshold > 0`.
+    pub fn new(cfg: AgentConfig<R>) -> Result<Self, ConfigError> {
+        cfg.validate()?;
+        let n = cfg.n_features;
+        let zeros = || vec![R::ZERO; n];
+        Ok(Self {
+            weights: Weights {
+                v: zeros(),
+                u_mu: zeros(),
+                u_sigma: zeros(),
+                w_mu: zeros(),
+                w_sigma: zeros(),
+                r_bar: cfg.r_bar0,
+            },
+            traces: Traces {
+                e_v: zeros(),
+                e_mu: zeros(),
+                e_sigma: zeros(),
+            },
+            support: (cfg.trace_threshold > R::ZERO).then(|| [Support::new(n), Support::new(n)]),
+            active: vec![false; n],
+            sorted: Vec::new(),
+            cfg,
+            diverged: None,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &AgentConfig<R> {
+        &self.cfg
+    }
+
+    /// The current weights.
+    pub fn weights(&self) -> &Weights<R> {
+        &self.weights
+    }
+
+    /// The traces.
+    pub fn traces(&self) -> &Traces<R> {
+        &self.traces
+    }
+
+    /// Why the agent stopped learning, if it did.
+    pub fn diverged(&self) -> Option<DivergenceCause> {
+        self.diverged
+    }
+
+    /// The policy at features `x`.
+    pub fn policy(&self, x: &[u32]) -> Gaussian<R> {
+        Gaussian::at(
+            &self.weights.u_mu,
+            &self.weights.u_sigma,
+            x,
+            &self.cfg.policy,
+        )
+    }
+
+    /// v·x.
+    pub fn value(&self, x: &[u32]) -> R {
+        dot_active(&self.weights.v, x)
+    }
+
+    /// Clears every trace (the start of an episode in the starting-state setting).
+    pub fn begin_episode(&mut self) {
+        match &mut self.support {
+            Some(supports) => {
+                for &i in &supports[0].list {
+                    self.traces.e_v[i as usize] = R::ZERO;
+                }
+                for &i in &supports[1].list {
+                    self.traces.e_mu[i as usize] = R::ZERO;
+                    self.traces.e_sigma[i as usize] = R::ZERO;
+                }
+                supports.iter_mut().for_each(Support::clear);
+            }
+            None => {
+                for e in [
+                    &mut self.traces.e_v,
+                    &mut self.traces.e_mu,
+                    &mut self.traces.e_sigma,
+                ] {
+                    e.iter_mut().for_each(|x| *x = R::ZERO);
+                }
+            }
+        }
+    }
+
+    /// One transition; the same result as [`crate::agent::Agent::update`], bit for bit.
+    pub fn update(&mut self, t: &Transition<'_, R>) -> StepReport<R> {
+        let cfg = self.cfg;
+        let Some(Prologue { report, psi, psi_w }) =
+            prologue(&cfg, &self.weights, t, &mut self.diverged)
+        else {
+            return StepReport {
+                diverged: self.diverged,
+                ..prologue_report(&cfg, &self.weights, t)
+            };
+        };
+        let delta = report.delta;
+        let gl = cfg.gamma * cfg.lambda;
+        let w = &mut self.weights;
+        let e = &mut self.traces;
+        w.r_bar += cfg.alpha_r * delta;
+        let mut report = report;
+        report.r_bar = w.r_bar;
+
+        let critic_step = cfg.alpha_v * delta;
+        let (actor_step, fisher_step, td_step) = (
+            cfg.alpha_u * delta,
+            cfg.alpha_w * psi_w,
+            cfg.alpha_w * delta,
+        );
+        let natural = cfg.algorithm.is_natural();
+
+        match &mut self.support {
+            None => {
+                self.sorted.clear();
+                self.sorted.extend_from_slice(t.x);
+                self.sorted.sort_unstable();
+                let x = self.sorted.as_slice();
+                if cfg.algorithm.has_critic() {
+                    dense_critic(&mut e.e_v, &mut w.v, x, gl, critic_step);
+                }
+                if natural {
+                    let p = NaturalStep {
+                        gl,
+                        psi_mean: psi.mean,
+                        psi_sigma: psi.sigma,
+                        fisher_step,
+                        td_step,
+                        alpha_u: cfg.alpha_u,
+                    };
+                    dense_natural(e, w, x, &p);
+                } else {
+                    dense_actor(e, w, x, gl, psi.mean, psi.sigma, actor_step);
+                }
+            }
+            Some([critic, actor]) => {
+                let theta = cfg.trace_threshold;
+                for &i in t.x {
+                    self.active[i as usize] = true;
+                }
+                if cfg.algorithm.has_critic() {
+                    critic.insert_all(t.x);
+                    let mut k = 0;
+                    while k < critic.list.len() {
+                        let i = critic.list[k] as usize;
+                        let mut ei = gl * e.e_v[i];
+                        if self.active[i] {
+                            ei += R::ONE;
+                        }
+                        if ei.abs() <= theta {
+                            ei = R::ZERO;
+                        }
+                        e.e_v[i] = ei;
+                        w.v[i] += critic_step * ei;
+                        if ei == R::ZERO {
+                            critic.member[i] = false;
+                            critic.list.swap_remove(k);
+                        } else {
+                            k += 1;
+                        }
+                    }
+                }
+                actor.insert_all(t.x);
+                let mut k = 0;
+                while k < actor.list.len() {
+                    let i = actor.list[k] as usize;
+                    let (mut em, mut es) = (gl * e.e_mu[i], gl * e.e_sigma[i]);
+                    let is_active = self.active[i];
+                    if is_active {
+                        em += psi.mean;
+                        es += psi.sigma;
+                    }
+                    if em.abs() <= theta {
+                        em = R::ZERO;
+                    }
+                    if es.abs() <= theta {
+                        es = R::ZERO;
+                    }
+                    e.e_mu[i] = em;
+                    e.e_sigma[i] = es;
+                    if natural {
+                        if is_active {
+                            w.w_mu[i] -= fisher_step * psi.mean;
+                            w.w_sigma[i] -= fisher_step * psi.sigma;
+                        }
+                        w.w_mu[i] += td_step * em;
+                        w.w_sigma[i] += td_step * es;
+                    } else {
+                        w.u_mu[i] += actor_step * em;
+                        w.u_sigma[i] += actor_step * es;
+                    }
+                    if em == R::ZERO && es == R::ZERO {
+                        actor.member[i] = false;
+                        actor.list.swap_remove(k);
+                    } else {
+                        k += 1;
+                    }
+                }
+                if natural {
+                    axpy(&mut w.u_mu, cfg.alpha_u, &w.w_mu);
+                    axpy(&mut w.u_sigma, cfg.alpha_u, &w.w_sigma);
+                }
+                for &i in t.x {
+                    self.active[i as usize] = false;
+                }
+            }
+        }
+        report
+    }
+}
+
+/// Calls `run(lo, hi)` for each stretch between the sorted active indices and
+/// `at(i)` for each active index, in increasing index order.
+#[inline]
+fn segments(n: usize, sorted: &[u32], mut run: impl FnMut(usize, usize, Option<usize>)) {
+    let mut lo = 0;
+    for &i in sorted {
+        let i = i as usize;
+        run(lo, i, Some(i));
+        lo = i + 1;
+    }
+    run(lo, n, None);
+}
+
+/// e ← γλ·e; e[x] += 1; v ← v + c·e, in one pass.
+fn dense_critic<R: Real>(e: &mut [R], v: &mut [R], sorted: &[u32], gl: R, c: R) {
+    segments(e.len(), sorted, |lo, hi, at| {
+        for (ei, vi) in e[lo..hi].iter_mut().zip(&mut v[lo..hi]) {
+            *ei = gl * *ei;
+            *vi += c * *ei;
+        }
+        if let Some(i) = at {
+            e[i] = gl * e[i];
+            e[i] += R::ONE;
+            v[i] += c * e[i];
+        }
+    });
+}
+
+/// e_μ,σ ← γλ·e; e[x] += ψ; u ← u + c·e, in one pass.
+fn dense_actor<R: Real>(
+    e: &mut Traces<R>,
+    w: &mut Weights<R>,
+    sorted: &[u32],
+    gl: R,
+    psi_mean: R,
+    psi_sigma: R,
+    c: R,
+) {
+    let (em, es, um, us) = (&mut e.e_mu, &mut e.e_sigma, &mut w.u_mu, &mut w.u_sigma);
+    segments(em.len(), sorted, |lo, hi, at| {
+        let it = em[lo..hi]
+            .iter_mut()
+            .zip(&mut es[lo..hi])
+            .zip(&mut um[lo..hi])
+            .zip(&mut us[lo..hi]);
+        for (((em, es), um), us) in it {
+            *em = gl * *em;
+            *es = gl * *es;
+            *um += c * *em;
+            *us += c * *es;
+        }
+        if let Some(i) = at {
+            em[i] = gl * em[i];
+            es[i] = gl * es[i];
+            em[i] += psi_mean;
+            es[i] += psi_sigma;
+            um[i] += c * em[i];
+            us[i] += c * es[i];
+        }
+    });
+}
+
+/// The scalars of one INAC step.
+struct NaturalStep<R> {
+    gl: R,
+    psi_mean: R,
+    psi_sigma: R,
+    fisher_step: R,
+    td_step: R,
+    alpha_u: R,
+}
+
+/// e ← γλ·e; e[x] += ψ; w[x] −= f·ψ; w ← w + d·e; u ← u + α_u·w, in one pass.
+fn dense_natural<R: Real>(
+    e: &mut Traces<R>,
+    w: &mut Weights<R>,
+    sorted: &[u32],
+    p: &NaturalStep<R>,
+) {
+    let Traces { e_mu, e_sigma, .. } = e;
+    let Weights {
+        u_mu,
+        u_sigma,
+        w_mu,
+        w_sigma,
+        ..
+    } = w;
+    for (e, wv, u, psi) in [
+        (e_mu, w_mu, u_mu, p.psi_mean),
+        (e_sigma, w_sigma, u_sigma, p.psi_sigma),
+    ] {
+        segments(e.len(), sorted, |lo, hi, at| {
+            for ((ei, wi), ui) in e[lo..hi]
+                .iter_mut()
+                .zip(&mut wv[lo..hi])
+                .zip(&mut u[lo..hi])
+            {
+                *ei = p.gl * *ei;
+                *wi += p.td_step * *ei;
+                *ui += p.alpha_u * *wi;
+            }
+            if let Some(i) = at {
+                e[i] = p.gl * e[i];
+                e[i] += psi;
+                wv[i] -= p.fisher_step * psi;
+                wv[i] += p.td_step * e[i];
+                u[i] += p.alpha_u * wv[i];
+            }
+        });
+    }
+}
