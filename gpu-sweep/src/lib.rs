@@ -5,6 +5,7 @@
 
 #![warn(missing_docs)]
 
+pub mod backend;
 pub mod cli_error;
 pub mod cli_run;
 pub mod curve;
