@@ -1,18 +1,33 @@
-//! One learning step of the reference agent on the paper's pendulum
-//! (1001 features, 11 active, λ = 0.5), per algorithm and precision, with and
-//! without RLPark's 1e-8 trace threshold; and a whole 10,000-step run.
+//! Per-step cost of the agent's update, and whole runs.
+//!
+//! - `pendulum_step_{f32,f64}/<algorithm>/<mode>`: one update on the paper's
+//!   pendulum features (1001, 11 active, λ = 0.5), replaying recorded
+//!   transitions, for the reference [`Agent`] and the [`FastAgent`], dense
+//!   (threshold 0) and RLPark's configuration (threshold 1e-8, σ0 = 1,
+//!   ε = 1e-7).
+//! - `feature_scaling/<impl>/<n>`: AC-S with 11 active of n = 10³, 10⁴, 10⁵
+//!   features, dense: the per-step cost grows linearly in n.
+//! - `robot_step/<mode>`: the robot's agent (50,001 features, 51 active,
+//!   AC-S mean-only, γ = 0.99, λ = 0.7), dense and with a 1e-8 threshold.
+//! - `pendulum_run_10k_steps`: a whole run through the learning loop.
 //!
 //! `cargo bench -p acrl-benches --bench agent_step`
 
 use acrl_gpu_sweep::experiment::{Length, Recording, RunSpec, Task, run};
-use acrl_reference::agent::{Agent, AgentConfig, Transition};
-use acrl_reference::algorithm::Algorithm;
+use acrl_reference::agent::{Agent, AgentConfig, Learner, Transition};
+use acrl_reference::algorithm::{Algorithm, Setting};
+use acrl_reference::fast::FastAgent;
+use acrl_reference::policy::{PolicyParams, SigmaScaling};
 use acrl_reference::rng::{DrawKey, Stream, gaussian};
 use acrl_reference::{Real, TileCoder};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
+use std::time::Duration;
 
-fn config<R: Real>(algorithm: Algorithm, threshold: f64) -> AgentConfig<R> {
+/// (x, a, r, x′) transitions to replay.
+type Recorded<R> = Vec<(Vec<u32>, R, R, Vec<u32>)>;
+
+fn pendulum_config<R: Real>(algorithm: Algorithm, rlpark: bool) -> AgentConfig<R> {
     let tiles: TileCoder<R> = Task::Pendulum.tile_coder();
     let m = tiles.n_active() as f64;
     let mut cfg = AgentConfig::new(
@@ -21,18 +36,29 @@ fn config<R: Real>(algorithm: Algorithm, threshold: f64) -> AgentConfig<R> {
         tiles.n_features(),
         R::from_f64(0.5),
         R::from_f64(0.1 / m),
-        R::from_f64(0.01 / m),
-        R::from_f64(0.01 / m),
+        R::from_f64(0.005 / m),
+        R::from_f64(0.001 / m),
     );
-    cfg.trace_threshold = R::from_f64(threshold);
+    if algorithm.is_natural() {
+        // INAC with α_w = α_v diverges on this task; these learn.
+        cfg.alpha_w = R::from_f64(0.01 / m);
+        cfg.alpha_u = R::from_f64(0.0005 / m);
+    }
+    if rlpark {
+        cfg.policy = PolicyParams::rlpark();
+        cfg.trace_threshold = R::from_f64(1e-8);
+    }
     cfg
 }
 
-/// A recorded stream of pendulum features and rewards to replay, so the
-/// benchmark times the agent's update alone.
-fn transitions<R: Real>(n: usize) -> Vec<(Vec<u32>, R, R, Vec<u32>)> {
+/// Transitions of a learning run of `cfg`'s agent on the pendulum, recorded
+/// with their noise draws z, so that replaying them times the update alone
+/// while the benchmarked agent (same configuration, same start) follows the
+/// same trajectory.
+fn pendulum_transitions<R: Real>(cfg: AgentConfig<R>, n: usize) -> Recorded<R> {
     let tiles: TileCoder<R> = Task::Pendulum.tile_coder();
     let mut env = Task::Pendulum.environment::<R>();
+    let mut agent = FastAgent::new(cfg).unwrap();
     let ctx = acrl_envs::StepContext {
         seed: 0,
         run: 0,
@@ -41,14 +67,23 @@ fn transitions<R: Real>(n: usize) -> Vec<(Vec<u32>, R, R, Vec<u32>)> {
     let mut x = tiles.active(env.observation());
     (0..n)
         .map(|t| {
-            let z = gaussian::<R>(DrawKey {
+            let key = DrawKey {
                 seed: 1,
                 run: 0,
                 step: t as u32,
                 stream: Stream::Action as u32,
-            });
-            let out = env.step(z, ctx);
+            };
+            let z = gaussian::<R>(key);
+            let a = agent.policy(&x).sample(z);
+            let out = env.step(a, ctx);
             let x_next = tiles.active(env.observation());
+            let report = agent.update(&Transition {
+                x: &x,
+                a,
+                r: out.reward,
+                x_next: Some(&x_next),
+            });
+            assert!(report.diverged.is_none(), "the recorded run diverged");
             let step = (x.clone(), z, out.reward, x_next.clone());
             x = x_next;
             step
@@ -56,44 +91,128 @@ fn transitions<R: Real>(n: usize) -> Vec<(Vec<u32>, R, R, Vec<u32>)> {
         .collect()
 }
 
-fn bench_step<R: Real>(c: &mut Criterion) {
-    let data = transitions::<R>(4096);
+/// Transitions over `n_features` with `n_active` active features per state,
+/// moving slowly like tile-coded trajectories do.
+fn synthetic_transitions(n_features: usize, n_active: usize, n: usize) -> Recorded<f32> {
+    let block = (n_features - 1) / (n_active - 1);
+    let state = |t: usize| -> Vec<u32> {
+        let mut x: Vec<u32> = (0..n_active - 1)
+            .map(|k| (k * block + (t / 7 + k * 13) % block) as u32)
+            .collect();
+        x.push(n_features as u32 - 1);
+        x
+    };
+    (0..n)
+        .map(|t| {
+            let z = gaussian::<f32>(DrawKey {
+                seed: 2,
+                run: 0,
+                step: t as u32,
+                stream: 0,
+            });
+            (state(t), z, -1.0, state(t + 1))
+        })
+        .collect()
+}
+
+fn bench_updates<R: Real, L: Learner<R>>(
+    b: &mut criterion::Bencher<'_>,
+    mut agent: L,
+    data: &Recorded<R>,
+) {
+    let mut i = 0;
+    b.iter(|| {
+        let (x, z, r, x_next) = &data[i % data.len()];
+        i += 1;
+        let a = agent.policy(x).sample(*z);
+        black_box(agent.update(&Transition {
+            x,
+            a,
+            r: *r,
+            x_next: Some(x_next),
+        }))
+    });
+}
+
+fn pendulum_steps<R: Real>(c: &mut Criterion) {
     let mut group = c.benchmark_group(format!("pendulum_step_{}", R::NAME));
-    for threshold in [0.0, 1e-8] {
+    for rlpark in [false, true] {
+        let mode = if rlpark { "rlpark-threshold" } else { "dense" };
         for algorithm in Algorithm::ALL {
-            let id = BenchmarkId::new(
-                algorithm.name(),
-                if threshold > 0.0 {
-                    "threshold-1e-8"
-                } else {
-                    "dense"
-                },
+            let cfg = pendulum_config::<R>(algorithm, rlpark);
+            let data = pendulum_transitions(cfg, 1 << 17);
+            group.bench_function(
+                BenchmarkId::new(format!("{algorithm}/reference"), mode),
+                |b| bench_updates(b, Agent::new(cfg).unwrap(), &data),
             );
-            group.bench_function(id, |b| {
-                let mut agent = Agent::new(config::<R>(algorithm, threshold)).unwrap();
-                let mut i = 0;
-                b.iter(|| {
-                    let (x, a, r, x_next) = &data[i % data.len()];
-                    i += 1;
-                    black_box(agent.update(&Transition {
-                        x,
-                        a: *a,
-                        r: *r,
-                        x_next: Some(x_next),
-                    }))
-                });
+            group.bench_function(BenchmarkId::new(format!("{algorithm}/fast"), mode), |b| {
+                bench_updates(b, FastAgent::new(cfg).unwrap(), &data)
             });
         }
     }
     group.finish();
 }
 
-fn bench_run(c: &mut Criterion) {
+fn feature_scaling(c: &mut Criterion) {
+    let mut group = c.benchmark_group("feature_scaling");
+    for n in [1_001usize, 10_001, 100_001] {
+        let data = synthetic_transitions(n, 11, 4096);
+        let cfg = AgentConfig::new(
+            Algorithm::ACS,
+            Setting::AverageReward,
+            n,
+            0.5f32,
+            0.1 / 11.0,
+            0.01 / 11.0,
+            0.001,
+        );
+        group.bench_function(BenchmarkId::new("reference", n), |b| {
+            bench_updates(b, Agent::new(cfg).unwrap(), &data)
+        });
+        group.bench_function(BenchmarkId::new("fast", n), |b| {
+            bench_updates(b, FastAgent::new(cfg).unwrap(), &data)
+        });
+    }
+    group.finish();
+}
+
+fn robot_step(c: &mut Criterion) {
+    let mut group = c.benchmark_group("robot_step");
+    let n = 50_001;
+    let data = synthetic_transitions(n, 51, 4096);
+    for threshold in [0.0f32, 1e-8] {
+        let mut cfg = AgentConfig::new(
+            Algorithm::ACS,
+            Setting::StartingState,
+            n,
+            0.7f32,
+            1.0 / 51.0,
+            0.1 / 51.0,
+            0.0,
+        );
+        cfg.gamma = 0.99;
+        cfg.sigma_scaling = SigmaScaling::MeanOnly;
+        cfg.policy.sigma_scale = 40.0;
+        cfg.policy.sigma_min = 1.0;
+        cfg.trace_threshold = threshold;
+        let mode = if threshold > 0.0 {
+            "threshold-1e-8"
+        } else {
+            "dense"
+        };
+        group.bench_function(BenchmarkId::new("fast", mode), |b| {
+            bench_updates(b, FastAgent::new(cfg).unwrap(), &data)
+        });
+    }
+    group.finish();
+}
+
+fn whole_run(c: &mut Criterion) {
     let mut group = c.benchmark_group("pendulum_run_10k_steps");
     group.sample_size(10);
     let spec = RunSpec {
         task: Task::Pendulum,
-        agent: config::<f32>(Algorithm::ACS, 0.0),
+        agent: pendulum_config::<f32>(Algorithm::ACS, false),
         seed: 1,
         run: 0,
         length: Length::Steps(10_000),
@@ -103,11 +222,15 @@ fn bench_run(c: &mut Criterion) {
     group.finish();
 }
 
-fn benches(c: &mut Criterion) {
-    bench_step::<f32>(c);
-    bench_step::<f64>(c);
-    bench_run(c);
+fn config() -> Criterion {
+    Criterion::default()
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2))
 }
 
-criterion_group!(agent_step, benches);
+criterion_group! {
+    name = agent_step;
+    config = config();
+    targets = pendulum_steps::<f32>, pendulum_steps::<f64>, feature_scaling, robot_step, whole_run
+}
 criterion_main!(agent_step);

@@ -18,9 +18,17 @@
 //! Pinned details, each a choice where the paper is silent:
 //! 1. Products in parentheses are formed first (RLPark does the same).
 //! 2. Traces decay then add: every entry is multiplied by γλ, then the active
-//!    entries get their feature added. With a trace threshold θ > 0, every
-//!    entry with |e_i| ≤ θ is then set to 0 (RLPark's `ATraces` uses θ = 1e-8,
-//!    in all three traces). θ = 0 means the paper's exact dense equations.
+//!    entries get their feature added. Then every entry with |e_i| ≤ θ (the
+//!    trace threshold; RLPark's `ATraces` uses θ = 1e-8 in all three traces)
+//!    or with |e_i| below the smallest normal number (f32: 1.18e-38, f64:
+//!    2.2e-308) is set to 0. θ = 0 gives the paper's dense equations up to
+//!    that flush. Why the flush: once γλ ≥ 0.5 an f32 trace entry never
+//!    reaches 0 (γλ × the smallest subnormal rounds back to itself), so every
+//!    feature ever visited would keep a subnormal entry, and x86 CPUs (and
+//!    lavapipe on them) take about 140× longer for arithmetic on subnormals
+//!    (measured here: 13 ns instead of 0.1 ns per element). Flushed entries
+//!    are below 1.2e-38, and their effect on any weight is below its
+//!    rounding unless the weight itself is that small.
 //! 3. ψ = (c_μ·x, c_σ·x) for binary x, with the coefficients of
 //!    [`Gaussian::compatible`]; so ψ·w = c_μ·(w_μ·x) + c_σ·(w_σ·x), and
 //!    the w update is, for active i, `w_i ← (w_i − (α_w·(ψ·w))·c) + (α_w·δ)·e_i`
@@ -694,16 +702,21 @@ pub(crate) fn decay<R: Real>(e: &mut [R], c: R) {
     e.iter_mut().for_each(|x| *x = c * *x);
 }
 
-/// e_i ← 0 where |e_i| ≤ θ (only when θ > 0).
+/// e_i ← 0 where |e_i| ≤ θ or e_i is subnormal (|e_i| < `R::MIN_POSITIVE`).
 #[inline]
 pub(crate) fn threshold<R: Real>(e: &mut [R], theta: R) {
-    if theta > R::ZERO {
-        e.iter_mut().for_each(|x| {
-            if x.abs() <= theta {
-                *x = R::ZERO;
-            }
-        });
-    }
+    e.iter_mut().for_each(|x| *x = prune(*x, theta));
+}
+
+/// A trace entry after pruning: 0 when |e| ≤ θ or |e| < the smallest normal
+/// number, else e. (Module docs, point 2.)
+#[inline]
+pub(crate) fn prune<R: Real>(e: R, theta: R) -> R {
+    let a = e.abs();
+    // `|`, not `||`: both comparisons always run, so loops over traces stay
+    // branch-free and vectorise.
+    let drop = (a <= theta) | (a < R::MIN_POSITIVE);
+    if drop { R::ZERO } else { e }
 }
 
 /// y ← y + a·x, element-wise.

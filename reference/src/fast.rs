@@ -4,8 +4,9 @@
 //! [`crate::agent`] is the readable definition; this module reorganises the
 //! same per-element arithmetic without changing any element's operations or
 //! their order:
-//! - **dense** (trace threshold 0, the paper's exact equations): each trace's
-//!   decay, the feature add, and the weight update it feeds are fused into one
+//! - **dense** (trace threshold 0, the paper's dense equations): each trace's
+//!   decay, the feature add, the flush of subnormal entries, and the weight
+//!   update it feeds are fused into one
 //!   pass over memory, split at the (sorted) active indices so that the long
 //!   runs between them are branch-free loops the compiler vectorises.
 //!   Element-wise updates are exact under any vectorisation when each
@@ -23,7 +24,7 @@
 
 use crate::agent::{
     AgentConfig, ConfigError, DivergenceCause, Prologue, StepReport, Traces, Transition, Weights,
-    axpy, prologue, prologue_report,
+    axpy, prologue, prologue_report, prune,
 };
 use crate::policy::{Gaussian, dot_active};
 use crate::real::Real;
@@ -199,7 +200,7 @@ impl<R: Real> FastAgent<R> {
                 self.sorted.sort_unstable();
                 let x = self.sorted.as_slice();
                 if cfg.algorithm.has_critic() {
-                    dense_critic(&mut e.e_v, &mut w.v, x, gl, critic_step);
+                    dense_trace_step(&mut e.e_v, &mut w.v, x, gl, R::ONE, critic_step);
                 }
                 if natural {
                     let p = NaturalStep {
@@ -212,7 +213,8 @@ impl<R: Real> FastAgent<R> {
                     };
                     dense_natural(e, w, x, &p);
                 } else {
-                    dense_actor(e, w, x, gl, psi.mean, psi.sigma, actor_step);
+                    dense_trace_step(&mut e.e_mu, &mut w.u_mu, x, gl, psi.mean, actor_step);
+                    dense_trace_step(&mut e.e_sigma, &mut w.u_sigma, x, gl, psi.sigma, actor_step);
                 }
             }
             Some([critic, actor]) => {
@@ -229,9 +231,7 @@ impl<R: Real> FastAgent<R> {
                         if self.active[i] {
                             ei += R::ONE;
                         }
-                        if ei.abs() <= theta {
-                            ei = R::ZERO;
-                        }
+                        ei = prune(ei, theta);
                         e.e_v[i] = ei;
                         w.v[i] += critic_step * ei;
                         if ei == R::ZERO {
@@ -252,12 +252,8 @@ impl<R: Real> FastAgent<R> {
                         em += psi.mean;
                         es += psi.sigma;
                     }
-                    if em.abs() <= theta {
-                        em = R::ZERO;
-                    }
-                    if es.abs() <= theta {
-                        es = R::ZERO;
-                    }
+                    em = prune(em, theta);
+                    es = prune(es, theta);
                     e.e_mu[i] = em;
                     e.e_sigma[i] = es;
                     if natural {
@@ -304,51 +300,19 @@ fn segments(n: usize, sorted: &[u32], mut run: impl FnMut(usize, usize, Option<u
     run(lo, n, None);
 }
 
-/// e ← γλ·e; e[x] += 1; v ← v + c·e, in one pass.
-fn dense_critic<R: Real>(e: &mut [R], v: &mut [R], sorted: &[u32], gl: R, c: R) {
+/// e ← γλ·e; e[x] += `add`; flush; w ← w + c·e, in one pass (the critic
+/// with `add` = 1, each half of the actor with `add` = its ψ coefficient).
+fn dense_trace_step<R: Real>(e: &mut [R], w: &mut [R], sorted: &[u32], gl: R, add: R, c: R) {
+    assert_eq!(e.len(), w.len());
     segments(e.len(), sorted, |lo, hi, at| {
-        for (ei, vi) in e[lo..hi].iter_mut().zip(&mut v[lo..hi]) {
-            *ei = gl * *ei;
-            *vi += c * *ei;
+        for (ei, wi) in e[lo..hi].iter_mut().zip(&mut w[lo..hi]) {
+            *ei = prune(gl * *ei, R::ZERO);
+            *wi += c * *ei;
         }
         if let Some(i) = at {
             e[i] = gl * e[i];
-            e[i] += R::ONE;
-            v[i] += c * e[i];
-        }
-    });
-}
-
-/// e_μ,σ ← γλ·e; e[x] += ψ; u ← u + c·e, in one pass.
-fn dense_actor<R: Real>(
-    e: &mut Traces<R>,
-    w: &mut Weights<R>,
-    sorted: &[u32],
-    gl: R,
-    psi_mean: R,
-    psi_sigma: R,
-    c: R,
-) {
-    let (em, es, um, us) = (&mut e.e_mu, &mut e.e_sigma, &mut w.u_mu, &mut w.u_sigma);
-    segments(em.len(), sorted, |lo, hi, at| {
-        let it = em[lo..hi]
-            .iter_mut()
-            .zip(&mut es[lo..hi])
-            .zip(&mut um[lo..hi])
-            .zip(&mut us[lo..hi]);
-        for (((em, es), um), us) in it {
-            *em = gl * *em;
-            *es = gl * *es;
-            *um += c * *em;
-            *us += c * *es;
-        }
-        if let Some(i) = at {
-            em[i] = gl * em[i];
-            es[i] = gl * es[i];
-            em[i] += psi_mean;
-            es[i] += psi_sigma;
-            um[i] += c * em[i];
-            us[i] += c * es[i];
+            e[i] = prune(e[i] + add, R::ZERO);
+            w[i] += c * e[i];
         }
     });
 }
@@ -388,13 +352,13 @@ fn dense_natural<R: Real>(
                 .zip(&mut wv[lo..hi])
                 .zip(&mut u[lo..hi])
             {
-                *ei = p.gl * *ei;
+                *ei = prune(p.gl * *ei, R::ZERO);
                 *wi += p.td_step * *ei;
                 *ui += p.alpha_u * *wi;
             }
             if let Some(i) = at {
                 e[i] = p.gl * e[i];
-                e[i] += psi;
+                e[i] = prune(e[i] + psi, R::ZERO);
                 wv[i] -= p.fisher_step * psi;
                 wv[i] += p.td_step * e[i];
                 u[i] += p.alpha_u * wv[i];

@@ -46,6 +46,8 @@ pub trait Real:
     const EXP_GUARD: Self;
     /// The type's name as the trace format spells it: `"f32"` or `"f64"`.
     const NAME: &'static str;
+    /// The smallest positive normal number (f32: 2⁻¹²⁶, f64: 2⁻¹⁰²²).
+    const MIN_POSITIVE: Self;
 
     /// The nearest value of this type to `x` (round to nearest, ties to even).
     fn from_f64(x: f64) -> Self;
@@ -103,6 +105,7 @@ impl Real for f32 {
     const ONE: Self = 1.0;
     const EXP_GUARD: Self = 80.0;
     const NAME: &'static str = "f32";
+    const MIN_POSITIVE: Self = f32::MIN_POSITIVE;
 
     #[inline]
     fn from_f64(x: f64) -> Self {
@@ -169,6 +172,7 @@ impl Real for f64 {
     const ONE: Self = 1.0;
     const EXP_GUARD: Self = 700.0;
     const NAME: &'static str = "f64";
+    const MIN_POSITIVE: Self = f64::MIN_POSITIVE;
 
     #[inline]
     fn from_f64(x: f64) -> Self {
