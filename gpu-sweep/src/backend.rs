@@ -18,6 +18,16 @@ pub struct Instance {
     pub spec: RunSpec<f32>,
 }
 
+/// An f64 instance (CPU only: the f64 path uses the standard library's math
+/// and is not compared against a GPU).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InstanceF64 {
+    /// As [`Instance::index`].
+    pub index: u64,
+    /// Everything the run depends on.
+    pub spec: RunSpec<f64>,
+}
+
 /// What a backend promises about its results.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Guarantee {
@@ -66,4 +76,24 @@ pub trait Backend {
         done: &mut dyn FnMut(Instance, RunResult),
         progress: &mut dyn FnMut(u64),
     ) -> Result<(), BackendError>;
+
+    /// Whether [`Backend::run_f64`] is implemented (default: no).
+    fn supports_f64(&self) -> bool {
+        false
+    }
+
+    /// [`Backend::run`] for f64 instances. The default refuses: only the CPU
+    /// backend runs f64.
+    fn run_f64(
+        &mut self,
+        batch: &[InstanceF64],
+        done: &mut dyn FnMut(InstanceF64, RunResult),
+        progress: &mut dyn FnMut(u64),
+    ) -> Result<(), BackendError> {
+        let _ = (batch, done, progress);
+        Err(BackendError::Failed {
+            backend: self.name(),
+            reason: "f64 precision is not supported (CPU backend only)".into(),
+        })
+    }
 }

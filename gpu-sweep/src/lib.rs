@@ -14,3 +14,4 @@ pub mod output_dir;
 pub mod plot;
 pub mod run_args;
 pub mod run_record;
+pub mod sweep;

@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use acrl_gpu_sweep::cli_error::CliError;
 use acrl_gpu_sweep::cli_run;
 use acrl_gpu_sweep::run_args::RunArgs;
+use acrl_gpu_sweep::sweep;
 use clap::{Parser, Subcommand};
 
 /// The command line.
@@ -31,12 +32,16 @@ struct Cli {
 enum Command {
     // `acrl run`'s help text is on `RunArgs`.
     Run(RunArgs),
+    Sweep(sweep::args::SweepArgs),
+    Merge(sweep::args::MergeArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result: Result<(), CliError> = match &cli.command {
         Command::Run(args) => cli_run::main(args),
+        Command::Sweep(args) => sweep::command::main(args),
+        Command::Merge(args) => sweep::merge::main(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,91 @@
+//! The flags of `acrl sweep` and `acrl merge`.
+
+use std::path::PathBuf;
+
+use clap::{Args, ValueEnum};
+
+/// `--backend`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum BackendChoice {
+    /// CPU threads (rayon), calling the reference: bit for bit.
+    Cpu,
+    /// wgpu compute (a GPU, or lavapipe with `--adapter fallback`).
+    Wgpu,
+    /// wgpu when a Vulkan adapter is present, else the CPU.
+    Auto,
+}
+
+impl BackendChoice {
+    /// The flag's spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Cpu => "cpu",
+            Self::Wgpu => "wgpu",
+            Self::Auto => "auto",
+        }
+    }
+}
+
+/// The flags of `acrl sweep`.
+#[derive(Args, Clone, Debug)]
+#[command(
+    about = "Run a parameter sweep from a spec file (resumable, shardable)",
+    long_about = "Runs every (configuration, run) instance of a sweep spec (TOML; see specs/ \
+        and the README's \"Sweeps\" section). Without SPEC, runs the built-in specs/default.toml.\n\n\
+        Results go to --out (default sweeps/<spec file stem>): spec.toml, configs.csv, \
+        instances.csv, curves.csv and summary.json (written last: its presence means complete), \
+        plus journal.jsonl, to which each instance is appended as it finishes. A sweep killed \
+        at any moment resumes when the same command is run again, and ends with the same files \
+        as an uninterrupted one.\n\n\
+        Spec errors print `error: FILE:LINE: key `KEY`: …` and exit with status 2 before anything \
+        is written; I/O and backend errors exit with status 1."
+)]
+pub struct SweepArgs {
+    /// The spec file [default: the built-in specs/default.toml].
+    pub spec: Option<PathBuf>,
+
+    /// Which backend runs the instances.
+    #[arg(long, value_enum, default_value_t = BackendChoice::Auto)]
+    pub backend: BackendChoice,
+
+    /// wgpu adapter: `fallback` for wgpu's software (fallback) adapter
+    /// (`acrl devices` lists them).
+    #[arg(long, value_name = "ADAPTER")]
+    pub adapter: Option<String>,
+
+    /// CPU backend: worker threads [default: every core].
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+
+    /// Results directory [default: sweeps/<spec file stem>].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+
+    /// Run only shard K of N (K in 0..N): instances with index mod N = K,
+    /// into DIR/shard-K-of-N/; join the shards with `acrl merge DIR`.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+
+    /// Do not show the progress bar.
+    #[arg(long)]
+    pub no_progress: bool,
+}
+
+/// The flags of `acrl merge`.
+#[derive(Args, Clone, Debug)]
+#[command(
+    about = "Join the shards of a sweep (acrl sweep --shard K/N) into one result",
+    long_about = "Joins the shards of a sweep run with `acrl sweep --shard K/N`. Give the sweep's \
+        directory (it holds shard-K-of-N/ folders; the result is written into it), or the shard \
+        directories one by one with --out. Every shard 0..N of the same spec must be present \
+        and complete. The merged files are byte for byte those an unsharded sweep writes."
+)]
+pub struct MergeArgs {
+    /// The sweep directory holding shard-K-of-N/ folders, or the shard directories.
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+
+    /// Where to write the merged results [default: the single DIR given].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}

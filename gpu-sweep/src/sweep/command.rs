@@ -1,0 +1,347 @@
+//! `acrl sweep`: check the spec, open (or resume) its results directory, run
+//! the instances not yet in the journal, write the final files.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use acrl_reference::Real;
+
+use super::args::SweepArgs;
+use super::configs::{self, SweepConfig, config_and_run};
+use super::journal::Journal;
+use super::progress::Progress;
+use super::record::InstanceRecord;
+use super::results::{self, Finished, Summary, TIMING_JSON};
+use super::shard::Shard;
+use super::spec::{self, SweepSpec};
+use super::sweep_dir::SweepDir;
+use super::{DEFAULT_SPEC, DEFAULT_SPEC_NAME, make_backend};
+use crate::backend::{Backend, Guarantee, Instance, InstanceF64};
+use crate::cli_error::CliError;
+use crate::experiment::RunSpec;
+use crate::run_args::Precision;
+
+/// A spec's text and the names it goes by.
+#[derive(Debug)]
+pub struct SpecSource {
+    /// For messages: the path as given, or `default.toml`.
+    pub file: String,
+    /// The default results directory's name.
+    pub stem: String,
+    /// The text.
+    pub text: String,
+}
+
+impl SpecSource {
+    /// Reads `path`, or takes the built-in default spec.
+    pub fn read(path: Option<&Path>) -> Result<Self, CliError> {
+        let Some(path) = path else {
+            return Ok(Self {
+                file: DEFAULT_SPEC_NAME.into(),
+                stem: "default".into(),
+                text: DEFAULT_SPEC.into(),
+            });
+        };
+        let text =
+            std::fs::read_to_string(path).map_err(|e| CliError::io("cannot read spec", path, e))?;
+        let stem = path
+            .file_stem()
+            .map_or_else(|| "sweep".into(), |s| s.to_string_lossy().into_owned());
+        Ok(Self {
+            file: path.display().to_string(),
+            stem,
+            text,
+        })
+    }
+}
+
+/// Runs `acrl sweep` with `args`.
+pub fn main(args: &SweepArgs) -> Result<(), CliError> {
+    // Every check before anything is written.
+    let source = SpecSource::read(args.spec.as_deref())?;
+    let spec = spec::parse(&source.file, &source.text)?;
+    let configs = configs::enumerate(&spec)?;
+    let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("sweeps").join(&source.stem));
+    if out.as_os_str().is_empty() {
+        return Err(CliError::flag("--out", "must not be empty"));
+    }
+    let dir_path = match shard {
+        Some(s) => out.join(s.dir_name()),
+        None => out,
+    };
+    let mut backend = make_backend(
+        args.backend,
+        args.adapter.as_deref(),
+        args.threads,
+        spec.precision,
+    )?;
+
+    let dir = SweepDir::open(&dir_path, &source.text)?;
+    let (mut journal, recovered) = Journal::open(&dir.journal_path())?;
+    let total = configs.len() as u64 * u64::from(spec.runs);
+    let mine = |i: u64| shard.is_none_or(|s| s.contains(i));
+    let mut done = BTreeMap::new();
+    for record in recovered.records {
+        accept(&dir_path, total, &mine, &mut done, record)?;
+    }
+    let expected = shard.map_or(total, |s| s.size(total));
+    let todo: Vec<u64> = (0..total)
+        .filter(|&i| mine(i) && !done.contains_key(&i))
+        .collect();
+    let resumed = done.len() as u64;
+    if resumed > 0 {
+        let torn = if recovered.dropped_torn_line {
+            " (a torn last journal line was dropped)"
+        } else {
+            ""
+        };
+        eprintln!("resuming: {resumed} of {expected} instances already done{torn}");
+    }
+
+    let mut progress = Progress::new(expected, resumed, !args.no_progress);
+    let backend_name = backend.name();
+    let ran = {
+        let mut sink = Sink {
+            journal: &mut journal,
+            done: &mut done,
+            progress: &mut progress,
+            bit_exact: backend.guarantee() == Guarantee::BitExact,
+            error: None,
+        };
+        let outcome = match spec.precision {
+            Precision::F32 => run_all::<f32>(backend.as_mut(), &spec, &configs, &todo, &mut sink),
+            Precision::F64 => run_all::<f64>(backend.as_mut(), &spec, &configs, &todo, &mut sink),
+        };
+        if let Some(e) = sink.error.take() {
+            return Err(e);
+        }
+        outcome.map_err(|e| {
+            CliError::Io(format!(
+                "{e}; the finished instances are kept in the journal: run the same command again to resume"
+            ))
+        })?;
+        todo.len() as u64
+    };
+    progress.finish();
+    journal.sync()?;
+    if done.len() as u64 != expected {
+        return Err(CliError::Io(format!(
+            "backend {backend_name} returned with {} of {expected} instances done; run again to resume",
+            done.len()
+        )));
+    }
+
+    let records: Vec<InstanceRecord> = done.into_values().collect();
+    let summary = results::write_final(
+        dir.output(),
+        &Finished {
+            spec: &spec,
+            spec_text: &source.text,
+            configs: &configs,
+            records: &records,
+            shard,
+        },
+    )?;
+    let timing = serde_json::json!({
+        "backend": backend_name,
+        "wall_seconds": progress.elapsed(),
+        "instances_run": ran,
+        "instances_resumed": resumed,
+        "instance_steps_run": progress.total_steps(),
+        "instance_steps_per_second": progress.rate(),
+    });
+    dir.output()
+        .stage(TIMING_JSON, format!("{timing:#}\n").as_bytes())?;
+    dir.output().commit(TIMING_JSON)?;
+    print!(
+        "{}",
+        report(
+            &spec,
+            &configs,
+            &records,
+            &summary,
+            &backend_name,
+            ran,
+            &progress,
+            &dir_path
+        )
+    );
+    Ok(())
+}
+
+/// Checks a journal record against the sweep and adds it to `done`.
+fn accept(
+    dir: &Path,
+    total: u64,
+    mine: &dyn Fn(u64) -> bool,
+    done: &mut BTreeMap<u64, InstanceRecord>,
+    record: InstanceRecord,
+) -> Result<(), CliError> {
+    let bad = |why: String| CliError::Io(format!("`{}`: journal {why}", dir.display()));
+    if record.index >= total || !mine(record.index) {
+        return Err(bad(format!(
+            "holds instance {}, which is not in this sweep",
+            record.index
+        )));
+    }
+    if record.result().is_none() {
+        return Err(bad(format!(
+            "instance {}: unknown divergence cause",
+            record.index
+        )));
+    }
+    match done.get(&record.index) {
+        Some(old) if *old != record => Err(bad(format!(
+            "holds two different results for instance {}",
+            record.index
+        ))),
+        _ => {
+            done.insert(record.index, record);
+            Ok(())
+        }
+    }
+}
+
+/// Where finished instances go: the journal first, then memory.
+struct Sink<'a> {
+    journal: &'a mut Journal,
+    done: &'a mut BTreeMap<u64, InstanceRecord>,
+    progress: &'a mut Progress,
+    bit_exact: bool,
+    error: Option<CliError>,
+}
+
+impl Sink<'_> {
+    fn finished(&mut self, index: u64, result: &crate::experiment::RunResult) {
+        if self.error.is_some() {
+            return;
+        }
+        let record = InstanceRecord::new(index, self.bit_exact, result);
+        match self.journal.append(&record) {
+            Ok(()) => {
+                self.done.insert(index, record);
+                self.progress.instance_done();
+            }
+            Err(e) => self.error = Some(e),
+        }
+    }
+}
+
+/// The arithmetic a sweep runs in, and how its instances reach a backend.
+trait Arithmetic: Real {
+    fn run(
+        backend: &mut dyn Backend,
+        batch: Vec<(u64, RunSpec<Self>)>,
+        sink: &mut Sink<'_>,
+    ) -> Result<(), crate::backend::BackendError>;
+}
+
+impl Arithmetic for f32 {
+    fn run(
+        backend: &mut dyn Backend,
+        batch: Vec<(u64, RunSpec<f32>)>,
+        sink: &mut Sink<'_>,
+    ) -> Result<(), crate::backend::BackendError> {
+        let batch: Vec<Instance> = batch
+            .into_iter()
+            .map(|(index, spec)| Instance { index, spec })
+            .collect();
+        let sink = std::cell::RefCell::new(sink);
+        backend.run(
+            &batch,
+            &mut |i, r| sink.borrow_mut().finished(i.index, &r),
+            &mut |n| sink.borrow_mut().progress.steps(n),
+        )
+    }
+}
+
+impl Arithmetic for f64 {
+    fn run(
+        backend: &mut dyn Backend,
+        batch: Vec<(u64, RunSpec<f64>)>,
+        sink: &mut Sink<'_>,
+    ) -> Result<(), crate::backend::BackendError> {
+        let batch: Vec<InstanceF64> = batch
+            .into_iter()
+            .map(|(index, spec)| InstanceF64 { index, spec })
+            .collect();
+        let sink = std::cell::RefCell::new(sink);
+        backend.run_f64(
+            &batch,
+            &mut |i, r| sink.borrow_mut().finished(i.index, &r),
+            &mut |n| sink.borrow_mut().progress.steps(n),
+        )
+    }
+}
+
+fn run_all<R: Arithmetic>(
+    backend: &mut dyn Backend,
+    spec: &SweepSpec,
+    configs: &[SweepConfig],
+    todo: &[u64],
+    sink: &mut Sink<'_>,
+) -> Result<(), crate::backend::BackendError> {
+    if todo.is_empty() {
+        return Ok(());
+    }
+    let base: Vec<RunSpec<R>> = configs.iter().map(|c| c.run_spec::<R>(spec, 0)).collect();
+    let batch = todo
+        .iter()
+        .map(|&index| {
+            let (config, run) = config_and_run(spec, index);
+            (
+                index,
+                RunSpec {
+                    run,
+                    ..base[config as usize]
+                },
+            )
+        })
+        .collect();
+    R::run(backend, batch, sink)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn report(
+    spec: &SweepSpec,
+    configs: &[SweepConfig],
+    records: &[InstanceRecord],
+    summary: &Summary,
+    backend: &str,
+    ran: u64,
+    progress: &Progress,
+    dir: &Path,
+) -> String {
+    let mut s = String::new();
+    let shard = summary
+        .shard
+        .map_or(String::new(), |k| format!(", shard {k}"));
+    let _ = writeln!(
+        s,
+        "acrl sweep: {} ({}), {} configs × {} runs = {} instances{shard}",
+        spec.task.name(),
+        spec.precision.name(),
+        configs.len(),
+        spec.runs,
+        summary.instances_in_sweep
+    );
+    let _ = writeln!(
+        s,
+        "ran {ran} instances on {backend} in {:.1} s ({:.0} instance-steps/s); {} diverged",
+        progress.elapsed(),
+        progress.rate(),
+        summary.diverged
+    );
+    let _ = write!(
+        s,
+        "{}",
+        super::best::best_per_algorithm(spec, configs, records)
+    );
+    let _ = writeln!(s, "wrote {} in {}", summary.files.join(", "), dir.display());
+    s
+}

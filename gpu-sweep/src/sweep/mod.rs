@@ -1,0 +1,111 @@
+//! Batch parameter sweeps: spec files, backends, results that survive.
+//!
+//! - [`spec`] reads and checks a TOML spec ([`spec_toml`] is its shape,
+//!   [`location`] turns offsets into `file:line` and dotted keys);
+//! - [`configs`] enumerates its configurations in canonical order;
+//! - [`cpu_backend`] runs instances on CPU threads; [`make_backend`] picks a
+//!   backend from `--backend`;
+//! - [`journal`] and [`record`] keep finished instances across a kill;
+//!   [`sweep_dir`] ties a results directory to one spec;
+//! - [`results`] writes the final files; [`shard`] and [`merge`] split and
+//!   join sweeps; [`command`] is `acrl sweep`; [`progress`] its bar.
+
+pub mod args;
+pub mod best;
+pub mod checksum;
+pub mod command;
+pub mod configs;
+pub mod cpu_backend;
+pub mod journal;
+pub mod location;
+pub mod merge;
+pub mod progress;
+pub mod record;
+pub mod results;
+pub mod shard;
+pub mod spec;
+pub mod spec_toml;
+pub mod sweep_dir;
+
+use crate::backend::{Backend, BackendError};
+use crate::cli_error::CliError;
+use crate::run_args::Precision;
+pub use args::BackendChoice;
+pub use cpu_backend::CpuBackend;
+
+/// The built-in spec (`specs/default.toml`), run by `acrl sweep` without SPEC.
+pub const DEFAULT_SPEC: &str = include_str!("../../../specs/default.toml");
+
+/// The name the built-in spec goes by in messages.
+pub const DEFAULT_SPEC_NAME: &str = "default.toml";
+
+/// Opens the wgpu backend on `adapter` (`None`: the default adapter;
+/// `Some("fallback")`: wgpu's software fallback adapter).
+///
+/// This is the hook the wgpu backend fills in.
+pub fn open_wgpu(adapter: Option<&str>) -> Result<Box<dyn Backend>, BackendError> {
+    let _ = adapter;
+    Err(BackendError::Failed {
+        backend: "wgpu".into(),
+        reason: "wgpu backend not built yet".into(),
+    })
+}
+
+/// The backend `--backend choice` asks for. `auto` takes wgpu when it opens
+/// (and `precision` is f32), else the CPU, saying so on stderr.
+pub fn make_backend(
+    choice: BackendChoice,
+    adapter: Option<&str>,
+    threads: Option<usize>,
+    precision: Precision,
+) -> Result<Box<dyn Backend>, CliError> {
+    let cpu = || -> Result<Box<dyn Backend>, CliError> {
+        let backend = match threads {
+            Some(0) => return Err(CliError::flag("--threads", "must be at least 1, got 0")),
+            Some(n) => CpuBackend::with_threads(n),
+            None => CpuBackend::all_cores(),
+        };
+        backend
+            .map(|b| Box::new(b) as Box<dyn Backend>)
+            .map_err(|e| CliError::Io(e.to_string()))
+    };
+    match choice {
+        BackendChoice::Cpu => {
+            if adapter.is_some() {
+                return Err(CliError::flag(
+                    "--adapter",
+                    "applies to the wgpu backend only",
+                ));
+            }
+            cpu()
+        }
+        BackendChoice::Wgpu => {
+            if precision == Precision::F64 {
+                return Err(CliError::flag(
+                    "--backend",
+                    "wgpu runs f32 only (the spec says precision = \"f64\"); use --backend cpu",
+                ));
+            }
+            if threads.is_some() {
+                return Err(CliError::flag(
+                    "--threads",
+                    "applies to the CPU backend only",
+                ));
+            }
+            open_wgpu(adapter).map_err(|e| CliError::flag("--backend", e))
+        }
+        BackendChoice::Auto => {
+            if precision == Precision::F64 {
+                eprintln!("note: precision f64 runs on the CPU backend only");
+                return cpu();
+            }
+            match open_wgpu(adapter) {
+                Ok(b) => Ok(b),
+                Err(e) => {
+                    eprintln!("note: no usable Vulkan adapter ({e}): using the CPU backend");
+                    cpu()
+                }
+            }
+        }
+    }
+}

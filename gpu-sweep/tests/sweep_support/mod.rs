@@ -1,0 +1,115 @@
+//! Helpers shared by the `sweep_*` tests: temporary directories, the built
+//! binary, small specs, and comparing results directories.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The files that must be byte-identical between two runs of one sweep.
+pub const RESULT_FILES: [&str; 5] = [
+    "spec.toml",
+    "configs.csv",
+    "instances.csv",
+    "curves.csv",
+    "summary.json",
+];
+
+/// A small pendulum sweep: A, AC, INAC × τ {1, 4} × α_v {0.1, 0.5} × α_u
+/// {0.005, 0.5}: 4 + 8 + 8 = 20 configurations × 3 runs, some diverging.
+pub fn small_spec(steps: u64) -> String {
+    format!(
+        r#"task = "pendulum"
+algorithms = ["A", "AC", "INAC"]
+runs = 3
+seed = 7
+
+[length]
+steps = {steps}
+
+[grid]
+alpha_v = [0.1, 0.5]
+alpha_u = [0.005, 0.5]
+alpha_r = [0.001]
+tau = [1, 4]
+
+[record]
+bin_steps = 500
+"#
+    )
+}
+
+/// A fresh temporary directory, removed when dropped.
+pub fn temp() -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix("acrl-sweep-test-")
+        .tempdir()
+        .expect("a temporary directory")
+}
+
+/// Writes `text` to `dir/name` and returns the path.
+pub fn write_spec(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, text).expect("spec written");
+    path
+}
+
+/// The `acrl` command with `args`.
+pub fn acrl_command(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_acrl"));
+    c.args(args);
+    c
+}
+
+/// Runs `acrl ARGS`.
+pub fn acrl(args: &[&str]) -> Output {
+    acrl_command(args).output().expect("the acrl binary runs")
+}
+
+/// Runs `acrl ARGS` and checks it succeeded.
+pub fn acrl_ok(args: &[&str]) -> Output {
+    let out = acrl(args);
+    assert!(
+        out.status.success(),
+        "acrl {args:?} failed: {}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// `acrl sweep SPEC --backend cpu --no-progress --out OUT EXTRA…`.
+pub fn sweep_args<'a>(spec: &'a str, out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut v = vec![
+        "sweep",
+        spec,
+        "--backend",
+        "cpu",
+        "--no-progress",
+        "--out",
+        out,
+    ];
+    v.extend_from_slice(extra);
+    v
+}
+
+/// Asserts that the result files of `a` and `b` are byte for byte the same.
+pub fn assert_same_results(a: &Path, b: &Path) {
+    for name in RESULT_FILES {
+        let x =
+            std::fs::read(a.join(name)).unwrap_or_else(|e| panic!("{}/{name}: {e}", a.display()));
+        let y =
+            std::fs::read(b.join(name)).unwrap_or_else(|e| panic!("{}/{name}: {e}", b.display()));
+        assert!(
+            x == y,
+            "{name} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
+    }
+}
+
+/// The number of lines of `path` (0 if absent).
+pub fn line_count(path: &Path) -> usize {
+    std::fs::read(path).map_or(0, |b| b.iter().filter(|&&c| c == b'\n').count())
+}
