@@ -92,3 +92,100 @@ fn fast_agent_equals_reference_bit_for_bit_f32() {
 fn fast_agent_equals_reference_bit_for_bit_f64() {
     check::<f64>();
 }
+
+/// The sparse path (threshold > 0 and at least `SPARSE_MIN_FEATURES`
+/// features) against the reference: the pendulum with ten 30×30 tilings
+/// (9,001 features), every algorithm, 20,000 steps, comparing every weight
+/// and trace entry's bits.
+#[test]
+fn sparse_fast_agent_equals_reference_bit_for_bit() {
+    use acrl_envs::{Environment, Pendulum, StepContext};
+    use acrl_reference::agent::{Agent, Learner, Transition};
+    use acrl_reference::fast::{FastAgent, SPARSE_MIN_FEATURES};
+    use acrl_reference::rng::{DrawKey, gaussian};
+    use acrl_reference::tiles::TilingGroup;
+
+    let env0 = Pendulum::<f32>::paper();
+    let group = TilingGroup {
+        inputs: vec![0, 1],
+        resolution: 30,
+        n_tilings: 10,
+    };
+    let tiles = TileCoder::new(&env0.observation_ranges(), vec![group], true).unwrap();
+    assert!(tiles.n_features() >= SPARSE_MIN_FEATURES);
+    let m = tiles.n_active() as f32;
+    for algorithm in Algorithm::ALL {
+        for (lambda, theta) in [(0.75f32, 1e-8f32), (0.97, 1e-6)] {
+            let mut cfg = AgentConfig::new(
+                algorithm,
+                env0.setting(),
+                tiles.n_features(),
+                lambda,
+                0.1 / m,
+                0.005 / m,
+                0.001 / m,
+            );
+            cfg.trace_threshold = theta;
+            let mut reference = Agent::new(cfg).unwrap();
+            let mut fast = FastAgent::new(cfg).unwrap();
+            let mut env = env0.clone();
+            let mut x = tiles.active(env.observation());
+            let mut diverged = None;
+            for t in 0..20_000u32 {
+                let z = gaussian::<f32>(DrawKey {
+                    seed: 3,
+                    run: 1,
+                    step: t,
+                    stream: 0,
+                });
+                let a = Learner::policy(&reference, &x).sample(z);
+                let out = env.step(
+                    a,
+                    StepContext {
+                        seed: 3,
+                        run: 1,
+                        step: t,
+                    },
+                );
+                let x_next = tiles.active(env.observation());
+                let tr = Transition {
+                    x: &x,
+                    a,
+                    r: out.reward,
+                    x_next: Some(&x_next),
+                };
+                let (r1, r2) = (reference.update(&tr), fast.update(&tr));
+                assert_eq!(
+                    format!("{r1:?}"),
+                    format!("{r2:?}"),
+                    "{algorithm} step {t}: reports differ"
+                );
+                if r1.diverged.is_some() {
+                    diverged = Some(t);
+                    break;
+                }
+                x = x_next;
+            }
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            for (a, b) in reference
+                .weights()
+                .vectors()
+                .iter()
+                .zip(fast.weights().vectors())
+            {
+                assert_eq!(bits(a), bits(b), "{algorithm} λ {lambda}: weights differ");
+            }
+            let (ta, tb) = (reference.traces(), fast.traces());
+            for (a, b) in [
+                (&ta.e_v, &tb.e_v),
+                (&ta.e_mu, &tb.e_mu),
+                (&ta.e_sigma, &tb.e_sigma),
+            ] {
+                assert_eq!(bits(a), bits(b), "{algorithm} λ {lambda}: traces differ");
+            }
+            println!(
+                "{algorithm} λ {lambda} θ {theta:e}: bit-identical (diverged at {diverged:?})"
+            );
+        }
+    }
+}

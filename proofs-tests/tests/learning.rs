@@ -39,11 +39,28 @@ fn rlpark_pendulum_last_episode<R: Real>(seed: u32) -> f64 {
         let mut x = tiles.active(env.observation());
         let mut total = 0.0;
         for _ in 0..5000 {
-            let key = DrawKey { seed, run: 0, step: t, stream: Stream::Action as u32 };
+            let key = DrawKey {
+                seed,
+                run: 0,
+                step: t,
+                stream: Stream::Action as u32,
+            };
             let a = agent.policy(&x).sample(gaussian::<R>(key));
-            let out = env.step(a, StepContext { seed, run: 0, step: t });
+            let out = env.step(
+                a,
+                StepContext {
+                    seed,
+                    run: 0,
+                    step: t,
+                },
+            );
             let x_next = tiles.active(env.observation());
-            let report = agent.update(&Transition { x: &x, a, r: out.reward, x_next: Some(&x_next) });
+            let report = agent.update(&Transition {
+                x: &x,
+                a,
+                r: out.reward,
+                x_next: Some(&x_next),
+            });
             assert!(report.diverged.is_none(), "diverged at step {t}");
             total += out.reward.to_f64();
             x = x_next;
@@ -57,7 +74,10 @@ fn rlpark_pendulum_last_episode<R: Real>(seed: u32) -> f64 {
 #[test]
 fn rlpark_unit_test_setting_swings_the_pendulum_up() {
     for seed in [1, 2] {
-        let (r32, r64) = (rlpark_pendulum_last_episode::<f32>(seed), rlpark_pendulum_last_episode::<f64>(seed));
+        let (r32, r64) = (
+            rlpark_pendulum_last_episode::<f32>(seed),
+            rlpark_pendulum_last_episode::<f64>(seed),
+        );
         println!("seed {seed}: last episode's reward per step {r32:.4} (f32), {r64:.4} (f64)");
         assert!(r32 > 0.75 && r64 > 0.75, "RLPark's threshold is 0.75");
     }

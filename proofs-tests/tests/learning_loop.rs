@@ -12,7 +12,13 @@ use acrl_reference::algorithm::{Algorithm, Setting};
 use acrl_reference::rng::{DrawKey, Stream, gaussian};
 use acrl_reference::{Real, TileCoder};
 
-fn by_hand<R: Real>(task: Task, cfg: AgentConfig<R>, seed: u32, run: u32, steps: u32) -> (u64, usize, u32) {
+fn by_hand<R: Real>(
+    task: Task,
+    cfg: AgentConfig<R>,
+    seed: u32,
+    run: u32,
+    steps: u32,
+) -> (u64, usize, u32) {
     let tiles: TileCoder<R> = task.tile_coder();
     let mut env = task.environment::<R>();
     let mut agent = Agent::new(cfg).unwrap();
@@ -22,11 +28,21 @@ fn by_hand<R: Real>(task: Task, cfg: AgentConfig<R>, seed: u32, run: u32, steps:
     let mut t = 0;
     while t < steps {
         let pi = agent.policy(&x);
-        let z = gaussian::<R>(DrawKey { seed, run, step: t, stream: Stream::Action as u32 });
+        let z = gaussian::<R>(DrawKey {
+            seed,
+            run,
+            step: t,
+            stream: Stream::Action as u32,
+        });
         let a = z * pi.sigma + pi.mu;
         let out = env.step(a, StepContext { seed, run, step: t });
         let x_next = (!out.terminal).then(|| tiles.active(env.observation()));
-        let report = agent.update(&Transition { x: &x, a, r: out.reward, x_next: x_next.as_deref() });
+        let report = agent.update(&Transition {
+            x: &x,
+            a,
+            r: out.reward,
+            x_next: x_next.as_deref(),
+        });
         if report.diverged.is_some() {
             break;
         }
@@ -57,7 +73,11 @@ fn check<R: Real>(task: Task, algorithm: Algorithm) {
         R::from_f64(0.75),
         R::from_f64(0.1 / m),
         R::from_f64(0.005 / m),
-        R::from_f64(if task == Task::Pendulum { 0.001 / m } else { 0.0 }),
+        R::from_f64(if task == Task::Pendulum {
+            0.001 / m
+        } else {
+            0.0
+        }),
     );
     cfg.policy.sigma_scale = R::from_f64(3.0);
     let steps = 12_000;
@@ -72,10 +92,16 @@ fn check<R: Real>(task: Task, algorithm: Algorithm) {
     let result = run(&spec).unwrap();
     let (fingerprint, episodes, done) = by_hand(task, cfg, 9, 4, steps);
     let what = format!("{} {algorithm} {}", task.name(), R::NAME);
-    assert_eq!(result.fingerprint, fingerprint, "{what}: loop differs from its spec");
+    assert_eq!(
+        result.fingerprint, fingerprint,
+        "{what}: loop differs from its spec"
+    );
     assert_eq!(result.episodes.len(), episodes, "{what}");
     assert_eq!(result.steps, done as u64, "{what}");
-    println!("{what}: {done} steps, {episodes} episodes, diverged: {:?}", result.diverged);
+    println!(
+        "{what}: {done} steps, {episodes} episodes, diverged: {:?}",
+        result.diverged
+    );
 }
 
 #[test]

@@ -4,14 +4,17 @@
 //! [`crate::agent`] is the readable definition; this module reorganises the
 //! same per-element arithmetic without changing any element's operations or
 //! their order:
-//! - **dense** (trace threshold 0, the paper's dense equations): each trace's
+//! - **dense** (trace threshold 0, the paper's dense equations, or few
+//!   features): each trace's
 //!   decay, the feature add, the flush of subnormal entries, and the weight
 //!   update it feeds are fused into one
 //!   pass over memory, split at the (sorted) active indices so that the long
 //!   runs between them are branch-free loops the compiler vectorises.
 //!   Element-wise updates are exact under any vectorisation when each
 //!   element's operation order is kept.
-//! - **sparse** (trace threshold θ > 0, RLPark's 1e-8): each trace keeps the
+//! - **sparse** (trace threshold θ > 0, RLPark's 1e-8, and at least
+//!   [`SPARSE_MIN_FEATURES`] features; below that the dense passes apply the
+//!   threshold per element and are faster): each trace keeps the
 //!   list of its non-zero entries and only those are touched. This is exact
 //!   because a skipped entry is exactly 0: decaying it gives 0, the threshold
 //!   keeps it 0, and `w + c·0 = w` for every weight the update can produce
@@ -28,6 +31,12 @@ use crate::agent::{
 };
 use crate::policy::{Gaussian, dot_active};
 use crate::real::Real;
+
+/// Below this many features, dense passes (vectorised, threshold applied per
+/// element) beat sparse bookkeeping even with a trace threshold: measured on
+/// the pendulum's 1001 features, a trace of ~360 non-zero entries costs more
+/// to track than 1001 vector lanes cost to sweep.
+pub const SPARSE_MIN_FEATURES: usize = 4096;
 
 /// The indices of a trace's non-zero entries, with a membership flag per
 /// feature so that adding the active features stays O(active).
@@ -98,7 +107,8 @@ impl<R: Real> FastAgent<R> {
                 e_mu: zeros(),
                 e_sigma: zeros(),
             },
-            support: (cfg.trace_threshold > R::ZERO).then(|| [Support::new(n), Support::new(n)]),
+            support: (cfg.trace_threshold > R::ZERO && n >= SPARSE_MIN_FEATURES)
+                .then(|| [Support::new(n), Support::new(n)]),
             active: vec![false; n],
             sorted: Vec::new(),
             cfg,
@@ -192,6 +202,7 @@ impl<R: Real> FastAgent<R> {
             cfg.alpha_w * delta,
         );
         let natural = cfg.algorithm.is_natural();
+        let theta = cfg.trace_threshold;
 
         match &mut self.support {
             None => {
@@ -200,11 +211,12 @@ impl<R: Real> FastAgent<R> {
                 self.sorted.sort_unstable();
                 let x = self.sorted.as_slice();
                 if cfg.algorithm.has_critic() {
-                    dense_trace_step(&mut e.e_v, &mut w.v, x, gl, R::ONE, critic_step);
+                    dense_trace_step(&mut e.e_v, &mut w.v, x, (gl, theta), R::ONE, critic_step);
                 }
                 if natural {
                     let p = NaturalStep {
                         gl,
+                        theta,
                         psi_mean: psi.mean,
                         psi_sigma: psi.sigma,
                         fisher_step,
@@ -213,12 +225,25 @@ impl<R: Real> FastAgent<R> {
                     };
                     dense_natural(e, w, x, &p);
                 } else {
-                    dense_trace_step(&mut e.e_mu, &mut w.u_mu, x, gl, psi.mean, actor_step);
-                    dense_trace_step(&mut e.e_sigma, &mut w.u_sigma, x, gl, psi.sigma, actor_step);
+                    dense_trace_step(
+                        &mut e.e_mu,
+                        &mut w.u_mu,
+                        x,
+                        (gl, theta),
+                        psi.mean,
+                        actor_step,
+                    );
+                    dense_trace_step(
+                        &mut e.e_sigma,
+                        &mut w.u_sigma,
+                        x,
+                        (gl, theta),
+                        psi.sigma,
+                        actor_step,
+                    );
                 }
             }
             Some([critic, actor]) => {
-                let theta = cfg.trace_threshold;
                 for &i in t.x {
                     self.active[i as usize] = true;
                 }
@@ -302,16 +327,23 @@ fn segments(n: usize, sorted: &[u32], mut run: impl FnMut(usize, usize, Option<u
 
 /// e ← γλ·e; e[x] += `add`; flush; w ← w + c·e, in one pass (the critic
 /// with `add` = 1, each half of the actor with `add` = its ψ coefficient).
-fn dense_trace_step<R: Real>(e: &mut [R], w: &mut [R], sorted: &[u32], gl: R, add: R, c: R) {
+fn dense_trace_step<R: Real>(
+    e: &mut [R],
+    w: &mut [R],
+    sorted: &[u32],
+    (gl, theta): (R, R),
+    add: R,
+    c: R,
+) {
     assert_eq!(e.len(), w.len());
     segments(e.len(), sorted, |lo, hi, at| {
         for (ei, wi) in e[lo..hi].iter_mut().zip(&mut w[lo..hi]) {
-            *ei = prune(gl * *ei, R::ZERO);
+            *ei = prune(gl * *ei, theta);
             *wi += c * *ei;
         }
         if let Some(i) = at {
             e[i] = gl * e[i];
-            e[i] = prune(e[i] + add, R::ZERO);
+            e[i] = prune(e[i] + add, theta);
             w[i] += c * e[i];
         }
     });
@@ -320,6 +352,7 @@ fn dense_trace_step<R: Real>(e: &mut [R], w: &mut [R], sorted: &[u32], gl: R, ad
 /// The scalars of one INAC step.
 struct NaturalStep<R> {
     gl: R,
+    theta: R,
     psi_mean: R,
     psi_sigma: R,
     fisher_step: R,
@@ -352,13 +385,13 @@ fn dense_natural<R: Real>(
                 .zip(&mut wv[lo..hi])
                 .zip(&mut u[lo..hi])
             {
-                *ei = prune(p.gl * *ei, R::ZERO);
+                *ei = prune(p.gl * *ei, p.theta);
                 *wi += p.td_step * *ei;
                 *ui += p.alpha_u * *wi;
             }
             if let Some(i) = at {
                 e[i] = p.gl * e[i];
-                e[i] = prune(e[i] + psi, R::ZERO);
+                e[i] = prune(e[i] + psi, p.theta);
                 wv[i] -= p.fisher_step * psi;
                 wv[i] += p.td_step * e[i];
                 u[i] += p.alpha_u * wv[i];
