@@ -154,6 +154,9 @@ proptest! {
         };
         let mut seasoned = Agent::new(cfg).unwrap();
         episode(&mut seasoned, &first);
+        // A run that diverged has stopped for good; a fresh agent given its
+        // weights has not, so the claim is about runs that did not diverge.
+        prop_assume!(seasoned.diverged().is_none());
         let mut fresh = Agent::new(cfg).unwrap();
         fresh.set_weights(seasoned.weights().clone());
         episode(&mut seasoned, &second);

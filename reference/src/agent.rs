@@ -20,15 +20,15 @@
 //! 2. Traces decay then add: every entry is multiplied by γλ, then the active
 //!    entries get their feature added. Then every entry with |e_i| ≤ θ (the
 //!    trace threshold; RLPark's `ATraces` uses θ = 1e-8 in all three traces)
-//!    or with |e_i| below the smallest normal number (f32: 1.18e-38, f64:
-//!    2.2e-308) is set to 0. θ = 0 gives the paper's dense equations up to
-//!    that flush. Why the flush: once γλ ≥ 0.5 an f32 trace entry never
-//!    reaches 0 (γλ × the smallest subnormal rounds back to itself), so every
-//!    feature ever visited would keep a subnormal entry, and x86 CPUs (and
-//!    lavapipe on them) take about 140× longer for arithmetic on subnormals
-//!    (measured here: 13 ns instead of 0.1 ns per element). Flushed entries
-//!    are below 1.2e-38, and their effect on any weight is below its
-//!    rounding unless the weight itself is that small.
+//!    or with |e_i| < [`Real::TRACE_FLOOR`] (f32: 2⁻¹⁰⁰ ≈ 7.9e-31, f64:
+//!    2⁻⁹⁶⁰) is set to 0. θ = 0 gives the paper's dense equations up to that
+//!    floor. Why the floor: once γλ ≥ 0.5 an f32 trace entry never reaches 0
+//!    (γλ × the smallest subnormal rounds back to itself), so every feature
+//!    ever visited would keep a subnormal entry, and entries just above the
+//!    subnormal range give subnormal products (α·δ)·e; x86 CPUs (and lavapipe
+//!    on them) take about 140× longer for arithmetic on subnormals (measured
+//!    here: 13 ns instead of 0.1 ns per element). An entry below the floor
+//!    changes a weight only if that weight is itself below ~2⁻⁷⁶.
 //! 3. ψ = (c_μ·x, c_σ·x) for binary x, with the coefficients of
 //!    [`Gaussian::compatible`]; so ψ·w = c_μ·(w_μ·x) + c_σ·(w_σ·x), and
 //!    the w update is, for active i, `w_i ← (w_i − (α_w·(ψ·w))·c) + (α_w·δ)·e_i`
@@ -702,20 +702,20 @@ pub(crate) fn decay<R: Real>(e: &mut [R], c: R) {
     e.iter_mut().for_each(|x| *x = c * *x);
 }
 
-/// e_i ← 0 where |e_i| ≤ θ or e_i is subnormal (|e_i| < `R::MIN_POSITIVE`).
+/// e_i ← 0 where |e_i| ≤ θ or |e_i| < [`Real::TRACE_FLOOR`].
 #[inline]
 pub(crate) fn threshold<R: Real>(e: &mut [R], theta: R) {
     e.iter_mut().for_each(|x| *x = prune(*x, theta));
 }
 
-/// A trace entry after pruning: 0 when |e| ≤ θ or |e| < the smallest normal
-/// number, else e. (Module docs, point 2.)
+/// A trace entry after pruning: 0 when |e| ≤ θ or |e| < [`Real::TRACE_FLOOR`],
+/// else e. (Module docs, point 2.)
 #[inline]
 pub(crate) fn prune<R: Real>(e: R, theta: R) -> R {
     let a = e.abs();
     // `|`, not `||`: both comparisons always run, so loops over traces stay
     // branch-free and vectorise.
-    let drop = (a <= theta) | (a < R::MIN_POSITIVE);
+    let drop = (a <= theta) | (a < R::TRACE_FLOOR);
     if drop { R::ZERO } else { e }
 }
 

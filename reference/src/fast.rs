@@ -6,7 +6,7 @@
 //! their order:
 //! - **dense** (trace threshold 0, the paper's dense equations, or few
 //!   features): each trace's
-//!   decay, the feature add, the flush of subnormal entries, and the weight
+//!   decay, the feature add, the pruning (threshold and floor), and the weight
 //!   update it feeds are fused into one
 //!   pass over memory, split at the (sorted) active indices so that the long
 //!   runs between them are branch-free loops the compiler vectorises.

@@ -46,8 +46,12 @@ pub trait Real:
     const EXP_GUARD: Self;
     /// The type's name as the trace format spells it: `"f32"` or `"f64"`.
     const NAME: &'static str;
-    /// The smallest positive normal number (f32: 2⁻¹²⁶, f64: 2⁻¹⁰²²).
-    const MIN_POSITIVE: Self;
+    /// Trace entries smaller in magnitude than this are set to 0 (see
+    /// `agent`, point 2): f32 2⁻¹⁰⁰ ≈ 7.9e-31, f64 2⁻⁹⁶⁰ ≈ 1.1e-289. It sits
+    /// far enough above the smallest normal number (2⁻¹²⁶, 2⁻¹⁰²²) that a
+    /// trace entry times any step factor ≥ 2⁻²⁶ (f32) or 2⁻⁶² (f64) is still a
+    /// normal number, so the update loops never compute with subnormals.
+    const TRACE_FLOOR: Self;
 
     /// The nearest value of this type to `x` (round to nearest, ties to even).
     fn from_f64(x: f64) -> Self;
@@ -105,7 +109,7 @@ impl Real for f32 {
     const ONE: Self = 1.0;
     const EXP_GUARD: Self = 80.0;
     const NAME: &'static str = "f32";
-    const MIN_POSITIVE: Self = f32::MIN_POSITIVE;
+    const TRACE_FLOOR: Self = f32::from_bits(0x0d80_0000); // 2^-100
 
     #[inline]
     fn from_f64(x: f64) -> Self {
@@ -172,7 +176,7 @@ impl Real for f64 {
     const ONE: Self = 1.0;
     const EXP_GUARD: Self = 700.0;
     const NAME: &'static str = "f64";
-    const MIN_POSITIVE: Self = f64::MIN_POSITIVE;
+    const TRACE_FLOOR: Self = f64::from_bits(0x03f0_0000_0000_0000); // 2^-960
 
     #[inline]
     fn from_f64(x: f64) -> Self {
@@ -244,6 +248,12 @@ mod tests {
             assert!(a > 0.0 && a < 1.0, "f32 unit_open({bits:#x}) = {a}");
             assert!(b > 0.0 && b < 1.0, "f64 unit_open({bits:#x}) = {b}");
         }
+    }
+
+    #[test]
+    fn trace_floors_are_the_documented_powers_of_two() {
+        assert_eq!(<f32 as Real>::TRACE_FLOOR, 2f32.powi(-100));
+        assert_eq!(<f64 as Real>::TRACE_FLOOR, 2f64.powi(-960));
     }
 
     #[test]
