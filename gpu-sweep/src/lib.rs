@@ -15,3 +15,4 @@ pub mod plot;
 pub mod run_args;
 pub mod run_record;
 pub mod sweep;
+pub mod wgpu_backend;

@@ -34,6 +34,8 @@ enum Command {
     Run(RunArgs),
     Sweep(sweep::args::SweepArgs),
     Merge(sweep::args::MergeArgs),
+    /// List the Vulkan adapters and the guarantee the wgpu backend gives on each.
+    Devices,
 }
 
 fn main() -> ExitCode {
@@ -42,6 +44,7 @@ fn main() -> ExitCode {
         Command::Run(args) => cli_run::main(args),
         Command::Sweep(args) => sweep::command::main(args),
         Command::Merge(args) => sweep::merge::main(args),
+        Command::Devices => acrl_gpu_sweep::wgpu_backend::devices::main().map_err(CliError::Io),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -136,6 +136,16 @@ pub fn main(args: &SweepArgs) -> Result<(), CliError> {
         )));
     }
 
+    let gap = if backend.guarantee() == Guarantee::Measured && spec.precision == Precision::F32 {
+        eprintln!(
+            "note: {backend_name} cannot promise results equal to the CPU backend's bit for bit; measuring the gap on a sample"
+        );
+        let gap = super::gap::measure(&spec, &configs, &done, &todo)?;
+        eprintln!("note: {gap}");
+        Some(gap)
+    } else {
+        None
+    };
     let records: Vec<InstanceRecord> = done.into_values().collect();
     let summary = results::write_final(
         dir.output(),
@@ -154,6 +164,7 @@ pub fn main(args: &SweepArgs) -> Result<(), CliError> {
         "instances_resumed": resumed,
         "instance_steps_run": progress.total_steps(),
         "instance_steps_per_second": progress.rate(),
+        "measured_gap_vs_cpu": gap,
     });
     dir.output()
         .stage(TIMING_JSON, format!("{timing:#}\n").as_bytes())?;

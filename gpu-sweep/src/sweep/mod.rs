@@ -8,7 +8,8 @@
 //! - [`journal`] and [`record`] keep finished instances across a kill;
 //!   [`sweep_dir`] ties a results directory to one spec;
 //! - [`results`] writes the final files; [`shard`] and [`merge`] split and
-//!   join sweeps; [`command`] is `acrl sweep`; [`progress`] its bar.
+//!   join sweeps; [`command`] is `acrl sweep`; [`progress`] its bar;
+//! - [`gap`] measures a backend without the bit-exact promise against the CPU.
 
 pub mod args;
 pub mod best;
@@ -16,6 +17,7 @@ pub mod checksum;
 pub mod command;
 pub mod configs;
 pub mod cpu_backend;
+pub mod gap;
 pub mod journal;
 pub mod location;
 pub mod merge;
@@ -40,15 +42,18 @@ pub const DEFAULT_SPEC: &str = include_str!("../../../specs/default.toml");
 pub const DEFAULT_SPEC_NAME: &str = "default.toml";
 
 /// Opens the wgpu backend on `adapter` (`None`: the default adapter;
-/// `Some("fallback")`: wgpu's software fallback adapter).
-///
-/// This is the hook the wgpu backend fills in.
+/// `Some("fallback")`: wgpu's software fallback adapter; `name:TEXT`: the
+/// first adapter whose name contains TEXT, see `acrl devices`).
 pub fn open_wgpu(adapter: Option<&str>) -> Result<Box<dyn Backend>, BackendError> {
-    let _ = adapter;
-    Err(BackendError::Failed {
-        backend: "wgpu".into(),
-        reason: "wgpu backend not built yet".into(),
-    })
+    use crate::wgpu_backend::{AdapterChoice, WgpuBackend};
+    let choice = match adapter {
+        None => AdapterChoice::Default,
+        Some(text) => AdapterChoice::parse(text).map_err(|reason| BackendError::Failed {
+            backend: "wgpu".into(),
+            reason,
+        })?,
+    };
+    Ok(Box::new(WgpuBackend::new(&choice)?))
 }
 
 /// The backend `--backend choice` asks for. `auto` takes wgpu when it opens

@@ -1,0 +1,93 @@
+//! `acrl devices`: every Vulkan adapter and the guarantee the wgpu backend
+//! gives on it.
+
+use super::context::{self, GpuContext, NO_ADAPTER_HINT};
+use crate::backend::Guarantee;
+
+/// One adapter as `acrl devices` lists it.
+#[derive(Clone, Debug)]
+pub struct AdapterReport {
+    /// The adapter's name.
+    pub name: String,
+    /// Its device type (Cpu, DiscreteGpu, …).
+    pub device_type: String,
+    /// Driver name and version.
+    pub driver: String,
+    /// Whether it is wgpu's fallback adapter (`--adapter fallback`).
+    pub fallback: bool,
+    /// Whether it offers SPIR-V passthrough.
+    pub passthrough: bool,
+    /// The backend's promise on it, or why it could not be determined.
+    pub guarantee: Result<Guarantee, String>,
+}
+
+/// Every Vulkan adapter, with its guarantee (a device is created on each and
+/// the self-check run where passthrough exists).
+pub fn reports() -> Vec<AdapterReport> {
+    let fallback = context::pick_adapter(&context::AdapterChoice::Fallback).map(|a| a.get_info());
+    context::adapters()
+        .into_iter()
+        .map(|adapter| {
+            let info = adapter.get_info();
+            let guarantee = GpuContext::on(&adapter).and_then(|ctx| super::guarantee_of(&ctx));
+            AdapterReport {
+                fallback: fallback
+                    .as_ref()
+                    .is_some_and(|f| f.name == info.name && f.device == info.device),
+                name: info.name,
+                device_type: format!("{:?}", info.device_type),
+                driver: format!("{} {}", info.driver, info.driver_info),
+                passthrough: context::has_passthrough(&adapter),
+                guarantee,
+            }
+        })
+        .collect()
+}
+
+/// The text `acrl devices` prints for `reports`.
+pub fn render(reports: &[AdapterReport]) -> String {
+    use std::fmt::Write as _;
+    if reports.is_empty() {
+        return format!("{NO_ADAPTER_HINT}\n");
+    }
+    let mut s = String::new();
+    for (i, r) in reports.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "[{i}] {}{}\n    type: {}, driver: {}\n    SPIR-V passthrough: {}\n    guarantee: {}",
+            r.name,
+            if r.fallback {
+                "  (fallback adapter: --adapter fallback)"
+            } else {
+                ""
+            },
+            r.device_type,
+            r.driver.trim(),
+            if r.passthrough { "yes" } else { "no" },
+            match &r.guarantee {
+                Ok(Guarantee::BitExact) =>
+                    "bit-exact (passthrough with NoContraction; self-check equal to the reference)"
+                        .to_string(),
+                Ok(Guarantee::Measured) =>
+                    if r.passthrough {
+                        "measured (the self-check differs from the reference: the sweep reports the largest ULP difference from the CPU backend)".to_string()
+                    } else {
+                        "measured (no passthrough: the sweep reports the largest ULP difference from the CPU backend)".to_string()
+                    },
+                Err(e) => format!("unavailable ({e})"),
+            }
+        );
+    }
+    s
+}
+
+/// `acrl devices`: prints the adapters; an error when there are none.
+pub fn main() -> Result<(), String> {
+    let reports = reports();
+    print!("{}", render(&reports));
+    if reports.is_empty() {
+        Err(NO_ADAPTER_HINT.to_string())
+    } else {
+        Ok(())
+    }
+}

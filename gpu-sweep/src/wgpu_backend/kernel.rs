@@ -1,0 +1,178 @@
+//! The learner kernel (kernel.wgsl): its source, pipeline and loop budget.
+
+use super::context::GpuContext;
+use super::spirv::{ShaderError, create_module};
+
+/// The WGSL of the shared functions, in dependency order: comparisons,
+/// detmath, Threefry and Box–Muller, the tile coder, the environments.
+pub const LIBRARY_WGSL: [&str; 5] = [
+    include_str!("real.wgsl"),
+    include_str!("detmath.wgsl"),
+    include_str!("rng.wgsl"),
+    include_str!("tiles.wgsl"),
+    include_str!("envs.wgsl"),
+];
+
+/// The learner's entry point.
+pub const KERNEL_WGSL: &str = include_str!("kernel.wgsl");
+
+/// The library followed by `entry_source`: one WGSL module.
+pub fn with_library(entry_source: &str) -> String {
+    let mut s = LIBRARY_WGSL.join("\n");
+    s.push('\n');
+    s.push_str(entry_source);
+    s
+}
+
+/// llvmpipe's limit: loop iterations per invocation, summed over every loop
+/// of a shader, after which loops silently stop.
+pub const LOOP_LIMIT: u32 = 65_535;
+/// Iterations kept in reserve below [`LOOP_LIMIT`].
+pub const LOOP_MARGIN: u32 = 64;
+/// Loop iterations of the busiest invocation (0) per dispatch outside the
+/// step loop: none (the loads and stores of its slots are written out).
+pub const FIXED_ITERATIONS: u32 = 0;
+/// Loop iterations of invocation 0 per step: the step loop itself (1), the
+/// dot products over s's 11 features and the 10 tilings of s′ (the dense
+/// update of its slots is written out).
+pub const ITERATIONS_PER_STEP: u32 = 1 + 11 + 10;
+
+/// The most steps one dispatch may run without reaching the loop limit:
+/// ⌊(65,535 − 64) / 22⌋ = 2,975.
+pub const fn steps_per_dispatch() -> u32 {
+    (LOOP_LIMIT - LOOP_MARGIN - FIXED_ITERATIONS) / ITERATIONS_PER_STEP
+}
+
+/// Binding types of the learner, binding i at index i (kernel.wgsl names).
+const BINDINGS: [(&str, wgpu::BufferBindingType); 7] = [
+    // 0: dparams, this dispatch's budget and record capacity.
+    ("dparams", wgpu::BufferBindingType::Uniform),
+    // 1: tasks, the two tasks' constants.
+    (
+        "tasks",
+        wgpu::BufferBindingType::Storage { read_only: true },
+    ),
+    // 2: params, one per instance.
+    (
+        "params",
+        wgpu::BufferBindingType::Storage { read_only: true },
+    ),
+    // 3: states, one per instance.
+    (
+        "states",
+        wgpu::BufferBindingType::Storage { read_only: false },
+    ),
+    // 4: vecs, eight vectors per instance.
+    (
+        "vecs",
+        wgpu::BufferBindingType::Storage { read_only: false },
+    ),
+    // 5: records, record_cap per instance.
+    (
+        "records",
+        wgpu::BufferBindingType::Storage { read_only: false },
+    ),
+    // 6: record_counts, one per instance.
+    (
+        "record_counts",
+        wgpu::BufferBindingType::Storage { read_only: false },
+    ),
+];
+
+/// A compiled compute pipeline with its bind group layout.
+pub struct Pipeline {
+    /// The pipeline.
+    pub pipeline: wgpu::ComputePipeline,
+    /// Its only bind group's layout.
+    pub layout: wgpu::BindGroupLayout,
+}
+
+/// Builds a compute pipeline for `source` whose bindings 0.. have `types`
+/// (explicit layout: passthrough modules carry no reflection).
+pub fn build_pipeline(
+    ctx: &GpuContext,
+    label: &str,
+    source: &str,
+    workgroup_size: u32,
+    types: &[wgpu::BufferBindingType],
+) -> Result<Pipeline, ShaderError> {
+    let module = create_module(
+        &ctx.device,
+        label,
+        source,
+        "main",
+        (workgroup_size, 1, 1),
+        ctx.loading,
+    )?;
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = types
+        .iter()
+        .enumerate()
+        .map(|(i, &ty)| wgpu::BindGroupLayoutEntry {
+            binding: i as u32,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        })
+        .collect();
+    let layout = ctx
+        .device
+        .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some(label),
+            entries: &entries,
+        });
+    let pipeline_layout = ctx
+        .device
+        .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(label),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+    let pipeline = ctx
+        .device
+        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(label),
+            layout: Some(&pipeline_layout),
+            module: &module,
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+    Ok(Pipeline { pipeline, layout })
+}
+
+/// The learner pipeline.
+pub fn learner(ctx: &GpuContext) -> Result<Pipeline, ShaderError> {
+    let types = BINDINGS.map(|(_, t)| t);
+    build_pipeline(
+        ctx,
+        "acrl learner kernel",
+        &with_library(KERNEL_WGSL),
+        super::layout::WG,
+        &types,
+    )
+}
+
+/// The names of the learner's bindings, binding i at index i.
+pub fn binding_names() -> [&'static str; 7] {
+    BINDINGS.map(|(n, _)| n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_learner_compiles_to_spirv() {
+        super::super::spirv::wgsl_to_spirv("learner", &with_library(KERNEL_WGSL), "main").unwrap();
+    }
+
+    #[test]
+    fn the_documented_budget_is_the_computed_one() {
+        assert_eq!(steps_per_dispatch(), 2975);
+        assert!(KERNEL_WGSL.contains("2,975 steps per dispatch"));
+    }
+}

@@ -1,0 +1,533 @@
+// kernel.wgsl: many learning runs per dispatch, one workgroup per instance.
+//
+// The WGSL twin of gpu-sweep/src/experiment.rs `run_learner` with
+// reference/src/agent.rs `Agent::update` (online), bit for bit in f32.
+//
+// Layout (see layout.rs, whose Rust structs mirror these byte for byte):
+// - workgroup size WG = 64 (eight 8-lane SIMD groups on llvmpipe);
+//   invocation `lid` owns four slots of four consecutive features each:
+//   vec4 entries q = s·WG + lid for s = 0..3, features 4q..4q+3 (1024 ≥ 1001
+//   features; the padding features are never active and stay 0);
+// - the owner keeps its slots' five weights and three traces in registers
+//   (the variables s0..s3, written out, never an indexed array: llvmpipe
+//   lowers dynamically indexed private arrays to compare-and-select chains)
+//   for the whole dispatch, loaded from and stored to `vecs` at its start and
+//   end, and publishes every weight it changes to workgroup memory, where
+//   invocation 0 reads the 11 active entries;
+// - invocation 0 runs the scalar part of a step (policy, Gaussian draw,
+//   environment, tiles of s′, δ, divergence rule, r̄, curve records) and
+//   marks the active features of s in `tag` with a per-step stamp; after a
+//   barrier every invocation applies the dense update to its slots; a second
+//   barrier ends the step.
+//
+// Loop budget: llvmpipe stops a loop after 65,535 iterations per invocation
+// summed over every loop of the shader. The only loops are the step loop and,
+// in invocation 0, the dot products over s's 11 features and the 10 tilings
+// of s′: 22 iterations per step. kernel.rs (`steps_per_dispatch`) divides the
+// limit, less a margin of 64, by that: 2,975 steps per dispatch. Nothing else
+// loops: the slots, the Threefry rounds and the reduction of sin/cos are
+// written out.
+
+const WG: u32 = 64u;
+// vec4 entries per vector: NQ = WG · SLOTS, SLOTS = 4 per invocation.
+const NQ: u32 = 256u;
+const NA: u32 = 11u;
+const NVEC: u32 = 8u;
+
+// Offsets of the eight vectors of one instance in `vecs` (units of NQ vec4s).
+const VEC_V: u32 = 0u;
+const VEC_U_MU: u32 = 1u;
+const VEC_U_SIGMA: u32 = 2u;
+const VEC_W_MU: u32 = 3u;
+const VEC_W_SIGMA: u32 = 4u;
+const VEC_E_V: u32 = 5u;
+const VEC_E_MU: u32 = 6u;
+const VEC_E_SIGMA: u32 = 7u;
+
+// InstParams.flags bits.
+const FLAG_CRITIC: u32 = 1u;
+const FLAG_NATURAL: u32 = 2u;
+const FLAG_STARTING_STATE: u32 = 4u;
+const FLAG_LENGTH_EPISODES: u32 = 8u;
+
+// InstParams.scaling.
+const SCALING_NONE: u32 = 0u;
+const SCALING_BOTH: u32 = 1u;
+
+// InstState.status.
+const STATUS_RUNNING: u32 = 0u;
+const STATUS_FINISHED: u32 = 1u;
+const STATUS_DIVERGED: u32 = 2u;
+
+// Record kinds (records[i].x).
+const REC_BIN: u32 = 1u;
+const REC_EPISODE: u32 = 2u;
+
+// Per dispatch (uniform).
+struct DispatchParams {
+    // Steps each instance may take in this dispatch (≤ the loop budget).
+    budget: u32,
+    // Records each instance may hold in `records` before the host drains them.
+    record_cap: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+// Per task: the tile coder's partitions and the start state.
+struct TaskConsts {
+    // parts[2·k + d]: tiling k, input d.
+    parts: array<Partition, 20>,
+    start0: f32,
+    start1: f32,
+    // The active features of the start state (the reset tiles).
+    start_x: array<u32, 11>,
+    _pad: u32,
+}
+
+// Per instance, read only: the configuration (AgentConfig, RunSpec).
+struct InstParams {
+    task: u32,
+    flags: u32,
+    scaling: u32,
+    length: u32,
+    bin_steps: u32,
+    seed: u32,
+    run: u32,
+    bin_f: f32,
+    gamma: f32,
+    lambda: f32,
+    alpha_v: f32,
+    alpha_u: f32,
+    alpha_r: f32,
+    alpha_w: f32,
+    mean_offset: f32,
+    sigma_scale: f32,
+    sigma_epsilon: f32,
+    sigma_min: f32,
+    threshold: f32,
+    max_abs: f32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+    _pad3: u32,
+}
+
+// Per instance, carried across dispatches: the loop's scalar state.
+struct InstState {
+    t: u32,
+    episodes: u32,
+    episode_steps: u32,
+    episode_reward: f32,
+    bin_count: u32,
+    bin_reward: f32,
+    env_counter: u32,
+    status: u32,
+    diverged_step: u32,
+    diverged_cause: u32,
+    r_bar: f32,
+    env0: f32,
+    env1: f32,
+    x: array<u32, 11>,
+    _pad: array<u32, 8>,
+}
+
+// Binding 0: this dispatch's step budget and record capacity.
+@group(0) @binding(0) var<uniform> dparams: DispatchParams;
+// Binding 1: [mountain car, pendulum] constants.
+@group(0) @binding(1) var<storage, read> tasks: array<TaskConsts, 2>;
+// Binding 2: one InstParams per instance.
+@group(0) @binding(2) var<storage, read> params: array<InstParams>;
+// Binding 3: one InstState per instance.
+@group(0) @binding(3) var<storage, read_write> states: array<InstState>;
+// Binding 4: vecs[(instance·NVEC + vector)·NQ + j / 4][j % 4], the VEC_* vectors.
+@group(0) @binding(4) var<storage, read_write> vecs: array<vec4<f32>>;
+// Binding 5: records[instance·record_cap + i] = (kind, value bits, steps, terminal).
+@group(0) @binding(5) var<storage, read_write> records: array<vec4<u32>>;
+// Binding 6: records held per instance (the host clears them after reading).
+@group(0) @binding(6) var<storage, read_write> record_counts: array<u32>;
+
+// The instance's weights as the scalar part reads them, four features per
+// vec4: feature j is component j % 4 of entry j / 4. Their owners keep the
+// master copy in registers and publish every change here.
+var<workgroup> w_v: array<vec4<f32>, NQ>;
+var<workgroup> w_um: array<vec4<f32>, NQ>;
+var<workgroup> w_us: array<vec4<f32>, NQ>;
+var<workgroup> w_wm: array<vec4<f32>, NQ>;
+var<workgroup> w_ws: array<vec4<f32>, NQ>;
+// tag[j / 4][j % 4] == stamp: feature j is active in s this step.
+var<workgroup> tag: array<vec4<u32>, NQ>;
+
+// What invocation 0 hands the dense update of one step.
+struct StepScalars {
+    go: u32,
+    live: u32,
+    clear: u32,
+    stamp: u32,
+    critic_step: f32,
+    actor_step: f32,
+    fisher_step: f32,
+    td_step: f32,
+    psi_mean: f32,
+    psi_sigma: f32,
+}
+var<workgroup> sh: StepScalars;
+
+// Invocation 0's copy of the instance's scalar state.
+var<private> st: InstState;
+// Feature lists: xs[0], xs[1] alternate as s and s′; xs[2] is the start state's.
+var<private> xs: array<array<u32, 11>, 3>;
+var<private> cur: u32;
+var<private> rec_count: u32;
+
+// Four consecutive features of one owner: the five weights and three traces.
+struct Slot {
+    v: vec4<f32>,
+    um: vec4<f32>,
+    us: vec4<f32>,
+    wm: vec4<f32>,
+    ws: vec4<f32>,
+    ev: vec4<f32>,
+    em: vec4<f32>,
+    es: vec4<f32>,
+}
+
+// The constants of one step's dense update.
+struct Dense {
+    critic: bool,
+    natural: bool,
+    clear: bool,
+    gl: f32,
+    theta: f32,
+    alpha_u: f32,
+    critic_step: f32,
+    actor_step: f32,
+    fisher_step: f32,
+    td_step: f32,
+    psi_mean: f32,
+    psi_sigma: f32,
+}
+
+fn wget(a: u32, q: u32) -> vec4<f32> {
+    return vecs[a + q];
+}
+
+// Slot q of the instance whose vectors start at vec4 index `a` (vecs).
+fn load_slot(a: u32, q: u32) -> Slot {
+    return Slot(
+        wget(a + VEC_V * NQ, q), wget(a + VEC_U_MU * NQ, q), wget(a + VEC_U_SIGMA * NQ, q),
+        wget(a + VEC_W_MU * NQ, q), wget(a + VEC_W_SIGMA * NQ, q),
+        wget(a + VEC_E_V * NQ, q), wget(a + VEC_E_MU * NQ, q), wget(a + VEC_E_SIGMA * NQ, q),
+    );
+}
+
+fn store_slot(a: u32, q: u32, x: Slot) {
+    vecs[a + VEC_V * NQ + q] = x.v;
+    vecs[a + VEC_U_MU * NQ + q] = x.um;
+    vecs[a + VEC_U_SIGMA * NQ + q] = x.us;
+    vecs[a + VEC_W_MU * NQ + q] = x.wm;
+    vecs[a + VEC_W_SIGMA * NQ + q] = x.ws;
+    vecs[a + VEC_E_V * NQ + q] = x.ev;
+    vecs[a + VEC_E_MU * NQ + q] = x.em;
+    vecs[a + VEC_E_SIGMA * NQ + q] = x.es;
+}
+
+fn publish(q: u32, x: Slot) {
+    w_v[q] = x.v;
+    w_um[q] = x.um;
+    w_us[q] = x.us;
+    w_wm[q] = x.wm;
+    w_ws[q] = x.ws;
+    tag[q] = vec4<u32>(0u);
+}
+
+// agent.rs `prune`: 0 where |e| ≤ θ or |e| < Real::TRACE_FLOOR = 2⁻¹⁰⁰
+// (both comparisons always evaluated), else e.
+fn prune(e: vec4<f32>, theta: f32) -> vec4<f32> {
+    let a = abs(e);
+    let drop = (a <= vec4<f32>(theta)) | (a < vec4<f32>(0x1p-100f /* 0x0d800000 */));
+    return select(e, vec4<f32>(0.0), drop);
+}
+
+// One step's update of four features (agent.rs Agent::update and fast.rs
+// dense passes, per element in their order; every vector operation is the
+// scalar one on each component):
+// inactive: e ← prune(γλ e);  active: e ← prune(γλ e + add).
+fn dense_step(q: u32, x: Slot, c: Dense, stamp: u32) -> Slot {
+    let act = tag[q] == vec4<u32>(stamp);
+    let zero = vec4<f32>(0.0);
+    var o = x;
+    // Critic: e_v ← prune(γλ e_v [+ 1]); v += (α_v δ) e_v.
+    if (c.critic) {
+        var e = vec4<f32>(c.gl) * x.ev;
+        e = prune(select(e, e + vec4<f32>(1.0), act), c.theta);
+        o.v = x.v + (vec4<f32>(c.critic_step) * e);
+        o.ev = select(e, zero, c.clear);
+        w_v[q] = o.v;
+    }
+    // Actor trace: e_u ← prune(γλ e_u [+ ψ]).
+    var m = vec4<f32>(c.gl) * x.em;
+    var s = vec4<f32>(c.gl) * x.es;
+    m = prune(select(m, m + vec4<f32>(c.psi_mean), act), c.theta);
+    s = prune(select(s, s + vec4<f32>(c.psi_sigma), act), c.theta);
+    if (c.natural) {
+        // INAC: w[x] −= (α_w ψᵀw) ψ; w += (α_w δ) e_u; u += α_u w.
+        var wm = select(x.wm, x.wm - vec4<f32>(c.fisher_step * c.psi_mean), act);
+        var ws = select(x.ws, x.ws - vec4<f32>(c.fisher_step * c.psi_sigma), act);
+        wm = wm + (vec4<f32>(c.td_step) * m);
+        ws = ws + (vec4<f32>(c.td_step) * s);
+        o.wm = wm;
+        o.ws = ws;
+        o.um = x.um + (vec4<f32>(c.alpha_u) * wm);
+        o.us = x.us + (vec4<f32>(c.alpha_u) * ws);
+        w_wm[q] = o.wm;
+        w_ws[q] = o.ws;
+    } else {
+        // AC: u += (α_u δ) e_u.
+        o.um = x.um + (vec4<f32>(c.actor_step) * m);
+        o.us = x.us + (vec4<f32>(c.actor_step) * s);
+    }
+    w_um[q] = o.um;
+    w_us[q] = o.us;
+    // Starting-state setting: the traces restart with the episode.
+    o.em = select(m, zero, c.clear);
+    o.es = select(s, zero, c.clear);
+    return o;
+}
+
+fn record(b: u32, kind: u32, value: f32, steps: u32, terminal: bool) {
+    records[b * dparams.record_cap + rec_count] =
+        vec4<u32>(kind, bitcast<u32>(value), steps, select(0u, 1u, terminal));
+    rec_count = rec_count + 1u;
+}
+
+fn within(x: f32, bound: f32) -> bool {
+    return abs(x) <= bound;
+}
+
+// The scalar part of one step of `run_learner`, by invocation 0.
+fn scalar_step(b: u32, p: InstParams) {
+    sh.go = 0u;
+    if (st.status != STATUS_RUNNING) {
+        sh.live = 0u;
+        return;
+    }
+    var done = st.t >= p.length;
+    if ((p.flags & FLAG_LENGTH_EPISODES) != 0u) {
+        done = st.episodes >= p.length;
+    }
+    if (done) {
+        st.status = STATUS_FINISHED;
+        sh.live = 0u;
+        return;
+    }
+    // A step writes at most two records; pause until the host drains them.
+    if (rec_count + 2u > dparams.record_cap) {
+        sh.live = 0u;
+        return;
+    }
+    let stamp = st.t + 1u;
+    sh.stamp = stamp;
+
+    // Dot products over the active features of s, in tiling order from 0.
+    var d_um = 0.0;
+    var d_us = 0.0;
+    var d_v = 0.0;
+    var d_wm = 0.0;
+    var d_ws = 0.0;
+    for (var k = 0u; k < NA; k = k + 1u) {
+        let j = xs[cur][k];
+        let jq = j >> 2u;
+        let jc = j & 3u;
+        d_um = d_um + w_um[jq][jc];
+        d_us = d_us + w_us[jq][jc];
+        d_v = d_v + w_v[jq][jc];
+        d_wm = d_wm + w_wm[jq][jc];
+        d_ws = d_ws + w_ws[jq][jc];
+        tag[jq][jc] = stamp;
+    }
+
+    // Policy (policy.rs Gaussian::at) and action (rng::gaussian, sample).
+    let mu = d_um + p.mean_offset;
+    let guard = 0x1.4p6f /* 0x42a00000 */; // EXP_GUARD = 80
+    let sg = clamp_to(d_us, -guard, guard);
+    let sigma = max_of((det_exp(sg) * p.sigma_scale) + p.sigma_epsilon, p.sigma_min);
+    let z = gaussian(p.seed, p.run, st.t, 0u);
+    let a = (z * sigma) + mu;
+
+    // Environment, then the tiles of s′ and v(s′) unless s′ is terminal.
+    let e = env_step(p.task, st.env0, st.env1, a, st.env_counter);
+    let nslot = select(0u, 1u, cur == 0u);
+    var v_next = 0.0;
+    if (!e.terminal) {
+        for (var k = 0u; k < TILINGS; k = k + 1u) {
+            let j = tile_index(tasks[p.task].parts[2u * k], tasks[p.task].parts[2u * k + 1u], k, e.s0, e.s1);
+            xs[nslot][k] = j;
+            v_next = v_next + w_v[j >> 2u][j & 3u];
+        }
+        xs[nslot][TILINGS] = BIAS_FEATURE;
+        v_next = v_next + w_v[BIAS_FEATURE >> 2u][BIAS_FEATURE & 3u];
+    }
+
+    // agent.rs prologue: δ, ψ, ψᵀw, the divergence rule.
+    let delta = ((e.reward - st.r_bar) + (p.gamma * v_next)) - d_v;
+    let dd = a - mu;
+    let sigma2 = sigma * sigma;
+    var psi_mean = dd;
+    var psi_sigma = (dd * dd) - sigma2;
+    if (p.scaling == SCALING_NONE) {
+        psi_mean = dd / sigma2;
+    }
+    if (p.scaling != SCALING_BOTH) {
+        psi_sigma = ((dd * dd) / sigma2) - 1.0;
+    }
+    let psi_w = (psi_mean * d_wm) + (psi_sigma * d_ws);
+    var cause = 0u;
+    if (!within(delta, p.max_abs)) {
+        cause = 1u;
+    } else if (!within(d_v, p.max_abs) || !within(v_next, p.max_abs)) {
+        cause = 2u;
+    } else if (!within(mu, p.max_abs)) {
+        cause = 3u;
+    } else if (!is_finite(d_us)) {
+        cause = 4u;
+    } else if (!is_finite(psi_mean) || !is_finite(psi_sigma)) {
+        cause = 5u;
+    } else if (!is_finite(psi_w)) {
+        cause = 6u;
+    }
+    if (cause != 0u) {
+        st.status = STATUS_DIVERGED;
+        st.diverged_step = st.t;
+        st.diverged_cause = cause;
+        sh.live = 0u;
+        return;
+    }
+
+    // The update's scalars (agent.rs Agent::update).
+    st.r_bar = st.r_bar + (p.alpha_r * delta);
+    sh.critic_step = p.alpha_v * delta;
+    sh.actor_step = p.alpha_u * delta;
+    sh.fisher_step = p.alpha_w * psi_w;
+    sh.td_step = p.alpha_w * delta;
+    sh.psi_mean = psi_mean;
+    sh.psi_sigma = psi_sigma;
+
+    // The loop's bookkeeping (experiment.rs run_learner).
+    st.t = st.t + 1u;
+    st.episode_reward = st.episode_reward + e.reward;
+    st.episode_steps = st.episode_steps + 1u;
+    st.bin_reward = st.bin_reward + e.reward;
+    st.bin_count = st.bin_count + 1u;
+    if (st.bin_count == p.bin_steps) {
+        record(b, REC_BIN, st.bin_reward / p.bin_f, 0u, false);
+        st.bin_reward = 0.0;
+        st.bin_count = 0u;
+    }
+    st.env0 = e.s0;
+    st.env1 = e.s1;
+    st.env_counter = e.counter;
+    var clear = 0u;
+    if (e.terminal || e.truncated) {
+        record(b, REC_EPISODE, st.episode_reward, st.episode_steps, e.terminal);
+        st.episode_reward = 0.0;
+        st.episode_steps = 0u;
+        st.episodes = st.episodes + 1u;
+        st.env0 = tasks[p.task].start0;
+        st.env1 = tasks[p.task].start1;
+        if (p.task == TASK_MOUNTAIN_CAR) {
+            st.env_counter = 0u;
+        }
+        if ((p.flags & FLAG_STARTING_STATE) != 0u) {
+            clear = 1u;
+        }
+        cur = 2u;
+    } else {
+        cur = nslot;
+    }
+    sh.clear = clear;
+    sh.go = 1u;
+}
+
+@compute @workgroup_size(64, 1, 1)
+fn main(
+    @builtin(local_invocation_index) lid: u32,
+    @builtin(workgroup_id) wid: vec3<u32>,
+) {
+    let b = wid.x;
+    if (lid == 0u) {
+        st = states[b];
+        rec_count = record_counts[b];
+        sh.live = select(0u, 1u, st.status == STATUS_RUNNING && rec_count + 2u <= dparams.record_cap);
+    }
+    if (workgroupUniformLoad(&sh.live) == 0u) {
+        return;
+    }
+    let p = params[b];
+
+    // Load: this invocation's four slots to registers, published to the
+    // workgroup; tags cleared.
+    let a = b * NVEC * NQ;
+    var s0 = load_slot(a, lid);
+    var s1 = load_slot(a, WG + lid);
+    var s2 = load_slot(a, 2u * WG + lid);
+    var s3 = load_slot(a, 3u * WG + lid);
+    publish(lid, s0);
+    publish(WG + lid, s1);
+    publish(2u * WG + lid, s2);
+    publish(3u * WG + lid, s3);
+    if (lid == 0u) {
+        xs[0] = st.x;
+        xs[2] = tasks[p.task].start_x;
+        cur = 0u;
+    }
+    workgroupBarrier();
+
+    var c: Dense;
+    c.critic = (p.flags & FLAG_CRITIC) != 0u;
+    c.natural = (p.flags & FLAG_NATURAL) != 0u;
+    c.gl = p.gamma * p.lambda;
+    c.theta = p.threshold;
+    c.alpha_u = p.alpha_u;
+    for (var it = 0u; it < dparams.budget; it = it + 1u) {
+        if (lid == 0u) {
+            scalar_step(b, p);
+        }
+        workgroupBarrier();
+        if (sh.go == 1u) {
+            let stamp = sh.stamp;
+            c.clear = sh.clear == 1u;
+            c.critic_step = sh.critic_step;
+            c.actor_step = sh.actor_step;
+            c.fisher_step = sh.fisher_step;
+            c.td_step = sh.td_step;
+            c.psi_mean = sh.psi_mean;
+            c.psi_sigma = sh.psi_sigma;
+            s0 = dense_step(lid, s0, c, stamp);
+            s1 = dense_step(WG + lid, s1, c, stamp);
+            s2 = dense_step(2u * WG + lid, s2, c, stamp);
+            s3 = dense_step(3u * WG + lid, s3, c, stamp);
+        }
+        workgroupBarrier();
+        if ((it & 15u) == 15u) {
+            // workgroupUniformLoad synchronises before its load only: the
+            // barrier after it keeps invocation 0's next step from changing
+            // `live` before every invocation has read it.
+            let live = workgroupUniformLoad(&sh.live);
+            workgroupBarrier();
+            if (live == 0u) {
+                break;
+            }
+        }
+    }
+
+    // Store.
+    store_slot(a, lid, s0);
+    store_slot(a, WG + lid, s1);
+    store_slot(a, 2u * WG + lid, s2);
+    store_slot(a, 3u * WG + lid, s3);
+    if (lid == 0u) {
+        st.x = xs[cur];
+        states[b] = st;
+        record_counts[b] = rec_count;
+    }
+}

@@ -1,0 +1,187 @@
+//! The wgpu backend: many learning runs per dispatch on a Vulkan adapter,
+//! bit for bit equal to [`crate::experiment::run`] on lavapipe.
+//!
+//! - [`context`]: adapter choice (`--adapter fallback` is lavapipe) and device;
+//! - [`spirv`]: WGSL → SPIR-V with `NoContraction` on every float
+//!   instruction, loaded through passthrough (the project's only `unsafe`);
+//! - [`layout`]: the buffers and their Rust mirrors; batch sizes;
+//! - [`kernel`]: the learner (kernel.wgsl on real.wgsl, detmath.wgsl,
+//!   rng.wgsl, tiles.wgsl, envs.wgsl) and its loop budget;
+//! - [`batch`]: one batch, from buffers to [`RunResult`]s;
+//! - [`probe`]: single library functions on the device, for tests and the
+//!   self-check that decides the [`Guarantee`];
+//! - [`devices`]: `acrl devices`.
+//!
+//! The guarantee: [`Guarantee::BitExact`] when the adapter loads the kernels
+//! through passthrough and the self-check (detmath and the Gaussian on
+//! samples, against the reference) agrees; otherwise
+//! [`Guarantee::Measured`], and the sweep reports [`max_ulp`] against the
+//! CPU backend on a sample.
+
+pub mod batch;
+pub mod context;
+pub mod devices;
+pub mod kernel;
+pub mod layout;
+pub mod probe;
+pub mod spirv;
+
+pub use context::{AdapterChoice, GpuContext};
+
+use crate::backend::{Backend, BackendError, Guarantee, Instance};
+use crate::experiment::RunResult;
+
+/// The wgpu backend on one device.
+pub struct WgpuBackend {
+    ctx: GpuContext,
+    learner: kernel::Pipeline,
+    guarantee: Guarantee,
+    max_batch: usize,
+}
+
+fn failed(reason: impl std::fmt::Display) -> BackendError {
+    BackendError::Failed {
+        backend: "wgpu".into(),
+        reason: reason.to_string(),
+    }
+}
+
+impl WgpuBackend {
+    /// The backend on the adapter `choice` names: compiles the kernels and
+    /// runs the self-check.
+    pub fn new(choice: &AdapterChoice) -> Result<Self, BackendError> {
+        Self::on(GpuContext::new(choice).map_err(failed)?)
+    }
+
+    /// The backend on an existing device.
+    pub fn on(ctx: GpuContext) -> Result<Self, BackendError> {
+        let learner = kernel::learner(&ctx).map_err(failed)?;
+        let guarantee = guarantee_of(&ctx).map_err(failed)?;
+        let max_batch = batch::max_batch(&ctx.limits);
+        Ok(Self {
+            ctx,
+            learner,
+            guarantee,
+            max_batch,
+        })
+    }
+
+    /// The device.
+    pub fn context(&self) -> &GpuContext {
+        &self.ctx
+    }
+
+    /// Runs `batch` (at most [`WgpuBackend::max_batch`] supported instances)
+    /// and returns each result with the final weights, in batch order.
+    pub fn run_with_weights(
+        &self,
+        batch: &[Instance],
+    ) -> Result<Vec<(RunResult, acrl_reference::agent::Weights<f32>)>, BackendError> {
+        batch::run_batch_with_weights(&self.ctx, &self.learner, batch, &mut |_| {}).map_err(failed)
+    }
+
+    /// The most instances one batch holds on this device.
+    pub fn max_batch(&self) -> usize {
+        self.max_batch
+    }
+
+    /// Caps the batch size (tests, memory).
+    pub fn set_max_batch(&mut self, n: usize) {
+        self.max_batch = n.clamp(1, batch::max_batch(&self.ctx.limits));
+    }
+}
+
+/// [`Guarantee::BitExact`] when `ctx` loads through passthrough and the
+/// self-check agrees with the reference.
+pub fn guarantee_of(ctx: &GpuContext) -> Result<Guarantee, String> {
+    if ctx.loading != spirv::Loading::Passthrough {
+        return Ok(Guarantee::Measured);
+    }
+    Ok(if probe::self_check(ctx)?.is_empty() {
+        Guarantee::BitExact
+    } else {
+        Guarantee::Measured
+    })
+}
+
+impl Backend for WgpuBackend {
+    fn name(&self) -> String {
+        format!("wgpu: {}", self.ctx.info.name)
+    }
+
+    fn guarantee(&self) -> Guarantee {
+        self.guarantee
+    }
+
+    fn run(
+        &mut self,
+        batch: &[Instance],
+        done: &mut dyn FnMut(Instance, RunResult),
+        progress: &mut dyn FnMut(u64),
+    ) -> Result<(), BackendError> {
+        for inst in batch {
+            if let Some(reason) = layout::unsupported(&inst.spec) {
+                return Err(BackendError::Instance {
+                    index: inst.index,
+                    reason,
+                });
+            }
+        }
+        for chunk in batch.chunks(self.max_batch) {
+            let results =
+                batch::run_batch(&self.ctx, &self.learner, chunk, progress).map_err(failed)?;
+            for (inst, result) in chunk.iter().zip(results) {
+                done(*inst, result);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Distance in ULP between two f64-widened f32 values (their ordered bit
+/// patterns as f32); NaN against NaN is 0, NaN against a number `u64::MAX`.
+pub fn ulp_f32(a: f64, b: f64) -> u64 {
+    let ord = |x: f32| {
+        let bits = x.to_bits();
+        if bits & 0x8000_0000 != 0 {
+            -((bits & 0x7fff_ffff) as i64)
+        } else {
+            bits as i64
+        }
+    };
+    let (a, b) = (a as f32, b as f32);
+    match (a.is_nan(), b.is_nan()) {
+        (true, true) => 0,
+        (false, false) => (ord(a) - ord(b)).unsigned_abs(),
+        _ => u64::MAX,
+    }
+}
+
+/// The largest ULP difference between two results' curves (episode rewards,
+/// reward bins) and weight sums, or `None` when they differ in shape
+/// (episode or bin counts, steps, divergence), which no ULP count measures.
+pub fn max_ulp(a: &RunResult, b: &RunResult) -> Option<u64> {
+    if a.episodes.len() != b.episodes.len()
+        || a.reward_bins.len() != b.reward_bins.len()
+        || a.steps != b.steps
+        || a.diverged != b.diverged
+    {
+        return None;
+    }
+    let episodes = a
+        .episodes
+        .iter()
+        .zip(&b.episodes)
+        .map(|(x, y)| ulp_f32(x.total_reward, y.total_reward));
+    let bins = a
+        .reward_bins
+        .iter()
+        .zip(&b.reward_bins)
+        .map(|(x, y)| ulp_f32(*x, *y));
+    let sums = a
+        .weight_sums
+        .iter()
+        .zip(&b.weight_sums)
+        .map(|(x, y)| ulp_f32(*x, *y));
+    Some(episodes.chain(bins).chain(sums).max().unwrap_or(0))
+}

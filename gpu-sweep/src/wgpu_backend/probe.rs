@@ -1,0 +1,300 @@
+//! Single library functions on the device (probe.wgsl), for bit-exact checks
+//! against the Rust reference: detmath, Threefry, the Gaussian, the tile
+//! coder, the environments. The backend's self-check runs a sample of them.
+
+use wgpu::util::DeviceExt;
+
+use super::context::GpuContext;
+use super::kernel::{Pipeline, build_pipeline, with_library};
+use super::layout::TaskConsts;
+
+/// What a probe computes (probe.wgsl `op`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Probe {
+    /// detmath exp: 1 word in, 1 out.
+    Exp = 0,
+    /// detmath ln.
+    Ln = 1,
+    /// detmath sin.
+    Sin = 2,
+    /// detmath cos.
+    Cos = 3,
+    /// threefry2x32: (ctr0, ctr1, key0, key1) in, 2 words out.
+    Threefry = 4,
+    /// gaussian: (seed, run, step, stream) in, 1 word out.
+    Gaussian = 5,
+    /// Tile coder: (task, o0, o1) in, 11 features out.
+    Tiles = 6,
+    /// Environment step: (task, s0, s1, a, counter) in, 4 words out.
+    EnvStep = 7,
+}
+
+impl Probe {
+    /// Input words per item.
+    pub fn in_words(self) -> usize {
+        match self {
+            Self::Exp | Self::Ln | Self::Sin | Self::Cos => 1,
+            Self::Threefry | Self::Gaussian => 4,
+            Self::Tiles => 3,
+            Self::EnvStep => 5,
+        }
+    }
+    /// Output words per item.
+    pub fn out_words(self) -> usize {
+        match self {
+            Self::Exp | Self::Ln | Self::Sin | Self::Cos | Self::Gaussian => 1,
+            Self::Threefry => 2,
+            Self::Tiles => 11,
+            Self::EnvStep => 4,
+        }
+    }
+}
+
+/// The probe pipeline on one device.
+pub struct Prober {
+    pipeline: Pipeline,
+    tasks: wgpu::Buffer,
+}
+
+/// Items per dispatch (the workgroup count stays under 65,535).
+const CHUNK: usize = 64 * 65_535;
+
+impl Prober {
+    /// Compiles probe.wgsl for `ctx`.
+    pub fn new(ctx: &GpuContext) -> Result<Self, String> {
+        use wgpu::BufferBindingType as T;
+        let types = [
+            // 0: probe (op, n)
+            T::Uniform,
+            // 1: input
+            T::Storage { read_only: true },
+            // 2: output
+            T::Storage { read_only: false },
+            // 3: probe_tasks
+            T::Storage { read_only: true },
+        ];
+        let pipeline = build_pipeline(
+            ctx,
+            "acrl probe kernel",
+            &with_library(include_str!("probe.wgsl")),
+            64,
+            &types,
+        )
+        .map_err(|e| e.to_string())?;
+        let tasks = ctx
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("acrl probe tasks (binding 3)"),
+                contents: bytemuck::cast_slice(&TaskConsts::both()),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
+        Ok(Self { pipeline, tasks })
+    }
+
+    /// Runs `probe` on `input` (`in_words` words per item) and returns the
+    /// output words.
+    pub fn run(&self, ctx: &GpuContext, probe: Probe, input: &[u32]) -> Result<Vec<u32>, String> {
+        let items = input.len() / probe.in_words();
+        let mut out = Vec::with_capacity(items * probe.out_words());
+        for start in (0..items).step_by(CHUNK) {
+            let n = CHUNK.min(items - start);
+            let chunk = &input[start * probe.in_words()..(start + n) * probe.in_words()];
+            out.extend(self.run_chunk(ctx, probe, chunk, n)?);
+        }
+        Ok(out)
+    }
+
+    fn run_chunk(
+        &self,
+        ctx: &GpuContext,
+        probe: Probe,
+        input: &[u32],
+        n: usize,
+    ) -> Result<Vec<u32>, String> {
+        let dev = &ctx.device;
+        let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("acrl probe params (binding 0)"),
+            contents: bytemuck::cast_slice(&[probe as u32, n as u32, 0, 0]),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        // A storage binding may not be empty.
+        let padded: Vec<u32> = if input.is_empty() {
+            vec![0]
+        } else {
+            input.to_vec()
+        };
+        let input_buf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("acrl probe input (binding 1)"),
+            contents: bytemuck::cast_slice(&padded),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        let out_bytes = (4 * (n * probe.out_words()).max(1)) as u64;
+        let output = dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("acrl probe output (binding 2)"),
+            size: out_bytes,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let back = dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("acrl probe readback"),
+            size: out_bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("acrl probe bind group"),
+            layout: &self.pipeline.layout,
+            entries: &[
+                (0, &params),
+                (1, &input_buf),
+                (2, &output),
+                (3, &self.tasks),
+            ]
+            .map(|(binding, b)| wgpu::BindGroupEntry {
+                binding,
+                resource: b.as_entire_binding(),
+            }),
+        });
+        let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("acrl probe submit"),
+        });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("acrl probe pass"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.pipeline.pipeline);
+            pass.set_bind_group(0, &bind, &[]);
+            pass.dispatch_workgroups(n.div_ceil(64) as u32, 1, 1);
+        }
+        enc.copy_buffer_to_buffer(&output, 0, &back, 0, out_bytes);
+        ctx.queue.submit([enc.finish()]);
+        back.slice(..).map_async(wgpu::MapMode::Read, |_| {});
+        ctx.wait()?;
+        let view = back
+            .slice(..)
+            .get_mapped_range()
+            .map_err(|e| e.to_string())?;
+        let mut words: Vec<u32> = bytemuck::cast_slice(&view).to_vec();
+        drop(view);
+        back.unmap();
+        words.truncate(n * probe.out_words());
+        Ok(words)
+    }
+}
+
+/// The Rust reference's answer to `probe` on `input`, for comparison.
+pub fn reference(probe: Probe, input: &[u32]) -> Vec<u32> {
+    use crate::experiment::Task;
+    use acrl_envs::{Environment, MountainCar, Pendulum, StepContext};
+    use acrl_reference::detmath;
+    use acrl_reference::rng::{DrawKey, gaussian, threefry2x32};
+    let f = f32::from_bits;
+    let mut out = Vec::new();
+    for item in input.chunks_exact(probe.in_words()) {
+        match probe {
+            Probe::Exp => out.push(detmath::exp(f(item[0])).to_bits()),
+            Probe::Ln => out.push(detmath::ln(f(item[0])).to_bits()),
+            Probe::Sin => out.push(detmath::sin(f(item[0])).to_bits()),
+            Probe::Cos => out.push(detmath::cos(f(item[0])).to_bits()),
+            Probe::Threefry => out.extend(threefry2x32([item[0], item[1]], [item[2], item[3]])),
+            Probe::Gaussian => {
+                let key = DrawKey {
+                    seed: item[0],
+                    run: item[1],
+                    step: item[2],
+                    stream: item[3],
+                };
+                out.push(gaussian::<f32>(key).to_bits());
+            }
+            Probe::Tiles => {
+                let task = if item[0] == 0 {
+                    Task::MountainCar
+                } else {
+                    Task::Pendulum
+                };
+                out.extend(task.tile_coder::<f32>().active(&[f(item[1]), f(item[2])]));
+            }
+            Probe::EnvStep => {
+                let ctx = StepContext {
+                    seed: 0,
+                    run: 0,
+                    step: 0,
+                };
+                let (obs, o, counter) = if item[0] == 0 {
+                    let mut env = MountainCar::<f32>::paper();
+                    // Replay `counter` steps of the episode so far: the
+                    // time limit depends on it.
+                    let mut c = 0;
+                    while c < item[4] {
+                        env.set_observation(&[0.0, 0.0]).expect("two entries");
+                        env.step(0.0, ctx);
+                        c += 1;
+                    }
+                    env.set_observation(&[f(item[1]), f(item[2])])
+                        .expect("two entries");
+                    let o = env.step(f(item[3]), ctx);
+                    (env.observation().to_vec(), o, item[4] + 1)
+                } else {
+                    let mut env = Pendulum::<f32>::paper();
+                    let reinit = item[4] % 1000 == 0;
+                    let state = if reinit {
+                        Pendulum::<f32>::start()
+                    } else {
+                        Pendulum::dynamics([f(item[1]), f(item[2])], f(item[3]))
+                    };
+                    env.set_observation(&state).expect("two entries");
+                    let reward = acrl_reference::Real::cos(state[0]);
+                    let o = acrl_envs::StepOutcome {
+                        reward,
+                        terminal: false,
+                        truncated: false,
+                    };
+                    (state.to_vec(), o, item[4] + 1)
+                };
+                out.extend([
+                    obs[0].to_bits(),
+                    obs[1].to_bits(),
+                    o.reward.to_bits(),
+                    o.terminal as u32 | (o.truncated as u32) << 1 | counter << 2,
+                ]);
+            }
+        }
+    }
+    out
+}
+
+/// The backend's self-check: a sample of every probe, compared with the
+/// reference. Returns the probes that disagree (empty: all equal).
+pub fn self_check(ctx: &GpuContext) -> Result<Vec<Probe>, String> {
+    let prober = Prober::new(ctx)?;
+    let mut bad = Vec::new();
+    let mut lcg = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        lcg = lcg
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (lcg >> 32) as u32
+    };
+    let floats = |lo: f32, hi: f32, n: usize, next: &mut dyn FnMut() -> u32| -> Vec<u32> {
+        (0..n)
+            .map(|_| (lo + (hi - lo) * (next() as f32 / 4_294_967_296.0)).to_bits())
+            .collect()
+    };
+    let cases: Vec<(Probe, Vec<u32>)> = vec![
+        (Probe::Exp, floats(-104.0, 89.0, 4096, &mut next)),
+        (
+            Probe::Ln,
+            (0..4096).map(|_| 1 + next() % 0x7f7f_ffff).collect(),
+        ),
+        (Probe::Sin, floats(-100.0, 100.0, 4096, &mut next)),
+        (Probe::Cos, floats(-100.0, 100.0, 4096, &mut next)),
+        (Probe::Gaussian, (0..4 * 2048).map(|_| next()).collect()),
+    ];
+    for (probe, input) in cases {
+        if prober.run(ctx, probe, &input)? != reference(probe, &input) {
+            bad.push(probe);
+        }
+    }
+    Ok(bad)
+}
