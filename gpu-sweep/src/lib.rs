@@ -8,6 +8,7 @@
 pub mod backend;
 pub mod cli_error;
 pub mod cli_run;
+pub mod crosscheck;
 pub mod curve;
 pub mod experiment;
 pub mod output_dir;

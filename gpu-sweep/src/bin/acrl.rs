@@ -36,6 +36,8 @@ enum Command {
     Merge(sweep::args::MergeArgs),
     /// List the Vulkan adapters and the guarantee the wgpu backend gives on each.
     Devices,
+    Crosscheck(acrl_gpu_sweep::crosscheck::args::CrosscheckArgs),
+    Vectors(acrl_gpu_sweep::crosscheck::args::VectorsArgs),
 }
 
 fn main() -> ExitCode {
@@ -45,6 +47,9 @@ fn main() -> ExitCode {
         Command::Sweep(args) => sweep::command::main(args),
         Command::Merge(args) => sweep::merge::main(args),
         Command::Devices => acrl_gpu_sweep::wgpu_backend::devices::main().map_err(CliError::Io),
+        // Exit 0, 1 (mismatch) or 2 (malformed); prints its own errors.
+        Command::Crosscheck(args) => return acrl_gpu_sweep::crosscheck::main(args),
+        Command::Vectors(args) => acrl_gpu_sweep::crosscheck::vectors::main(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
