@@ -11,7 +11,8 @@ pub enum BackendChoice {
     Cpu,
     /// wgpu compute (a GPU, or lavapipe with `--adapter fallback`).
     Wgpu,
-    /// wgpu when a Vulkan adapter is present, else the CPU.
+    /// wgpu on a hardware Vulkan adapter, else the CPU (a software adapter
+    /// such as lavapipe is slower than the CPU backend).
     Auto,
 }
 
@@ -48,7 +49,8 @@ pub struct SweepArgs {
     #[arg(long, value_enum, default_value_t = BackendChoice::Auto)]
     pub backend: BackendChoice,
 
-    /// wgpu adapter: `fallback` for wgpu's software (fallback) adapter
+    /// wgpu adapter: `default`, `fallback` for wgpu's software (fallback)
+    /// adapter, or `name:TEXT` for the first whose name contains TEXT
     /// (`acrl devices` lists them).
     #[arg(long, value_name = "ADAPTER")]
     pub adapter: Option<String>,
@@ -57,7 +59,7 @@ pub struct SweepArgs {
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
 
-    /// Results directory [default: sweeps/<spec file stem>].
+    /// Results directory [default: `sweeps/SPEC_STEM`, the spec file's name without `.toml`].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
 

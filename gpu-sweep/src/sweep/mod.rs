@@ -56,8 +56,17 @@ pub fn open_wgpu(adapter: Option<&str>) -> Result<Box<dyn Backend>, BackendError
     Ok(Box::new(WgpuBackend::new(&choice)?))
 }
 
+/// Whether wgpu's default adapter is a hardware one (not a CPU-type adapter
+/// such as lavapipe, which runs sweeps slower than the CPU backend does).
+fn hardware_adapter() -> bool {
+    use crate::wgpu_backend::{AdapterChoice, context};
+    context::pick_adapter(&AdapterChoice::Default)
+        .is_some_and(|a| a.get_info().device_type != wgpu::DeviceType::Cpu)
+}
+
 /// The backend `--backend choice` asks for. `auto` takes wgpu when it opens
-/// (and `precision` is f32), else the CPU, saying so on stderr.
+/// on a hardware adapter (or the one `--adapter` names) and `precision` is
+/// f32, else the CPU, saying so on stderr.
 pub fn make_backend(
     choice: BackendChoice,
     adapter: Option<&str>,
@@ -102,6 +111,12 @@ pub fn make_backend(
         BackendChoice::Auto => {
             if precision == Precision::F64 {
                 eprintln!("note: precision f64 runs on the CPU backend only");
+                return cpu();
+            }
+            if adapter.is_none() && !hardware_adapter() {
+                eprintln!(
+                    "note: no hardware Vulkan adapter (a software one such as lavapipe is slower than the CPU backend; `--backend wgpu --adapter fallback` uses it anyway): using the CPU backend"
+                );
                 return cpu();
             }
             match open_wgpu(adapter) {

@@ -99,7 +99,7 @@ pub fn wgsl_to_spirv(label: &str, source: &str, entry: &str) -> Result<Vec<u32>,
 }
 
 /// Returns `words` with `OpDecorate <id> NoContraction` added for the result
-/// of every instruction in [`DECORATED_OPS`], inserted before the module's
+/// of every instruction in `DECORATED_OPS` (the float arithmetic), inserted before the module's
 /// first annotation.
 pub fn decorate_no_contraction(words: &[u32]) -> Result<Vec<u32>, String> {
     const HEADER: usize = 5;
