@@ -2,8 +2,8 @@
 //! fallback adapter (lavapipe): detmath on dense inputs, Threefry and the
 //! Gaussian on many keys, the tile coder on edge cases, both environments.
 
-#[path = "wgpu_common.rs"]
-mod common;
+mod wgpu_support;
+use wgpu_support as common;
 
 use acrl_gpu_sweep::wgpu_backend::probe::{Probe, Prober, reference};
 

@@ -4,8 +4,8 @@
 //! traces, step sizes that learn and step sizes that diverge, and runs that
 //! cross the per-dispatch loop budget many times.
 
-#[path = "wgpu_common.rs"]
-mod common;
+mod wgpu_support;
+use wgpu_support as common;
 
 use acrl_gpu_sweep::backend::{Backend, Guarantee, Instance};
 use acrl_gpu_sweep::experiment::{self, Length, Recording, RunResult, RunSpec, Task};

@@ -8,8 +8,8 @@
 //! `ACRL_BENCH_INSTANCES` (default 256) and `ACRL_BENCH_STEPS` (default
 //! 20,000) size the batch; the results of both are also compared bit for bit.
 
-#[path = "wgpu_common.rs"]
-mod common;
+mod wgpu_support;
+use wgpu_support as common;
 
 use std::time::Instant;
 
@@ -79,13 +79,22 @@ fn pendulum_acs_instance_steps_per_second() {
         .collect();
     let cpu1_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    std::thread::scope(|s| {
+    let ran = std::thread::scope(|s| {
         let half = sample / 2;
         let (a, b) = batch[..sample].split_at(half);
-        let ha = s.spawn(|| a.iter().map(|i| experiment::run(&i.spec).unwrap()).count());
-        let hb = s.spawn(|| b.iter().map(|i| experiment::run(&i.spec).unwrap()).count());
+        let ha = s.spawn(|| {
+            a.iter()
+                .filter(|i| experiment::run(&i.spec).is_ok())
+                .count()
+        });
+        let hb = s.spawn(|| {
+            b.iter()
+                .filter(|i| experiment::run(&i.spec).is_ok())
+                .count()
+        });
         ha.join().unwrap() + hb.join().unwrap()
     });
+    assert_eq!(ran, sample, "every CPU run succeeds");
     let cpu2_s = t.elapsed().as_secs_f64();
     let sample_steps = (sample as u64 * steps) as f64;
     for (i, c) in cpu.iter().enumerate() {

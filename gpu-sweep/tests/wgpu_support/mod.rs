@@ -1,4 +1,4 @@
-// Shared by the wgpu_* tests (included with `#[path]`): the fallback device,
+// Shared by the wgpu_* tests (`mod wgpu_support;`): the fallback device,
 // or a failure that says what to install, or a skip under ACRL_ALLOW_NO_GPU=1.
 
 #![allow(dead_code)]
