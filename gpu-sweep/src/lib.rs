@@ -13,6 +13,7 @@ pub mod curve;
 pub mod experiment;
 pub mod output_dir;
 pub mod plot;
+pub mod report;
 pub mod run_args;
 pub mod run_record;
 pub mod sweep;

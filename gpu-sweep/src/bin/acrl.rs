@@ -34,6 +34,7 @@ enum Command {
     Run(RunArgs),
     Sweep(sweep::args::SweepArgs),
     Merge(sweep::args::MergeArgs),
+    Report(acrl_gpu_sweep::report::ReportArgs),
     /// List the Vulkan adapters and the guarantee the wgpu backend gives on each.
     Devices,
     Crosscheck(acrl_gpu_sweep::crosscheck::args::CrosscheckArgs),
@@ -46,6 +47,7 @@ fn main() -> ExitCode {
         Command::Run(args) => cli_run::main(args),
         Command::Sweep(args) => sweep::command::main(args),
         Command::Merge(args) => sweep::merge::main(args),
+        Command::Report(args) => acrl_gpu_sweep::report::main(args),
         Command::Devices => acrl_gpu_sweep::wgpu_backend::devices::main().map_err(CliError::Io),
         // Exit 0, 1 (mismatch) or 2 (malformed); prints its own errors.
         Command::Crosscheck(args) => return acrl_gpu_sweep::crosscheck::main(args),

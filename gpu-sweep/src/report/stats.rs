@@ -1,0 +1,235 @@
+//! Statistics over runs: mean, standard error, and Welch's t-test with the
+//! Student t distribution's CDF (through the regularized incomplete beta
+//! function, Numerical Recipes' continued fraction and Lanczos' ln Γ).
+//!
+//! Nothing here returns NaN for finite input: degenerate cases (fewer than
+//! two runs per side, zero variance on both sides) are spelled out.
+
+/// Mean and standard error of a sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeanSe {
+    /// The sample mean (0 for an empty sample).
+    pub mean: f64,
+    /// The standard error of the mean: s / √n with the n − 1 variance (0 for
+    /// fewer than two values).
+    pub se: f64,
+    /// The sample size.
+    pub n: usize,
+}
+
+/// The sample mean; 0 for an empty slice.
+pub fn mean(xs: &[f64]) -> f64 {
+    if xs.is_empty() {
+        0.0
+    } else {
+        xs.iter().sum::<f64>() / xs.len() as f64
+    }
+}
+
+/// The unbiased (n − 1) sample variance; 0 for fewer than two values.
+pub fn variance(xs: &[f64]) -> f64 {
+    if xs.len() < 2 {
+        return 0.0;
+    }
+    let m = mean(xs);
+    xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (xs.len() - 1) as f64
+}
+
+/// Mean and standard error of `xs`.
+pub fn mean_se(xs: &[f64]) -> MeanSe {
+    let n = xs.len();
+    let se = if n < 2 {
+        0.0
+    } else {
+        (variance(xs) / n as f64).sqrt()
+    };
+    MeanSe {
+        mean: mean(xs),
+        se,
+        n,
+    }
+}
+
+/// ln Γ(x) for x > 0 (Lanczos, g = 7, 9 terms; relative error < 1e-14).
+pub fn ln_gamma(x: f64) -> f64 {
+    const G: f64 = 7.0;
+    const C: [f64; 9] = [
+        0.999_999_999_999_809_9,
+        676.520_368_121_885_1,
+        -1_259.139_216_722_402_8,
+        771.323_428_777_653_1,
+        -176.615_029_162_140_6,
+        12.507_343_278_686_905,
+        -0.138_571_095_265_720_12,
+        9.984_369_578_019_572e-6,
+        1.505_632_735_149_311_6e-7,
+    ];
+    if x < 0.5 {
+        // Reflection: Γ(x) Γ(1 − x) = π / sin(πx).
+        let pi = std::f64::consts::PI;
+        return (pi / (pi * x).sin()).ln() - ln_gamma(1.0 - x);
+    }
+    let x = x - 1.0;
+    let mut a = C[0];
+    let t = x + G + 0.5;
+    for (i, c) in C.iter().enumerate().skip(1) {
+        a += c / (x + i as f64);
+    }
+    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
+}
+
+/// The continued fraction of the incomplete beta function (modified Lentz).
+fn beta_cf(a: f64, b: f64, x: f64) -> f64 {
+    const TINY: f64 = 1e-300;
+    const EPS: f64 = 1e-15;
+    let (qab, qap, qam) = (a + b, a + 1.0, a - 1.0);
+    let mut c = 1.0;
+    let mut d = 1.0 - qab * x / qap;
+    if d.abs() < TINY {
+        d = TINY;
+    }
+    d = 1.0 / d;
+    let mut h = d;
+    for m in 1..=10_000 {
+        let m = f64::from(m);
+        let m2 = 2.0 * m;
+        let aa = m * (b - m) * x / ((qam + m2) * (a + m2));
+        d = 1.0 + aa * d;
+        if d.abs() < TINY {
+            d = TINY;
+        }
+        c = 1.0 + aa / c;
+        if c.abs() < TINY {
+            c = TINY;
+        }
+        d = 1.0 / d;
+        h *= d * c;
+        let aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
+        d = 1.0 + aa * d;
+        if d.abs() < TINY {
+            d = TINY;
+        }
+        c = 1.0 + aa / c;
+        if c.abs() < TINY {
+            c = TINY;
+        }
+        d = 1.0 / d;
+        let del = d * c;
+        h *= del;
+        if (del - 1.0).abs() < EPS {
+            break;
+        }
+    }
+    h
+}
+
+/// The regularized incomplete beta function I_x(a, b), for a, b > 0 and x
+/// in [0, 1] (clamped).
+pub fn incomplete_beta(a: f64, b: f64, x: f64) -> f64 {
+    let x = x.clamp(0.0, 1.0);
+    if x == 0.0 || x == 1.0 {
+        return x;
+    }
+    let ln_front = ln_gamma(a + b) - ln_gamma(a) - ln_gamma(b) + a * x.ln() + b * (1.0 - x).ln();
+    let front = ln_front.exp();
+    if x < (a + 1.0) / (a + b + 2.0) {
+        front * beta_cf(a, b, x) / a
+    } else {
+        1.0 - front * beta_cf(b, a, 1.0 - x) / b
+    }
+}
+
+/// P(T ≤ t) for Student's t with `df` > 0 degrees of freedom (df may be
+/// fractional, as Welch's is).
+pub fn t_cdf(t: f64, df: f64) -> f64 {
+    if t.is_infinite() {
+        return if t > 0.0 { 1.0 } else { 0.0 };
+    }
+    let tail = 0.5 * incomplete_beta(df / 2.0, 0.5, df / (df + t * t));
+    if t >= 0.0 { 1.0 - tail } else { tail }
+}
+
+/// Welch's two-sample t-test of the one-sided alternative "mean of `x` >
+/// mean of `y`".
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Welch {
+    /// x's mean and standard error.
+    pub x: MeanSe,
+    /// y's mean and standard error.
+    pub y: MeanSe,
+    /// t = (x̄ − ȳ) / √(s²ₓ/nₓ + s²ᵧ/nᵧ); ±∞ when both variances are 0 and
+    /// the means differ, 0 when they are equal.
+    pub t: f64,
+    /// Welch–Satterthwaite degrees of freedom (nₓ + nᵧ − 2 when both
+    /// variances are 0).
+    pub df: f64,
+    /// The one-sided p-value P(T ≥ t) under "equal means".
+    pub p_greater: f64,
+}
+
+impl Welch {
+    /// The p-value of the opposite one-sided alternative (mean of x < mean of y).
+    pub fn p_less(&self) -> f64 {
+        if self.t.is_infinite() {
+            return if self.t > 0.0 { 1.0 } else { 0.0 };
+        }
+        t_cdf(self.t, self.df)
+    }
+}
+
+/// Welch's t-test of "mean x > mean y"; `None` when either sample has fewer
+/// than two values.
+pub fn welch_greater(x: &[f64], y: &[f64]) -> Option<Welch> {
+    if x.len() < 2 || y.len() < 2 {
+        return None;
+    }
+    let (mx, my) = (mean_se(x), mean_se(y));
+    let (vx, vy) = (variance(x) / x.len() as f64, variance(y) / y.len() as f64);
+    let se2 = vx + vy;
+    let diff = mx.mean - my.mean;
+    if se2 == 0.0 {
+        let t = if diff > 0.0 {
+            f64::INFINITY
+        } else if diff < 0.0 {
+            f64::NEG_INFINITY
+        } else {
+            0.0
+        };
+        let p_greater = if diff > 0.0 {
+            0.0
+        } else if diff < 0.0 {
+            1.0
+        } else {
+            0.5
+        };
+        let df = (x.len() + y.len() - 2) as f64;
+        return Some(Welch {
+            x: mx,
+            y: my,
+            t,
+            df,
+            p_greater,
+        });
+    }
+    let t = diff / se2.sqrt();
+    let df = se2 * se2 / (vx * vx / (x.len() - 1) as f64 + vy * vy / (y.len() - 1) as f64);
+    let p_greater = t_cdf(-t, df);
+    Some(Welch {
+        x: mx,
+        y: my,
+        t,
+        df,
+        p_greater,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gamma_of_integers() {
+        assert!((ln_gamma(5.0) - 24f64.ln()).abs() < 1e-12);
+        assert!((ln_gamma(0.5) - std::f64::consts::PI.sqrt().ln()).abs() < 1e-12);
+    }
+}

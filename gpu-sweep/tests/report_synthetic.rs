@@ -1,0 +1,382 @@
+//! `acrl report` on a hand-written results directory whose answers are known:
+//! the best configuration by the criterion, a standard error computed by
+//! hand, a diverged run counted by the divergence rule, the findings'
+//! verdicts, and the files written.
+
+use std::fmt::Write as _;
+use std::fs;
+use std::path::Path;
+use std::process::Command;
+
+use acrl_gpu_sweep::report::{self, findings::Verdict};
+use acrl_reference::algorithm::Algorithm;
+
+const SPEC: &str = r#"task = "pendulum"
+algorithms = ["A", "AC", "AC-S", "INAC", "INAC-S"]
+runs = 4
+seed = 1
+precision = "f32"
+
+[length]
+steps = 30
+
+[grid]
+alpha_v = [0.1]
+alpha_u = [0.01, 0.05]
+alpha_r = [0.001]
+tau = [1, 4]
+
+[record]
+bin_steps = 10
+"#;
+
+/// One configuration: algorithm, τ, and each run's bins with whether it
+/// diverged (a diverged run lists only the bins it completed).
+struct Config {
+    algorithm: &'static str,
+    tau: f64,
+    alpha_u: f64,
+    runs: Vec<(Vec<f64>, bool)>,
+}
+
+/// A run that scores `s` (three bins of `s`).
+fn run(s: f64) -> (Vec<f64>, bool) {
+    (vec![s; 3], false)
+}
+
+fn config(algorithm: &'static str, tau: f64, scores: [f64; 4]) -> Config {
+    Config {
+        algorithm,
+        tau,
+        alpha_u: 0.01,
+        runs: scores.iter().map(|&s| run(s)).collect(),
+    }
+}
+
+/// The known data set. Config 3 (AC, α_u 0.05) would be AC's best at 0.4 if
+/// its diverged run were dropped; counted by the divergence rule its mean is
+/// (3 × 0.4 + (0.4 − 1 − 1) / 3) / 4 = 0.1667, and config 2 (0.3) wins.
+fn known() -> Vec<Config> {
+    vec![
+        config("A", 1.0, [-0.5, -0.6, -0.4, -0.5]),
+        config("AC", 1.0, [0.1, 0.12, 0.08, 0.1]),
+        config("AC", 4.0, [0.3, 0.32, 0.28, 0.3]),
+        Config {
+            algorithm: "AC",
+            tau: 4.0,
+            alpha_u: 0.05,
+            runs: vec![run(0.4), run(0.4), run(0.4), (vec![0.4], true)],
+        },
+        config("AC-S", 4.0, [0.5, 0.52, 0.48, 0.5]),
+        config("AC-S", 1.0, [0.2, 0.2, 0.22, 0.18]),
+        config("INAC", 4.0, [0.0, 0.02, -0.02, 0.0]),
+        config("INAC", 1.0, [-0.2, -0.22, -0.18, -0.2]),
+        config("INAC-S", 4.0, [0.1, 0.12, 0.08, 0.1]),
+        config("INAC-S", 1.0, [-0.1, -0.12, -0.08, -0.1]),
+    ]
+}
+
+/// Writes a complete results directory for `configs` into `dir`.
+fn write_results(dir: &Path, configs: &[Config]) {
+    fs::create_dir_all(dir).unwrap();
+    fs::write(dir.join("spec.toml"), SPEC).unwrap();
+    let mut c = String::from(
+        "config,algorithm,sigma_scaling,tau,lambda,alpha_v_factor,alpha_v,alpha_u_factor,alpha_u,\
+         alpha_r_factor,alpha_r,alpha_w_factor,alpha_w\n",
+    );
+    let mut inst = String::from(
+        "instance,config,run,steps,episodes,curve_points,curve_mean,curve_final,diverged,\
+         divergence_step,divergence_cause,fingerprint,sum_v,sum_u_mu,sum_u_sigma,sum_w_mu,sum_w_sigma,r_bar\n",
+    );
+    let mut curves = String::from("config,run,bin,end_step,mean_reward\n");
+    let (mut instances, mut diverged) = (0, 0);
+    for (id, cfg) in configs.iter().enumerate() {
+        let alg = Algorithm::from_name(cfg.algorithm).unwrap();
+        let v = if alg.has_critic() { "0.1,0.00909" } else { "," };
+        let w = if alg.is_natural() { "0.1,0.00909" } else { "," };
+        let lambda = 1.0 - 1.0 / cfg.tau;
+        writeln!(
+            c,
+            "{id},{},none,{},{lambda},{v},{},{},0.001,0.0000909,{w}",
+            cfg.algorithm,
+            cfg.tau,
+            cfg.alpha_u,
+            cfg.alpha_u / 11.0
+        )
+        .unwrap();
+        for (r, (bins, div)) in cfg.runs.iter().enumerate() {
+            let mean = bins.iter().sum::<f64>() / bins.len() as f64;
+            let (dstep, dcause) = if *div {
+                ("15", "compatible-features")
+            } else {
+                ("", "")
+            };
+            writeln!(
+                inst,
+                "{instances},{id},{r},{},0,{},{mean},{},{div},{dstep},{dcause},0000000000000000,0,0,0,0,0,0",
+                bins.len() * 10,
+                bins.len(),
+                bins.last().unwrap()
+            )
+            .unwrap();
+            for (b, m) in bins.iter().enumerate() {
+                writeln!(curves, "{id},{r},{},{},{m}", b + 1, (b + 1) * 10).unwrap();
+            }
+            instances += 1;
+            diverged += usize::from(*div);
+        }
+    }
+    fs::write(dir.join("configs.csv"), c).unwrap();
+    fs::write(dir.join("instances.csv"), inst).unwrap();
+    fs::write(dir.join("curves.csv"), curves).unwrap();
+    let summary = format!(
+        r#"{{"format":1,"spec_fingerprint":"0000000000000000","task":"pendulum","precision":"f32","shard":null,
+"configs":{},"runs":4,"instances_in_sweep":{instances},"instances":{instances},"diverged":{diverged},
+"instance_steps":{},"bit_exact":true,"curve":"mean reward per step",
+"files":["spec.toml","configs.csv","instances.csv","curves.csv","summary.json"]}}"#,
+        configs.len(),
+        instances * 30
+    );
+    fs::write(dir.join("summary.json"), summary).unwrap();
+}
+
+fn analysed(configs: &[Config]) -> (tempfile::TempDir, report::Report) {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("results");
+    write_results(&dir, configs);
+    let results = report::read::read(&dir).unwrap();
+    (tmp, report::analyse(results).unwrap())
+}
+
+fn best(r: &report::Report, alg: Algorithm) -> usize {
+    r.best
+        .iter()
+        .find(|b| b.algorithm == alg)
+        .unwrap()
+        .config
+        .unwrap()
+}
+
+#[test]
+fn the_best_configuration_is_the_one_with_the_largest_mean_score() {
+    let (_tmp, r) = analysed(&known());
+    assert_eq!(best(&r, Algorithm::A), 0);
+    // Config 3 would win (0.4) if its diverged run were left out.
+    assert_eq!(best(&r, Algorithm::AC), 2);
+    assert_eq!(best(&r, Algorithm::ACS), 4);
+    assert_eq!(best(&r, Algorithm::INAC), 6);
+    assert_eq!(best(&r, Algorithm::INACS), 8);
+}
+
+#[test]
+fn the_standard_error_matches_a_hand_computation() {
+    let (_tmp, r) = analysed(&known());
+    // Config 2's runs: 0.3, 0.32, 0.28, 0.3: mean 0.3, s² = 0.0008 / 3,
+    // SE = √(s² / 4) = √(0.0008 / 12) = 0.00816496580927726.
+    let p = r.stats[2].perf;
+    assert!((p.mean - 0.3).abs() < 1e-12, "mean {}", p.mean);
+    assert!(
+        (p.se - 0.008_164_965_809_277_26).abs() < 1e-12,
+        "se {}",
+        p.se
+    );
+    assert_eq!(p.n, 4);
+}
+
+#[test]
+fn a_diverged_run_is_counted_with_the_worst_value_after_it_diverged() {
+    let (_tmp, r) = analysed(&known());
+    let c3 = &r.stats[3];
+    assert_eq!(c3.diverged, 1);
+    assert_eq!(c3.scores.len(), 4, "the diverged run is counted");
+    let padded = (0.4 - 1.0 - 1.0) / 3.0;
+    assert!((c3.scores[3] - padded).abs() < 1e-12, "{:?}", c3.scores);
+    assert!((c3.perf.mean - (1.2 + padded) / 4.0).abs() < 1e-12);
+    assert_eq!(r.runs[3][3].curve, vec![0.4, -1.0, -1.0]);
+    let ac = r
+        .best
+        .iter()
+        .find(|b| b.algorithm == Algorithm::AC)
+        .unwrap();
+    assert_eq!((ac.diverged_runs, ac.runs), (1, 12));
+    assert!(
+        r.stats
+            .iter()
+            .all(|s| s.perf.mean.is_finite() && s.perf.se.is_finite())
+    );
+}
+
+#[test]
+fn the_four_findings_hold_on_data_built_to_satisfy_them() {
+    let (_tmp, r) = analysed(&known());
+    let verdicts: Vec<Verdict> = r.findings.iter().map(|f| f.verdict).collect();
+    assert_eq!(verdicts, vec![Verdict::Holds; 4], "{:#?}", r.findings);
+}
+
+#[test]
+fn the_findings_fail_on_data_built_to_contradict_them() {
+    let mut data = known();
+    // σ² scaling hurts: AC-S and INAC-S far below AC and INAC.
+    data[4] = config("AC-S", 4.0, [-0.5, -0.52, -0.48, -0.5]);
+    data[5] = config("AC-S", 1.0, [-0.6, -0.6, -0.62, -0.58]);
+    data[8] = config("INAC-S", 4.0, [-0.7, -0.72, -0.68, -0.7]);
+    // The natural gradient helps: INAC far above AC; traces hurt INAC.
+    data[6] = config("INAC", 4.0, [0.6, 0.62, 0.58, 0.6]);
+    data[7] = config("INAC", 1.0, [0.8, 0.82, 0.78, 0.8]);
+    let (_tmp, r) = analysed(&data);
+    let v: Vec<Verdict> = r.findings.iter().map(|f| f.verdict).collect();
+    assert_eq!(
+        v[1],
+        Verdict::DoesNotHold,
+        "finding 2: INAC's τ = 1 is better"
+    );
+    assert_eq!(v[2], Verdict::DoesNotHold, "finding 3: scaling hurts");
+    assert_eq!(v[3], Verdict::DoesNotHold, "finding 4: INAC beats AC");
+}
+
+#[test]
+fn noise_alone_leaves_a_finding_inconclusive() {
+    let mut data = known();
+    // AC-S and AC (and INAC-S and INAC) indistinguishable: finding 3 is undecided.
+    data[4] = config("AC-S", 4.0, [0.31, 0.29, 0.3, 0.3]);
+    data[8] = config("INAC-S", 4.0, [0.01, -0.01, 0.0, 0.0]);
+    let (_tmp, r) = analysed(&data);
+    assert_eq!(
+        r.findings[2].verdict,
+        Verdict::Inconclusive,
+        "{:#?}",
+        r.findings[2]
+    );
+}
+
+fn acrl(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_acrl"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn the_command_writes_report_md_and_the_pictures() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("results");
+    write_results(&dir, &known());
+    let out_dir = tmp.path().join("report");
+    let out = acrl(&[
+        "report",
+        dir.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("finding 1"), "{stdout}");
+    assert!(stdout.contains("best AC: config 2"), "{stdout}");
+    for name in ["learning-curves", "sensitivity"] {
+        let png = fs::read(out_dir.join(format!("{name}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{name}.png");
+        let svg = fs::read_to_string(out_dir.join(format!("{name}.svg"))).unwrap();
+        assert!(svg.contains("<svg"), "{name}.svg");
+    }
+    let md = fs::read_to_string(out_dir.join("report.md")).unwrap();
+    assert!(md.contains("![learning curves](learning-curves.png)"));
+    assert!(md.contains("| AC | 2 | 4 |"), "{md}");
+    assert!(md.contains("0.3000 ± 0.0082"), "{md}");
+    assert!(md.contains("1 / 12"), "AC's diverged run is shown: {md}");
+    for n in 1..=4 {
+        assert!(md.contains(&format!("### Finding {n}:")), "{md}");
+    }
+}
+
+/// Runs `acrl report` on `dir` and returns stderr, checking exit status 2.
+fn refused(dir: &Path) -> String {
+    let out = acrl(&[
+        "report",
+        dir.to_str().unwrap(),
+        "--out",
+        dir.join("r").to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(2), "stderr: {stderr}");
+    assert!(!dir.join("r").exists(), "a refused report wrote files");
+    stderr
+}
+
+#[test]
+fn an_unfinished_sweep_is_refused_naming_summary_json() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("results");
+    write_results(&dir, &known());
+    fs::remove_file(dir.join("summary.json")).unwrap();
+    let e = refused(&dir);
+    assert!(
+        e.contains("summary.json") && e.contains("not a finished sweep"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_missing_file_is_named() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("results");
+    write_results(&dir, &known());
+    fs::remove_file(dir.join("configs.csv")).unwrap();
+    let out = acrl(&["report", dir.to_str().unwrap()]);
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(e.contains("configs.csv"), "{e}");
+    let e = refused(&tmp.path().join("nowhere"));
+    assert!(e.contains("does not exist"), "{e}");
+}
+
+#[test]
+fn a_malformed_cell_is_named_with_its_file_and_line() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("results");
+    write_results(&dir, &known());
+    let path = dir.join("curves.csv");
+    let text = fs::read_to_string(&path).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    lines[4] = lines[4].replacen(",", ",x", 1); // line 5: run `x…`
+    fs::write(&path, lines.join("\n") + "\n").unwrap();
+    let e = refused(&dir);
+    assert!(
+        e.contains("curves.csv:5:") && e.contains("column `run`"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_row_with_missing_fields_is_named_with_its_file_and_line() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("results");
+    write_results(&dir, &known());
+    let path = dir.join("instances.csv");
+    let text = fs::read_to_string(&path).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    lines[2] = "1,0,1".into();
+    fs::write(&path, lines.join("\n") + "\n").unwrap();
+    let e = refused(&dir);
+    assert!(
+        e.contains("instances.csv:3:") && e.contains("malformed CSV"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_curve_shorter_than_planned_without_divergence_is_refused() {
+    let mut data = known();
+    data[1].runs[2] = (vec![0.1, 0.1], false);
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("results");
+    write_results(&dir, &data);
+    let e = refused(&dir);
+    assert!(
+        e.contains("curves.csv") && e.contains("config 1 run 2 has 2 curve points"),
+        "{e}"
+    );
+}
