@@ -133,7 +133,7 @@ fn every_instance_equals_the_cpu_run_bit_for_bit() {
         return;
     };
     let steps = env_u64("ACRL_WGPU_TEST_STEPS", 4000);
-    let long_steps = env_u64("ACRL_WGPU_TEST_LONG_STEPS", 60_000);
+    let long_steps = env_u64("ACRL_WGPU_TEST_LONG_STEPS", 700_000);
     let batch = instances(steps, long_steps);
     assert!(batch.len() >= 256);
     assert!(long_steps > 10 * steps_per_dispatch() as u64);

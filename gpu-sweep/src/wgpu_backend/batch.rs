@@ -1,8 +1,8 @@
 //! Running one batch of instances on the learner kernel: buffers, the
 //! dispatch loop, draining the records, reading back the weights.
 //!
-//! Every dispatch runs at most [`super::kernel::steps_per_dispatch`] steps
-//! per instance (llvmpipe's loop limit); all state lives in storage buffers
+//! Every dispatch runs at most [`budget`] ≤ [`super::kernel::steps_per_dispatch`]
+//! steps per instance (llvmpipe's loop limit); all state lives in storage buffers
 //! between dispatches, so a run of any length is a sequence of dispatches.
 //! A submit holds [`DISPATCHES_PER_SUBMIT`] dispatches; after each, the host
 //! reads the instances' states and records and clears the record counts.
@@ -20,10 +20,21 @@ use crate::backend::Instance;
 use crate::experiment::{Divergence, Episode, RunResult};
 
 /// Dispatches per queue submission (between two reads of the records).
-pub const DISPATCHES_PER_SUBMIT: u32 = 4;
+pub const DISPATCHES_PER_SUBMIT: u32 = 1;
 /// Records each instance may hold between two reads (a step writes ≤ 2; an
 /// instance that fills up waits for the next submit).
-pub const RECORD_CAP: u32 = 512;
+pub const RECORD_CAP: u32 = 1024;
+/// Instance-steps a dispatch aims at, so that the host reads the records and
+/// reports progress every few seconds whatever the batch size.
+pub const STEPS_PER_DISPATCH_TARGET: u64 = 1 << 23;
+
+/// The step budget of one dispatch for a batch of `n` instances:
+/// [`STEPS_PER_DISPATCH_TARGET`] / n, within 256 and the loop limit's
+/// [`steps_per_dispatch`].
+pub fn budget(n: usize) -> u32 {
+    let per = STEPS_PER_DISPATCH_TARGET / n.max(1) as u64;
+    per.clamp(256, u64::from(steps_per_dispatch())) as u32
+}
 
 /// The largest batch the device's limits allow.
 pub fn max_batch(limits: &wgpu::Limits) -> usize {
@@ -137,7 +148,7 @@ pub fn run_batch_with_weights(
         .create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("acrl dparams (binding 0)"),
             contents: bytemuck::bytes_of(&DispatchParams {
-                budget: steps_per_dispatch(),
+                budget: budget(n),
                 record_cap: RECORD_CAP,
                 pad: [0; 2],
             }),

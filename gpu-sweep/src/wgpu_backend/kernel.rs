@@ -29,16 +29,16 @@ pub fn with_library(entry_source: &str) -> String {
 pub const LOOP_LIMIT: u32 = 65_535;
 /// Iterations kept in reserve below [`LOOP_LIMIT`].
 pub const LOOP_MARGIN: u32 = 64;
-/// Loop iterations of the busiest invocation (0) per dispatch outside the
-/// step loop: none (the loads and stores of its slots are written out).
+/// Loop iterations per dispatch outside the step loop: none (the loads and
+/// stores of the slots are written out).
 pub const FIXED_ITERATIONS: u32 = 0;
-/// Loop iterations of invocation 0 per step: the step loop itself (1), the
-/// dot products over s's 11 features and the 10 tilings of s′ (the dense
-/// update of its slots is written out).
-pub const ITERATIONS_PER_STEP: u32 = 1 + 11 + 10;
+/// Loop iterations per step: the step loop itself; the dot products over the
+/// 11 active features, the 10 tilings and the dense update of the slots are
+/// written out.
+pub const ITERATIONS_PER_STEP: u32 = 1;
 
 /// The most steps one dispatch may run without reaching the loop limit:
-/// ⌊(65,535 − 64) / 22⌋ = 2,975.
+/// ⌊(65,535 − 64 − 0) / 1⌋ = 65,471.
 pub const fn steps_per_dispatch() -> u32 {
     (LOOP_LIMIT - LOOP_MARGIN - FIXED_ITERATIONS) / ITERATIONS_PER_STEP
 }
@@ -172,7 +172,10 @@ mod tests {
 
     #[test]
     fn the_documented_budget_is_the_computed_one() {
-        assert_eq!(steps_per_dispatch(), 2975);
-        assert!(KERNEL_WGSL.contains("2,975 steps per dispatch"));
+        assert_eq!(steps_per_dispatch(), 65_471);
+        assert!(KERNEL_WGSL.contains("65,471 steps per dispatch"));
+        // The step loop is the kernel's only loop.
+        assert_eq!(KERNEL_WGSL.matches("for (").count(), 1);
+        assert!(!KERNEL_WGSL.contains("loop {") && !KERNEL_WGSL.contains("while ("));
     }
 }

@@ -18,20 +18,26 @@
 //   environment, tiles of s′, δ, divergence rule, r̄, curve records) and
 //   marks the active features of s in `tag` with a per-step stamp; after a
 //   barrier every invocation applies the dense update to its slots; a second
-//   barrier ends the step.
+//   barrier ends the step;
+// - every constant a step needs (the task's partitions and start state, the
+//   record capacity, the budget) is read from its buffer into a private
+//   variable once per dispatch: llvmpipe's storage and uniform loads inside
+//   the step loop cost about a quarter of the kernel's instructions
+//   (measured with callgrind: 1.22 G → 0.84 G instructions for 8 instances ×
+//   600 steps). Computing the scalar part in every invocation, in uniform
+//   control flow, instead of invocation 0 alone was measured too: 40% more
+//   instructions, so llvmpipe pays for the scalar part in every SIMD group
+//   either way.
 //
 // Loop budget: llvmpipe stops a loop after 65,535 iterations per invocation
-// summed over every loop of the shader. The only loops are the step loop and,
-// in invocation 0, the dot products over s's 11 features and the 10 tilings
-// of s′: 22 iterations per step. kernel.rs (`steps_per_dispatch`) divides the
-// limit, less a margin of 64, by that: 2,975 steps per dispatch. Nothing else
-// loops: the slots, the Threefry rounds and the reduction of sin/cos are
-// written out.
+// summed over every loop of the shader. The only loop is the step loop: the
+// dot products over the 11 active features, the 10 tilings, the slots, the
+// Threefry rounds and the reduction of sin/cos are written out. kernel.rs
+// (`steps_per_dispatch`) keeps a margin of 64: 65,471 steps per dispatch.
 
 const WG: u32 = 64u;
 // vec4 entries per vector: NQ = WG · SLOTS, SLOTS = 4 per invocation.
 const NQ: u32 = 256u;
-const NA: u32 = 11u;
 const NVEC: u32 = 8u;
 
 // Offsets of the eight vectors of one instance in `vecs` (units of NQ vec4s).
@@ -174,9 +180,18 @@ var<workgroup> sh: StepScalars;
 
 // Invocation 0's copy of the instance's scalar state.
 var<private> st: InstState;
-// Feature lists: xs[0], xs[1] alternate as s and s′; xs[2] is the start state's.
-var<private> xs: array<array<u32, 11>, 3>;
-var<private> cur: u32;
+// The active features of s (this step's) and of the state after it.
+var<private> x_cur: array<u32, 11>;
+var<private> x_new: array<u32, 11>;
+// The task's partitions, copied from `tasks` once per dispatch.
+var<private> parts: array<Partition, 20>;
+// The task's start state and its features, and the record capacity: storage
+// and uniform loads inside the step loop cost llvmpipe dearly, so every
+// constant the step needs is read into a private variable once.
+var<private> start0: f32;
+var<private> start1: f32;
+var<private> start_x: array<u32, 11>;
+var<private> record_cap: u32;
 var<private> rec_count: u32;
 
 // Four consecutive features of one owner: the five weights and three traces.
@@ -205,6 +220,104 @@ struct Dense {
     td_step: f32,
     psi_mean: f32,
     psi_sigma: f32,
+}
+
+// Σ_k w[x[k]] from 0, in tiling order, the constant feature last
+// (agent.rs `dot_active`), written out: one function per published vector
+// (WGSL passes no workgroup pointers to functions).
+
+fn dot_v(x: array<u32, 11>) -> f32 {
+    var d = 0.0;
+    d = d + w_v[x[0] >> 2u][x[0] & 3u];
+    d = d + w_v[x[1] >> 2u][x[1] & 3u];
+    d = d + w_v[x[2] >> 2u][x[2] & 3u];
+    d = d + w_v[x[3] >> 2u][x[3] & 3u];
+    d = d + w_v[x[4] >> 2u][x[4] & 3u];
+    d = d + w_v[x[5] >> 2u][x[5] & 3u];
+    d = d + w_v[x[6] >> 2u][x[6] & 3u];
+    d = d + w_v[x[7] >> 2u][x[7] & 3u];
+    d = d + w_v[x[8] >> 2u][x[8] & 3u];
+    d = d + w_v[x[9] >> 2u][x[9] & 3u];
+    d = d + w_v[x[10] >> 2u][x[10] & 3u];
+    return d;
+}
+
+fn dot_um(x: array<u32, 11>) -> f32 {
+    var d = 0.0;
+    d = d + w_um[x[0] >> 2u][x[0] & 3u];
+    d = d + w_um[x[1] >> 2u][x[1] & 3u];
+    d = d + w_um[x[2] >> 2u][x[2] & 3u];
+    d = d + w_um[x[3] >> 2u][x[3] & 3u];
+    d = d + w_um[x[4] >> 2u][x[4] & 3u];
+    d = d + w_um[x[5] >> 2u][x[5] & 3u];
+    d = d + w_um[x[6] >> 2u][x[6] & 3u];
+    d = d + w_um[x[7] >> 2u][x[7] & 3u];
+    d = d + w_um[x[8] >> 2u][x[8] & 3u];
+    d = d + w_um[x[9] >> 2u][x[9] & 3u];
+    d = d + w_um[x[10] >> 2u][x[10] & 3u];
+    return d;
+}
+
+fn dot_us(x: array<u32, 11>) -> f32 {
+    var d = 0.0;
+    d = d + w_us[x[0] >> 2u][x[0] & 3u];
+    d = d + w_us[x[1] >> 2u][x[1] & 3u];
+    d = d + w_us[x[2] >> 2u][x[2] & 3u];
+    d = d + w_us[x[3] >> 2u][x[3] & 3u];
+    d = d + w_us[x[4] >> 2u][x[4] & 3u];
+    d = d + w_us[x[5] >> 2u][x[5] & 3u];
+    d = d + w_us[x[6] >> 2u][x[6] & 3u];
+    d = d + w_us[x[7] >> 2u][x[7] & 3u];
+    d = d + w_us[x[8] >> 2u][x[8] & 3u];
+    d = d + w_us[x[9] >> 2u][x[9] & 3u];
+    d = d + w_us[x[10] >> 2u][x[10] & 3u];
+    return d;
+}
+
+fn dot_wm(x: array<u32, 11>) -> f32 {
+    var d = 0.0;
+    d = d + w_wm[x[0] >> 2u][x[0] & 3u];
+    d = d + w_wm[x[1] >> 2u][x[1] & 3u];
+    d = d + w_wm[x[2] >> 2u][x[2] & 3u];
+    d = d + w_wm[x[3] >> 2u][x[3] & 3u];
+    d = d + w_wm[x[4] >> 2u][x[4] & 3u];
+    d = d + w_wm[x[5] >> 2u][x[5] & 3u];
+    d = d + w_wm[x[6] >> 2u][x[6] & 3u];
+    d = d + w_wm[x[7] >> 2u][x[7] & 3u];
+    d = d + w_wm[x[8] >> 2u][x[8] & 3u];
+    d = d + w_wm[x[9] >> 2u][x[9] & 3u];
+    d = d + w_wm[x[10] >> 2u][x[10] & 3u];
+    return d;
+}
+
+fn dot_ws(x: array<u32, 11>) -> f32 {
+    var d = 0.0;
+    d = d + w_ws[x[0] >> 2u][x[0] & 3u];
+    d = d + w_ws[x[1] >> 2u][x[1] & 3u];
+    d = d + w_ws[x[2] >> 2u][x[2] & 3u];
+    d = d + w_ws[x[3] >> 2u][x[3] & 3u];
+    d = d + w_ws[x[4] >> 2u][x[4] & 3u];
+    d = d + w_ws[x[5] >> 2u][x[5] & 3u];
+    d = d + w_ws[x[6] >> 2u][x[6] & 3u];
+    d = d + w_ws[x[7] >> 2u][x[7] & 3u];
+    d = d + w_ws[x[8] >> 2u][x[8] & 3u];
+    d = d + w_ws[x[9] >> 2u][x[9] & 3u];
+    d = d + w_ws[x[10] >> 2u][x[10] & 3u];
+    return d;
+}
+
+// The tiles of observation (o0, o1) on `task`, the constant feature last.
+fn tiles_of(task: u32, o0: f32, o1: f32) -> array<u32, 11> {
+    return array<u32, 11>(
+        tile_of(task, 0u, o0, o1), tile_of(task, 1u, o0, o1), tile_of(task, 2u, o0, o1),
+        tile_of(task, 3u, o0, o1), tile_of(task, 4u, o0, o1), tile_of(task, 5u, o0, o1),
+        tile_of(task, 6u, o0, o1), tile_of(task, 7u, o0, o1), tile_of(task, 8u, o0, o1),
+        tile_of(task, 9u, o0, o1), BIAS_FEATURE,
+    );
+}
+
+fn tile_of(task: u32, k: u32, o0: f32, o1: f32) -> u32 {
+    return tile_index(parts[2u * k], parts[2u * k + 1u], k, o0, o1);
 }
 
 fn wget(a: u32, q: u32) -> vec4<f32> {
@@ -295,7 +408,7 @@ fn dense_step(q: u32, x: Slot, c: Dense, stamp: u32) -> Slot {
 }
 
 fn record(b: u32, kind: u32, value: f32, steps: u32, terminal: bool) {
-    records[b * dparams.record_cap + rec_count] =
+    records[b * record_cap + rec_count] =
         vec4<u32>(kind, bitcast<u32>(value), steps, select(0u, 1u, terminal));
     rec_count = rec_count + 1u;
 }
@@ -321,7 +434,7 @@ fn scalar_step(b: u32, p: InstParams) {
         return;
     }
     // A step writes at most two records; pause until the host drains them.
-    if (rec_count + 2u > dparams.record_cap) {
+    if (rec_count + 2u > record_cap) {
         sh.live = 0u;
         return;
     }
@@ -329,22 +442,22 @@ fn scalar_step(b: u32, p: InstParams) {
     sh.stamp = stamp;
 
     // Dot products over the active features of s, in tiling order from 0.
-    var d_um = 0.0;
-    var d_us = 0.0;
-    var d_v = 0.0;
-    var d_wm = 0.0;
-    var d_ws = 0.0;
-    for (var k = 0u; k < NA; k = k + 1u) {
-        let j = xs[cur][k];
-        let jq = j >> 2u;
-        let jc = j & 3u;
-        d_um = d_um + w_um[jq][jc];
-        d_us = d_us + w_us[jq][jc];
-        d_v = d_v + w_v[jq][jc];
-        d_wm = d_wm + w_wm[jq][jc];
-        d_ws = d_ws + w_ws[jq][jc];
-        tag[jq][jc] = stamp;
-    }
+    let d_um = dot_um(x_cur);
+    let d_us = dot_us(x_cur);
+    let d_v = dot_v(x_cur);
+    let d_wm = dot_wm(x_cur);
+    let d_ws = dot_ws(x_cur);
+    tag[x_cur[0] >> 2u][x_cur[0] & 3u] = stamp;
+    tag[x_cur[1] >> 2u][x_cur[1] & 3u] = stamp;
+    tag[x_cur[2] >> 2u][x_cur[2] & 3u] = stamp;
+    tag[x_cur[3] >> 2u][x_cur[3] & 3u] = stamp;
+    tag[x_cur[4] >> 2u][x_cur[4] & 3u] = stamp;
+    tag[x_cur[5] >> 2u][x_cur[5] & 3u] = stamp;
+    tag[x_cur[6] >> 2u][x_cur[6] & 3u] = stamp;
+    tag[x_cur[7] >> 2u][x_cur[7] & 3u] = stamp;
+    tag[x_cur[8] >> 2u][x_cur[8] & 3u] = stamp;
+    tag[x_cur[9] >> 2u][x_cur[9] & 3u] = stamp;
+    tag[x_cur[10] >> 2u][x_cur[10] & 3u] = stamp;
 
     // Policy (policy.rs Gaussian::at) and action (rng::gaussian, sample).
     let mu = d_um + p.mean_offset;
@@ -356,16 +469,10 @@ fn scalar_step(b: u32, p: InstParams) {
 
     // Environment, then the tiles of s′ and v(s′) unless s′ is terminal.
     let e = env_step(p.task, st.env0, st.env1, a, st.env_counter);
-    let nslot = select(0u, 1u, cur == 0u);
     var v_next = 0.0;
     if (!e.terminal) {
-        for (var k = 0u; k < TILINGS; k = k + 1u) {
-            let j = tile_index(tasks[p.task].parts[2u * k], tasks[p.task].parts[2u * k + 1u], k, e.s0, e.s1);
-            xs[nslot][k] = j;
-            v_next = v_next + w_v[j >> 2u][j & 3u];
-        }
-        xs[nslot][TILINGS] = BIAS_FEATURE;
-        v_next = v_next + w_v[BIAS_FEATURE >> 2u][BIAS_FEATURE & 3u];
+        x_new = tiles_of(p.task, e.s0, e.s1);
+        v_next = dot_v(x_new);
     }
 
     // agent.rs prologue: δ, ψ, ψᵀw, the divergence rule.
@@ -432,18 +539,17 @@ fn scalar_step(b: u32, p: InstParams) {
         st.episode_reward = 0.0;
         st.episode_steps = 0u;
         st.episodes = st.episodes + 1u;
-        st.env0 = tasks[p.task].start0;
-        st.env1 = tasks[p.task].start1;
+        st.env0 = start0;
+        st.env1 = start1;
         if (p.task == TASK_MOUNTAIN_CAR) {
             st.env_counter = 0u;
         }
         if ((p.flags & FLAG_STARTING_STATE) != 0u) {
             clear = 1u;
         }
-        cur = 2u;
-    } else {
-        cur = nslot;
+        x_new = start_x;
     }
+    x_cur = x_new;
     sh.clear = clear;
     sh.go = 1u;
 }
@@ -476,9 +582,12 @@ fn main(
     publish(2u * WG + lid, s2);
     publish(3u * WG + lid, s3);
     if (lid == 0u) {
-        xs[0] = st.x;
-        xs[2] = tasks[p.task].start_x;
-        cur = 0u;
+        x_cur = st.x;
+        parts = tasks[p.task].parts;
+        start0 = tasks[p.task].start0;
+        start1 = tasks[p.task].start1;
+        start_x = tasks[p.task].start_x;
+        record_cap = dparams.record_cap;
     }
     workgroupBarrier();
 
@@ -488,7 +597,8 @@ fn main(
     c.gl = p.gamma * p.lambda;
     c.theta = p.threshold;
     c.alpha_u = p.alpha_u;
-    for (var it = 0u; it < dparams.budget; it = it + 1u) {
+    let budget = dparams.budget;
+    for (var it = 0u; it < budget; it = it + 1u) {
         if (lid == 0u) {
             scalar_step(b, p);
         }
@@ -526,7 +636,7 @@ fn main(
     store_slot(a, 2u * WG + lid, s2);
     store_slot(a, 3u * WG + lid, s3);
     if (lid == 0u) {
-        st.x = xs[cur];
+        st.x = x_cur;
         states[b] = st;
         record_counts[b] = rec_count;
     }
