@@ -4,12 +4,12 @@
 // reference/src/agent.rs `Agent::update` (online), bit for bit in f32.
 //
 // Layout (see layout.rs, whose Rust structs mirror these byte for byte):
-// - workgroup size WG = 64 (eight 8-lane SIMD groups on llvmpipe);
-//   invocation `lid` owns four slots of four consecutive features each:
-//   vec4 entries q = s·WG + lid for s = 0..3, features 4q..4q+3 (1024 ≥ 1001
+// - workgroup size WG = 16 (two 8-lane SIMD groups on llvmpipe);
+//   invocation `lid` owns sixteen slots of four consecutive features each:
+//   vec4 entries q = s·WG + lid for s = 0..15, features 4q..4q+3 (1024 ≥ 1001
 //   features; the padding features are never active and stay 0);
 // - the owner keeps its slots' five weights and three traces in registers
-//   (the variables s0..s3, written out, never an indexed array: llvmpipe
+//   (the variables s0..s15, written out, never an indexed array: llvmpipe
 //   lowers dynamically indexed private arrays to compare-and-select chains)
 //   for the whole dispatch, loaded from and stored to `vecs` at its start and
 //   end, and publishes every weight it changes to workgroup memory, where
@@ -27,7 +27,9 @@
 //   600 steps). Computing the scalar part in every invocation, in uniform
 //   control flow, instead of invocation 0 alone was measured too: 40% more
 //   instructions, so llvmpipe pays for the scalar part in every SIMD group
-//   either way.
+//   either way; hence few groups: 16 invocations (2 groups) of 16 slots
+//   take 0.44 G instructions where 64 invocations (8 groups) of 4 slots
+//   take 0.84 G, at the price of a longer shader compile (about 8 s).
 //
 // Loop budget: llvmpipe stops a loop after 65,535 iterations per invocation
 // summed over every loop of the shader. The only loop is the step loop: the
@@ -35,8 +37,8 @@
 // Threefry rounds and the reduction of sin/cos are written out. kernel.rs
 // (`steps_per_dispatch`) keeps a margin of 64: 65,471 steps per dispatch.
 
-const WG: u32 = 64u;
-// vec4 entries per vector: NQ = WG · SLOTS, SLOTS = 4 per invocation.
+const WG: u32 = 16u;
+// vec4 entries per vector: NQ = WG · SLOTS, SLOTS = 16 per invocation.
 const NQ: u32 = 256u;
 const NVEC: u32 = 8u;
 
@@ -554,7 +556,7 @@ fn scalar_step(b: u32, p: InstParams) {
     sh.go = 1u;
 }
 
-@compute @workgroup_size(64, 1, 1)
+@compute @workgroup_size(16, 1, 1)
 fn main(
     @builtin(local_invocation_index) lid: u32,
     @builtin(workgroup_id) wid: vec3<u32>,
@@ -577,10 +579,34 @@ fn main(
     var s1 = load_slot(a, WG + lid);
     var s2 = load_slot(a, 2u * WG + lid);
     var s3 = load_slot(a, 3u * WG + lid);
+    var s4 = load_slot(a, 4u * WG + lid);
+    var s5 = load_slot(a, 5u * WG + lid);
+    var s6 = load_slot(a, 6u * WG + lid);
+    var s7 = load_slot(a, 7u * WG + lid);
+    var s8 = load_slot(a, 8u * WG + lid);
+    var s9 = load_slot(a, 9u * WG + lid);
+    var s10 = load_slot(a, 10u * WG + lid);
+    var s11 = load_slot(a, 11u * WG + lid);
+    var s12 = load_slot(a, 12u * WG + lid);
+    var s13 = load_slot(a, 13u * WG + lid);
+    var s14 = load_slot(a, 14u * WG + lid);
+    var s15 = load_slot(a, 15u * WG + lid);
     publish(lid, s0);
     publish(WG + lid, s1);
     publish(2u * WG + lid, s2);
     publish(3u * WG + lid, s3);
+    publish(4u * WG + lid, s4);
+    publish(5u * WG + lid, s5);
+    publish(6u * WG + lid, s6);
+    publish(7u * WG + lid, s7);
+    publish(8u * WG + lid, s8);
+    publish(9u * WG + lid, s9);
+    publish(10u * WG + lid, s10);
+    publish(11u * WG + lid, s11);
+    publish(12u * WG + lid, s12);
+    publish(13u * WG + lid, s13);
+    publish(14u * WG + lid, s14);
+    publish(15u * WG + lid, s15);
     if (lid == 0u) {
         x_cur = st.x;
         parts = tasks[p.task].parts;
@@ -616,6 +642,18 @@ fn main(
             s1 = dense_step(WG + lid, s1, c, stamp);
             s2 = dense_step(2u * WG + lid, s2, c, stamp);
             s3 = dense_step(3u * WG + lid, s3, c, stamp);
+            s4 = dense_step(4u * WG + lid, s4, c, stamp);
+            s5 = dense_step(5u * WG + lid, s5, c, stamp);
+            s6 = dense_step(6u * WG + lid, s6, c, stamp);
+            s7 = dense_step(7u * WG + lid, s7, c, stamp);
+            s8 = dense_step(8u * WG + lid, s8, c, stamp);
+            s9 = dense_step(9u * WG + lid, s9, c, stamp);
+            s10 = dense_step(10u * WG + lid, s10, c, stamp);
+            s11 = dense_step(11u * WG + lid, s11, c, stamp);
+            s12 = dense_step(12u * WG + lid, s12, c, stamp);
+            s13 = dense_step(13u * WG + lid, s13, c, stamp);
+            s14 = dense_step(14u * WG + lid, s14, c, stamp);
+            s15 = dense_step(15u * WG + lid, s15, c, stamp);
         }
         workgroupBarrier();
         if ((it & 15u) == 15u) {
@@ -635,6 +673,18 @@ fn main(
     store_slot(a, WG + lid, s1);
     store_slot(a, 2u * WG + lid, s2);
     store_slot(a, 3u * WG + lid, s3);
+    store_slot(a, 4u * WG + lid, s4);
+    store_slot(a, 5u * WG + lid, s5);
+    store_slot(a, 6u * WG + lid, s6);
+    store_slot(a, 7u * WG + lid, s7);
+    store_slot(a, 8u * WG + lid, s8);
+    store_slot(a, 9u * WG + lid, s9);
+    store_slot(a, 10u * WG + lid, s10);
+    store_slot(a, 11u * WG + lid, s11);
+    store_slot(a, 12u * WG + lid, s12);
+    store_slot(a, 13u * WG + lid, s13);
+    store_slot(a, 14u * WG + lid, s14);
+    store_slot(a, 15u * WG + lid, s15);
     if (lid == 0u) {
         st.x = x_cur;
         states[b] = st;
