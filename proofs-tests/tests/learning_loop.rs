@@ -5,7 +5,7 @@
 //! terminal s′ has no features, truncation bootstraps, and starting-state
 //! episodes clear the traces.
 
-use acrl_envs::{Environment, StepContext};
+use acrl_envs::StepContext;
 use acrl_gpu_sweep::experiment::{Length, Recording, RunSpec, Task, run};
 use acrl_reference::agent::{Agent, AgentConfig, Transition};
 use acrl_reference::algorithm::{Algorithm, Setting};
