@@ -9,6 +9,12 @@
 //!   features, dense: the per-step cost grows linearly in n.
 //! - `robot_step/<mode>`: the robot's agent (50,001 features, 51 active,
 //!   AC-S mean-only, γ = 0.99, λ = 0.7), dense and with a 1e-8 threshold.
+//! - `robot_real_step/<impl>/<mode>`: the same agent on the real robot
+//!   features (the simulated robot of `acrl_envs::robot`, transitions
+//!   recorded from a learning run, terminal steps included): the fast agent
+//!   dense (threshold 0) and sparse (threshold 1e-8), the reference agent
+//!   (dense with the threshold), and `cycle/sparse`: a whole control cycle
+//!   (policy, 100 physics substeps, sensing, 50 3-D tilings, update).
 //! - `pendulum_run_10k_steps`: a whole run through the learning loop.
 //!
 //! `cargo bench -p acrl-benches --bench agent_step`
@@ -207,6 +213,129 @@ fn robot_step(c: &mut Criterion) {
     group.finish();
 }
 
+/// (x, z, r, x′ or terminal) transitions of the paper's robot agent learning
+/// on the simulated robot (10 ms cycle, on the ground).
+type RobotRecorded = Vec<(Vec<u32>, f32, f32, Option<Vec<u32>>)>;
+
+fn robot_transitions(n: usize) -> RobotRecorded {
+    use acrl_envs::Environment;
+    use acrl_envs::robot::{Contact, Robot, RobotConfig, tile_coder};
+    let cfg = acrl_gpu_sweep::robot::learn::paper_agent::<f32>();
+    let mut env = Robot::<f32>::new(RobotConfig::new(10, Contact::Ground)).unwrap();
+    let tiles = tile_coder(&env);
+    let mut agent = FastAgent::new(cfg).unwrap();
+    let mut x = tiles.active(env.observation());
+    let mut out = Vec::with_capacity(n);
+    for t in 0..n as u32 {
+        let z = gaussian::<f32>(DrawKey::new(1, 0, t, Stream::Action));
+        let a = agent.policy(&x).sample(z);
+        let o = env.step(
+            a,
+            acrl_envs::StepContext {
+                seed: 1,
+                run: 0,
+                step: t,
+            },
+        );
+        let x_next = (!o.terminal).then(|| tiles.active(env.observation()));
+        let report = agent.update(&Transition {
+            x: &x,
+            a,
+            r: o.reward,
+            x_next: x_next.as_deref(),
+        });
+        assert!(report.diverged.is_none(), "the recorded robot run diverged");
+        out.push((x.clone(), z, o.reward, x_next.clone()));
+        if o.terminal || o.truncated {
+            env.reset();
+            agent.begin_episode();
+            x = tiles.active(env.observation());
+        } else {
+            x = x_next.unwrap_or_default();
+        }
+    }
+    out
+}
+
+fn bench_robot_updates<L: Learner<f32>>(
+    b: &mut criterion::Bencher<'_>,
+    mut agent: L,
+    data: &RobotRecorded,
+) {
+    let mut i = 0;
+    b.iter(|| {
+        let (x, z, r, x_next) = &data[i % data.len()];
+        i += 1;
+        if x_next.is_none() {
+            agent.begin_episode();
+        }
+        let a = agent.policy(x).sample(*z);
+        black_box(agent.update(&Transition {
+            x,
+            a,
+            r: *r,
+            x_next: x_next.as_deref(),
+        }))
+    });
+}
+
+fn robot_real_step(c: &mut Criterion) {
+    use acrl_envs::Environment;
+    use acrl_envs::robot::{Contact, Robot, RobotConfig, tile_coder};
+    let mut group = c.benchmark_group("robot_real_step");
+    let data = robot_transitions(1 << 14);
+    let sparse = acrl_gpu_sweep::robot::learn::paper_agent::<f32>();
+    let dense = AgentConfig {
+        trace_threshold: 0.0,
+        ..sparse
+    };
+    group.bench_function(BenchmarkId::new("fast", "dense"), |b| {
+        bench_robot_updates(b, FastAgent::new(dense).unwrap(), &data)
+    });
+    group.bench_function(BenchmarkId::new("fast", "sparse"), |b| {
+        bench_robot_updates(b, FastAgent::new(sparse).unwrap(), &data)
+    });
+    group.bench_function(BenchmarkId::new("reference", "dense-threshold"), |b| {
+        bench_robot_updates(b, Agent::new(sparse).unwrap(), &data)
+    });
+    group.bench_function(BenchmarkId::new("cycle", "sparse"), |b| {
+        let mut env = Robot::<f32>::new(RobotConfig::new(10, Contact::Ground)).unwrap();
+        let tiles = tile_coder(&env);
+        let mut agent = FastAgent::new(sparse).unwrap();
+        let mut x = tiles.active(env.observation());
+        let mut x_next = Vec::with_capacity(51);
+        let mut t = 0u32;
+        b.iter(|| {
+            let z = gaussian::<f32>(DrawKey::new(1, 0, t, Stream::Action));
+            let a = agent.policy(&x).sample(z);
+            let ctx = acrl_envs::StepContext {
+                seed: 1,
+                run: 0,
+                step: t,
+            };
+            t = t.wrapping_add(1);
+            let o = env.step(a, ctx);
+            if !o.terminal {
+                tiles.active_into(env.observation(), &mut x_next);
+            }
+            black_box(agent.update(&Transition {
+                x: &x,
+                a,
+                r: o.reward,
+                x_next: (!o.terminal).then_some(x_next.as_slice()),
+            }));
+            if o.terminal || o.truncated {
+                env.reset();
+                agent.begin_episode();
+                tiles.active_into(env.observation(), &mut x);
+            } else {
+                std::mem::swap(&mut x, &mut x_next);
+            }
+        })
+    });
+    group.finish();
+}
+
 fn whole_run(c: &mut Criterion) {
     let mut group = c.benchmark_group("pendulum_run_10k_steps");
     group.sample_size(10);
@@ -223,7 +352,10 @@ fn whole_run(c: &mut Criterion) {
 }
 
 fn config() -> Criterion {
+    // No plots: criterion's plotters backend needs a system font, which a
+    // fresh machine may lack (it panics); the numbers are in the output.
     Criterion::default()
+        .without_plots()
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(2))
 }
@@ -231,6 +363,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = agent_step;
     config = config();
-    targets = pendulum_steps::<f32>, pendulum_steps::<f64>, feature_scaling, robot_step, whole_run
+    targets = pendulum_steps::<f32>, pendulum_steps::<f64>, feature_scaling, robot_step, robot_real_step, whole_run
 }
 criterion_main!(agent_step);

@@ -5,6 +5,9 @@
 //! - [`Pendulum`]: the pendulum swing-up (Section V), RLPark's `SwingPendulum`,
 //!   re-initialised every 1,000 steps inside one continuing task;
 //!   average-reward setting.
+//! - [`robot::Robot`]: the simulated omni-wheel robot of Section VI (DC
+//!   motors, two contact modes, noisy quantised sensors); starting-state
+//!   setting.
 //!
 //! Both are generic over [`Real`]: in `f32` they use `detmath` (bit-for-bit
 //! reproducible on every backend), in `f64` std math (RLPark's arithmetic).
@@ -15,6 +18,7 @@
 
 pub mod mountain_car;
 pub mod pendulum;
+pub mod robot;
 
 pub use mountain_car::{MountainCar, TimeLimit};
 pub use pendulum::Pendulum;

@@ -14,6 +14,7 @@ pub mod experiment;
 pub mod output_dir;
 pub mod plot;
 pub mod report;
+pub mod robot;
 pub mod run_args;
 pub mod run_record;
 pub mod sweep;

@@ -35,6 +35,7 @@ enum Command {
     Sweep(sweep::args::SweepArgs),
     Merge(sweep::args::MergeArgs),
     Report(acrl_gpu_sweep::report::ReportArgs),
+    Robot(acrl_gpu_sweep::robot::RobotArgs),
     /// List the Vulkan adapters and the guarantee the wgpu backend gives on each.
     Devices,
     Crosscheck(acrl_gpu_sweep::crosscheck::args::CrosscheckArgs),
@@ -48,6 +49,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => sweep::command::main(args),
         Command::Merge(args) => sweep::merge::main(args),
         Command::Report(args) => acrl_gpu_sweep::report::main(args),
+        Command::Robot(args) => acrl_gpu_sweep::robot::main(args),
         Command::Devices => acrl_gpu_sweep::wgpu_backend::devices::main().map_err(CliError::Io),
         // Exit 0, 1 (mismatch) or 2 (malformed); prints its own errors.
         Command::Crosscheck(args) => return acrl_gpu_sweep::crosscheck::main(args),
