@@ -19,5 +19,12 @@ if ! have_lavapipe; then
   have_lavapipe || { echo "scripts/test.sh: lavapipe still missing after install" >&2; exit 1; }
 fi
 
+# Mesa's Vulkan loader complains on every device creation when there is no
+# runtime directory (as in CI containers); give it one.
+if [ -z "${XDG_RUNTIME_DIR:-}" ]; then
+  XDG_RUNTIME_DIR="$(mktemp -d)"
+  export XDG_RUNTIME_DIR
+fi
+
 # Release: the statistical and long bit-exact tests run 10^6-step loops.
 exec cargo test --workspace --release "$@"
