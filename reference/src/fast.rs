@@ -360,7 +360,8 @@ struct NaturalStep<R> {
     alpha_u: R,
 }
 
-/// e ← γλ·e; e[x] += ψ; w[x] −= f·ψ; w ← w + d·e; u ← u + α_u·w, in one pass.
+/// e ← γλ·e; e[x] += ψ; w[x] −= f·ψ; w ← w + d·e in one pass, then
+/// u ← u + α_u·w.
 fn dense_natural<R: Real>(
     e: &mut Traces<R>,
     w: &mut Weights<R>,
@@ -380,22 +381,22 @@ fn dense_natural<R: Real>(
         (e_sigma, w_sigma, u_sigma, p.psi_sigma),
     ] {
         segments(e.len(), sorted, |lo, hi, at| {
-            for ((ei, wi), ui) in e[lo..hi]
-                .iter_mut()
-                .zip(&mut wv[lo..hi])
-                .zip(&mut u[lo..hi])
-            {
+            for (ei, wi) in e[lo..hi].iter_mut().zip(&mut wv[lo..hi]) {
                 *ei = prune(p.gl * *ei, p.theta);
                 *wi += p.td_step * *ei;
-                *ui += p.alpha_u * *wi;
             }
             if let Some(i) = at {
                 e[i] = p.gl * e[i];
                 e[i] = prune(e[i] + psi, p.theta);
                 wv[i] -= p.fisher_step * psi;
                 wv[i] += p.td_step * e[i];
-                u[i] += p.alpha_u * wv[i];
             }
         });
+        // u ← u + α_u·w in a pass of its own: each element's operations
+        // and their order are those above (u_i reads the w_i just made),
+        // and two-slice loops vectorise where the three-slice one did not.
+        for (ui, wi) in u.iter_mut().zip(wv.iter()) {
+            *ui += p.alpha_u * *wi;
+        }
     }
 }
