@@ -26,7 +26,7 @@ pub const DISPATCHES_PER_SUBMIT: u32 = 1;
 pub const RECORD_CAP: u32 = 1024;
 /// Instance-steps a dispatch aims at, so that the host reads the records and
 /// reports progress every few seconds whatever the batch size.
-pub const STEPS_PER_DISPATCH_TARGET: u64 = 1 << 23;
+pub const STEPS_PER_DISPATCH_TARGET: u64 = 1 << 21;
 
 /// The step budget of one dispatch for a batch of `n` instances:
 /// [`STEPS_PER_DISPATCH_TARGET`] / n, within 256 and the loop limit's
