@@ -177,3 +177,40 @@ fn wgpu_with_f64_is_refused() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("f32 only"));
     assert!(!out_dir.exists());
 }
+
+#[test]
+fn unknown_adapter_is_refused() {
+    let dir = temp();
+    let spec = write_spec(dir.path(), "ok.toml", &small_spec(1000));
+    let out_dir = dir.path().join("out");
+    let mut args = sweep_args(
+        spec.to_str().unwrap(),
+        out_dir.to_str().unwrap(),
+        &["--adapter", "bogus"],
+    );
+    args[3] = "wgpu";
+    let out = acrl(&args);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_ne!(out.status.code(), Some(0), "stderr: {stderr}");
+    assert!(
+        stderr.contains("unknown adapter `bogus`"),
+        "stderr: {stderr}"
+    );
+    assert!(!out_dir.exists());
+}
+
+#[test]
+fn adapter_with_the_cpu_backend_is_refused() {
+    let dir = temp();
+    let spec = write_spec(dir.path(), "ok.toml", &small_spec(1000));
+    let out_dir = dir.path().join("out");
+    let out = acrl(&sweep_args(
+        spec.to_str().unwrap(),
+        out_dir.to_str().unwrap(),
+        &["--adapter", "fallback"],
+    ));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "stderr: {stderr}");
+    assert!(stderr.contains("--adapter"), "stderr: {stderr}");
+    assert!(!out_dir.exists());
+}

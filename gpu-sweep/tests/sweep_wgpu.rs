@@ -1,0 +1,59 @@
+//! `acrl sweep --backend wgpu --adapter fallback` (lavapipe) writes the CPU
+//! backend's result files byte for byte; with passthrough forbidden it says
+//! it cannot promise that and records the measured gap in `timing.json`.
+
+mod sweep_support;
+mod wgpu_support;
+
+use sweep_support::*;
+
+fn wgpu_args<'a>(spec: &'a str, out: &'a str) -> Vec<&'a str> {
+    let mut args = sweep_args(spec, out, &["--adapter", "fallback"]);
+    args[3] = "wgpu";
+    args
+}
+
+#[test]
+fn lavapipe_sweep_files_equal_the_cpu_sweep_files() {
+    if wgpu_support::fallback_device().is_none() {
+        return;
+    }
+    let dir = temp();
+    let spec = write_spec(dir.path(), "s.toml", &small_spec(3000));
+    let (cpu, gpu) = (dir.path().join("cpu"), dir.path().join("gpu"));
+    acrl_ok(&sweep_args(
+        spec.to_str().unwrap(),
+        cpu.to_str().unwrap(),
+        &[],
+    ));
+    let out = acrl_ok(&wgpu_args(spec.to_str().unwrap(), gpu.to_str().unwrap()));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("llvmpipe"));
+    assert_same_results(&cpu, &gpu);
+    let timing = std::fs::read_to_string(gpu.join("timing.json")).unwrap();
+    assert!(timing.contains("\"measured_gap_vs_cpu\": null"), "{timing}");
+}
+
+#[test]
+fn without_passthrough_the_gap_is_measured_and_reported() {
+    if wgpu_support::fallback_device().is_none() {
+        return;
+    }
+    let dir = temp();
+    let spec = write_spec(dir.path(), "s.toml", &small_spec(3000));
+    let gpu = dir.path().join("gpu");
+    let mut cmd = acrl_command(&wgpu_args(spec.to_str().unwrap(), gpu.to_str().unwrap()));
+    let out = cmd.env("ACRL_WGPU_NO_PASSTHROUGH", "1").output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "stderr: {stderr}");
+    assert!(stderr.contains("cannot promise"), "stderr: {stderr}");
+    assert!(
+        stderr.contains("sampled instances rerun on the CPU"),
+        "stderr: {stderr}"
+    );
+    let timing: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(gpu.join("timing.json")).unwrap()).unwrap();
+    let gap = &timing["measured_gap_vs_cpu"];
+    assert!(!gap["sampled"].as_array().unwrap().is_empty(), "{timing}");
+    let summary = std::fs::read_to_string(gpu.join("summary.json")).unwrap();
+    assert!(summary.contains("\"bit_exact\": false"), "{summary}");
+}
