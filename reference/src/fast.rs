@@ -11,7 +11,12 @@
 //!   pass over memory, split at the (sorted) active indices so that the long
 //!   runs between them are branch-free loops the compiler vectorises.
 //!   Element-wise updates are exact under any vectorisation when each
-//!   element's operation order is kept.
+//!   element's operation order is kept. The passes are compiled twice
+//!   (`multiversion`): for the baseline x86-64 (SSE2, 4 lanes) and for AVX2
+//!   (8 lanes), picked at run time. The bits are the same: rustc never
+//!   contracts `a·b + c` into a fused multiply-add, so widening the lanes
+//!   changes no operation (`proofs-tests/tests/fast_path.rs` checks whole
+//!   runs against [`crate::agent::Agent`] on whichever the machine has).
 //! - **sparse** (trace threshold θ > 0, RLPark's 1e-8, and at least
 //!   [`SPARSE_MIN_FEATURES`] features; below that the dense passes apply the
 //!   threshold per element and are faster): each trace keeps the
@@ -327,6 +332,7 @@ fn segments(n: usize, sorted: &[u32], mut run: impl FnMut(usize, usize, Option<u
 
 /// e ← γλ·e; e[x] += `add`; flush; w ← w + c·e, in one pass (the critic
 /// with `add` = 1, each half of the actor with `add` = its ψ coefficient).
+#[multiversion::multiversion(targets("x86_64+avx2"))]
 fn dense_trace_step<R: Real>(
     e: &mut [R],
     w: &mut [R],
@@ -362,6 +368,7 @@ struct NaturalStep<R> {
 
 /// e ← γλ·e; e[x] += ψ; w[x] −= f·ψ; w ← w + d·e in one pass, then
 /// u ← u + α_u·w.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
 fn dense_natural<R: Real>(
     e: &mut Traces<R>,
     w: &mut Weights<R>,
