@@ -23,24 +23,11 @@ use super::reader::{Fields, TraceError};
 /// checker allocate more.
 pub const MAX_FEATURES: u64 = 1 << 20;
 
-/// The producer's arithmetic, which is also the replay's.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Precision {
-    /// IEEE binary32.
-    F32,
-    /// IEEE binary64.
-    F64,
-}
+/// The producer's arithmetic, which is also the replay's: the same choice
+/// as `acrl run --precision`, spelled the same way (`"f32"`, `"f64"`).
+pub use crate::run_args::Precision;
 
 impl Precision {
-    /// The trace format's spelling.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::F32 => "f32",
-            Self::F64 => "f64",
-        }
-    }
-
     /// The default relative tolerance: 1e-4 for f32, 1e-9 for f64 (the spec).
     pub fn default_rtol(self) -> f64 {
         match self {
