@@ -114,7 +114,7 @@ fn write_outputs(
         },
         divergence: result.diverged.map(|d| {
             let x = match plan.task {
-                Task::MountainCar => (result.episodes.len() + 1) as f64,
+                Task::MountainCar | Task::Robot(_) => (result.episodes.len() + 1) as f64,
                 Task::Pendulum => d.step as f64,
             };
             (x, format!("diverged at step {}", d.step))

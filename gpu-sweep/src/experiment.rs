@@ -16,12 +16,14 @@
 //! The run stops after its length (steps or episodes) or at the first step the
 //! agent refuses because of divergence.
 
-use acrl_envs::{Environment, MountainCar, Pendulum, StepContext};
+use acrl_envs::robot::{self, Contact, Robot, RobotConfig};
+use acrl_envs::{Environment, MountainCar, Pendulum, StepContext, StepOutcome};
 use acrl_reference::agent::{
     Agent, AgentConfig, ConfigError, DivergenceCause, Learner, Transition,
 };
 use acrl_reference::algorithm::Setting;
 use acrl_reference::fast::FastAgent;
+use acrl_reference::policy::Gaussian;
 use acrl_reference::rng::{DrawKey, Stream, gaussian};
 use acrl_reference::{Real, TileCoder};
 
@@ -32,10 +34,52 @@ pub enum Task {
     MountainCar,
     /// Pendulum swing-up (average reward, binned-reward curve).
     Pendulum,
+    /// The simulated omni-wheel robot of Section VI (starting state,
+    /// per-episode curve).
+    Robot(RobotTask),
+}
+
+/// The robot task's settings in a sweep: the control cycle, where the robot
+/// starts, and when it is put on the ground (the transition experiment).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct RobotTask {
+    /// The control cycle, ms (1..=[`RobotTask::MAX_CYCLE_MS`]).
+    pub cycle_ms: u32,
+    /// The contact mode of the first episode.
+    pub contact: Contact,
+    /// Put the robot on the ground before episode `n` (0-based), i.e. after
+    /// `n` completed episodes; `None`: never switch.
+    pub ground_after: Option<u64>,
+}
+
+impl RobotTask {
+    /// The longest control cycle a sweep accepts, ms (2,500 fine steps at
+    /// 250 ms; 1 s is 10,000).
+    pub const MAX_CYCLE_MS: u32 = 1000;
+
+    /// The robot's configuration at the start of a run.
+    pub fn config(&self) -> RobotConfig {
+        RobotConfig::new(self.cycle_ms, self.contact)
+    }
+
+    /// A robot at rest in its starting mode.
+    ///
+    /// # Panics
+    /// When `cycle_ms` is 0 or not below [`RobotTask::MAX_CYCLE_MS`]: sweep
+    /// specs check it first.
+    pub fn robot<R: Real>(&self) -> Robot<R> {
+        assert!(
+            (1..=Self::MAX_CYCLE_MS).contains(&self.cycle_ms),
+            "robot cycle {} ms outside 1..={} ms",
+            self.cycle_ms,
+            Self::MAX_CYCLE_MS
+        );
+        Robot::new(self.config()).expect("the default robot with a 1..=1000 ms cycle is valid")
+    }
 }
 
 impl Task {
-    /// Every task.
+    /// The paper's two benchmark tasks of Section V.
     pub const ALL: [Task; 2] = [Task::MountainCar, Task::Pendulum];
 
     /// The command-line and trace-format name.
@@ -43,10 +87,11 @@ impl Task {
         match self {
             Self::MountainCar => "mountain-car",
             Self::Pendulum => "pendulum",
+            Self::Robot(_) => "robot",
         }
     }
 
-    /// Parses [`Task::name`]'s spelling.
+    /// Parses [`Task::name`]'s spelling of the two Section V tasks.
     pub fn from_name(s: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|t| t.name() == s)
     }
@@ -56,21 +101,35 @@ impl Task {
         match self {
             Self::MountainCar => Box::new(MountainCar::paper()),
             Self::Pendulum => Box::new(Pendulum::paper()),
+            Self::Robot(r) => Box::new(r.robot::<R>()),
         }
     }
 
     /// The paper's setting for this task.
     pub fn setting(self) -> Setting {
         match self {
-            Self::MountainCar => Setting::StartingState,
+            Self::MountainCar | Self::Robot(_) => Setting::StartingState,
             Self::Pendulum => Setting::AverageReward,
         }
     }
 
-    /// The paper's features for this task: ten 10×10 tilings plus the constant.
+    /// Whether the task's curve is one point per episode (else per bin of
+    /// steps).
+    pub fn is_episodic(self) -> bool {
+        self.setting() == Setting::StartingState
+    }
+
+    /// The paper's features for this task: ten 10×10 tilings plus the
+    /// constant (Section V); the robot's five groups of ten 10×10×10 tilings
+    /// plus the constant (Section VI).
     pub fn tile_coder<R: Real>(self) -> TileCoder<R> {
-        let ranges = self.environment::<R>().observation_ranges();
-        TileCoder::paper_2d([ranges[0], ranges[1]])
+        match self {
+            Self::Robot(r) => robot::tile_coder(&r.robot::<R>()),
+            _ => {
+                let ranges = self.environment::<R>().observation_ranges();
+                TileCoder::paper_2d([ranges[0], ranges[1]])
+            }
+        }
     }
 }
 
@@ -199,9 +258,63 @@ pub fn run_with_progress<R: Real>(
     }
 }
 
+/// What one step of the learning loop did.
+#[derive(Clone, Copy, Debug)]
+pub struct StepDone<R> {
+    /// The policy at s, with the weights before the update.
+    pub policy: Gaussian<R>,
+    /// The action drawn (unclipped; the environment clips it).
+    pub action: R,
+    /// The environment's reward and how the episode goes on.
+    pub outcome: StepOutcome<R>,
+    /// Set when the agent refused the update (the run stops here).
+    pub diverged: Option<DivergenceCause>,
+}
+
+/// One step of the loop, the same for every task and backend: the policy at
+/// `x`, the action from `gaussian(seed, run, t, Stream::Action)`, the
+/// environment's step (its own draws keyed by (seed, run, t)), the features
+/// of s′ into `x_next` unless s′ is terminal, and the agent's update.
+#[allow(clippy::too_many_arguments)]
+pub fn learning_step<R: Real, E: Environment<R> + ?Sized>(
+    agent: &mut impl Learner<R>,
+    env: &mut E,
+    tiles: &TileCoder<R>,
+    x: &[u32],
+    x_next: &mut Vec<u32>,
+    seed: u32,
+    run: u32,
+    t: u64,
+) -> StepDone<R> {
+    let policy = agent.policy(x);
+    let key = DrawKey::new(seed, run, t as u32, Stream::Action);
+    let action = policy.sample(gaussian::<R>(key));
+    let ctx = StepContext {
+        seed,
+        run,
+        step: t as u32,
+    };
+    let outcome = env.step(action, ctx);
+    if !outcome.terminal {
+        tiles.active_into(env.observation(), x_next);
+    }
+    let report = agent.update(&Transition {
+        x,
+        a: action,
+        r: outcome.reward,
+        x_next: (!outcome.terminal).then_some(x_next.as_slice()),
+    });
+    StepDone {
+        policy,
+        action,
+        outcome,
+        diverged: report.diverged,
+    }
+}
+
 fn run_learner<R: Real>(
     spec: &RunSpec<R>,
-    mut agent: impl Learner<R>,
+    agent: impl Learner<R>,
     progress: &mut dyn FnMut(u64),
 ) -> Result<RunResult, ConfigError> {
     let tiles = spec.task.tile_coder::<R>();
@@ -216,7 +329,40 @@ fn run_learner<R: Real>(
             ),
         });
     }
-    let mut env = spec.task.environment::<R>();
+    match spec.task {
+        Task::Robot(r) => {
+            let mut env = r.robot::<R>();
+            let switch = |env: &mut Robot<R>, done: u64| {
+                if r.ground_after == Some(done) {
+                    env.set_contact(Contact::Ground);
+                }
+            };
+            Ok(run_loop(spec, agent, &mut env, &tiles, switch, progress))
+        }
+        task => {
+            let mut env = task.environment::<R>();
+            Ok(run_loop(
+                spec,
+                agent,
+                &mut *env,
+                &tiles,
+                |_, _| {},
+                progress,
+            ))
+        }
+    }
+}
+
+/// The loop of the module's description on `env`; `between(env, n)` runs
+/// after the n-th episode ends, before the environment is reset.
+fn run_loop<R: Real, E: Environment<R> + ?Sized>(
+    spec: &RunSpec<R>,
+    mut agent: impl Learner<R>,
+    env: &mut E,
+    tiles: &TileCoder<R>,
+    mut between: impl FnMut(&mut E, u64),
+    progress: &mut dyn FnMut(u64),
+) -> RunResult {
     let starting_state = spec.agent.setting == Setting::StartingState;
     let bin = spec.recording.bin_steps.max(1);
 
@@ -228,6 +374,9 @@ fn run_learner<R: Real>(
         fingerprint: 0,
         weight_sums: [0.0; 6],
     };
+    if spec.task.is_episodic() {
+        between(env, 0);
+    }
     env.reset();
     agent.begin_episode();
     let mut x = tiles.active(env.observation());
@@ -244,33 +393,21 @@ fn run_learner<R: Real>(
         if done {
             break;
         }
-        let pi = agent.policy(&x);
-        let key = DrawKey {
-            seed: spec.seed,
-            run: spec.run,
-            step: t as u32,
-            stream: Stream::Action as u32,
-        };
-        let a = pi.sample(gaussian::<R>(key));
-        let ctx = StepContext {
-            seed: spec.seed,
-            run: spec.run,
-            step: t as u32,
-        };
-        let outcome = env.step(a, ctx);
-        if !outcome.terminal {
-            tiles.active_into(env.observation(), &mut x_next);
-        }
-        let report = agent.update(&Transition {
-            x: &x,
-            a,
-            r: outcome.reward,
-            x_next: (!outcome.terminal).then_some(x_next.as_slice()),
-        });
-        if let Some(cause) = report.diverged {
+        let step = learning_step(
+            &mut agent,
+            env,
+            tiles,
+            &x,
+            &mut x_next,
+            spec.seed,
+            spec.run,
+            t,
+        );
+        if let Some(cause) = step.diverged {
             out.diverged = Some(Divergence { step: t, cause });
             break;
         }
+        let outcome = step.outcome;
         t += 1;
         episode_reward += outcome.reward;
         episode_steps += 1;
@@ -287,6 +424,7 @@ fn run_learner<R: Real>(
                 reached_terminal: outcome.terminal,
             });
             (episode_reward, episode_steps) = (R::ZERO, 0);
+            between(env, out.episodes.len() as u64);
             env.reset();
             if starting_state {
                 agent.begin_episode();
@@ -312,5 +450,5 @@ fn run_learner<R: Real>(
         sums[4].to_f64(),
         w.r_bar.to_f64(),
     ];
-    Ok(out)
+    out
 }

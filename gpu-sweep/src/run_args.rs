@@ -442,6 +442,7 @@ impl RunArgs {
                 defaults::MOUNTAIN_CAR_ALPHA_U,
                 defaults::MOUNTAIN_CAR_ALPHA_R,
             ),
+            Task::Robot(_) => unreachable!("`acrl run` offers the Section V tasks"),
         };
         let step = |flag: &str, given: Option<f64>, default: f64| -> Result<StepSize, CliError> {
             let factor = nonneg(flag, given.unwrap_or(default))?;
@@ -600,6 +601,7 @@ impl RunArgs {
             (None, None) => match task {
                 Task::Pendulum => Length::Steps(defaults::PENDULUM_STEPS),
                 Task::MountainCar => Length::Episodes(defaults::MOUNTAIN_CAR_EPISODES),
+                Task::Robot(_) => unreachable!("`acrl run` offers the Section V tasks"),
             },
         };
         let bin = match (task, self.bin) {
@@ -610,6 +612,7 @@ impl RunArgs {
                 ));
             }
             (Task::MountainCar, None) => None,
+            (Task::Robot(_), _) => unreachable!("`acrl run` offers the Section V tasks"),
             (Task::Pendulum, given) => {
                 let bin = given.unwrap_or(defaults::PENDULUM_BIN);
                 let Length::Steps(steps) = length else {

@@ -249,6 +249,7 @@ pub fn env_trace<R: Real>(
     let mut env: Box<dyn Environment<R>> = match task {
         Task::Pendulum => Box::new(Pendulum::new(None)),
         Task::MountainCar => Box::new(MountainCar::new(u32::MAX, TimeLimit::Truncate)),
+        Task::Robot(_) => return Err("env traces cover the pendulum and mountain car".into()),
     };
     emit(
         out,

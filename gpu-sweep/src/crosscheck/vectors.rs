@@ -55,6 +55,7 @@ fn config<R: Real>(algorithm: Algorithm, task: Task) -> AgentConfig<R> {
     let (alpha_r, lambda) = match task {
         Task::Pendulum => (0.01, 0.75),
         Task::MountainCar => (0.0, 0.9),
+        Task::Robot(_) => unreachable!("the vector set covers the Section V tasks"),
     };
     let alpha_u = if algorithm.is_natural() { 0.01 } else { 0.1 };
     let mut c = AgentConfig::new(
@@ -80,6 +81,7 @@ fn run_env(task: Task, time_limit: TimeLimit) -> RunEnv {
             max_steps: 12,
             time_limit,
         },
+        Task::Robot(_) => unreachable!("the vector set covers the Section V tasks"),
     }
 }
 
@@ -177,6 +179,7 @@ fn precision_jobs<R: recorder::Ulp>(steps: u64, jobs: &mut Vec<Job>) {
                     action_scale: 2.0,
                 },
             ],
+            Task::Robot(_) => unreachable!("the vector set covers the Section V tasks"),
         };
         jobs.push((
             format!("env-{}-{p}.jsonl", task.name()),

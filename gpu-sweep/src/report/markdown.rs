@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use super::Report;
 use super::figures::{CurvesFigure, SensitivityFigure};
 use super::findings::{ALPHA, Comparison, Finding};
-use super::score::{MOUNTAIN_CAR_WORST, PENDULUM_WORST};
+use super::score::{MOUNTAIN_CAR_WORST, PENDULUM_WORST, robot_worst};
 use super::select::describe;
 use super::stats::MeanSe;
 use crate::experiment::Task;
@@ -16,6 +16,7 @@ fn task_title(task: Task) -> &'static str {
     match task {
         Task::Pendulum => "pendulum",
         Task::MountainCar => "mountain car",
+        Task::Robot(_) => "robot",
     }
 }
 
@@ -24,7 +25,7 @@ fn task_title(task: Task) -> &'static str {
 pub fn perf(task: Task, x: f64) -> String {
     match task {
         Task::Pendulum => format!("{x:.4}"),
-        Task::MountainCar => format!("{x:.1}"),
+        Task::MountainCar | Task::Robot(_) => format!("{x:.1}"),
     }
 }
 
@@ -48,7 +49,7 @@ pub fn curves_figure(report: &Report) -> CurvesFigure<'_> {
     let runs = report.results.spec.runs;
     let (x_desc, smoothing) = match task {
         Task::Pendulum => ("time step", "10,000-step bins"),
-        Task::MountainCar => ("episode", "mean of the previous 10 episodes"),
+        Task::MountainCar | Task::Robot(_) => ("episode", "mean of the previous 10 episodes"),
     };
     let bands = report
         .bands
@@ -83,7 +84,7 @@ pub fn sensitivity_figure(report: &Report) -> SensitivityFigure<'_> {
         ),
         y_desc: match report.scoring.task {
             Task::Pendulum => "average reward per step".into(),
-            Task::MountainCar => "mean return per episode".into(),
+            Task::MountainCar | Task::Robot(_) => "mean return per episode".into(),
         },
         panels: report
             .sensitivity
@@ -258,10 +259,16 @@ fn method(report: &Report) -> String {
         Task::MountainCar => {
             format!("{MOUNTAIN_CAR_WORST} (−1 per step, episodes cut after 5,000 steps)")
         }
+        Task::Robot(r) => format!(
+            "{} (at most −(1 + 0.5·10²) = −51 per step with the current sensor's ±10 A, \
+             episodes cut after {} steps)",
+            robot_worst(r),
+            r.config().max_episode_steps
+        ),
     };
     let curve = match sc.task {
         Task::Pendulum => format!("{} bins of {} steps", sc.planned, sc.bin_steps.unwrap_or(0)),
-        Task::MountainCar => format!("{} episodes", sc.planned),
+        Task::MountainCar | Task::Robot(_) => format!("{} episodes", sc.planned),
     };
     format!(
         "- **Score of a run**: the {} — the mean of its curve of {curve}.\n\

@@ -11,7 +11,8 @@
 //! completed before it diverged; every later point (the one it diverged in
 //! included) is the task's worst possible value: −1 on the pendulum (the
 //! reward is cos θ ≥ −1), −5,000 on mountain car (reward −1 per step,
-//! episodes cut after 5,000 steps). So a diverged run is counted, never
+//! episodes cut after 5,000 steps; on the robot, −51 per step times its
+//! episode cut). So a diverged run is counted, never
 //! dropped and never NaN, and it scores no better than it did before it
 //! diverged followed by the worst the task allows. The same padded curve is
 //! used for the score, the best-configuration choice, the learning curves
@@ -21,7 +22,7 @@ use acrl_envs::mountain_car::PAPER_MAX_STEPS;
 
 use super::read::SweepResults;
 use crate::cli_error::CliError;
-use crate::experiment::{Length, Task};
+use crate::experiment::{Length, RobotTask, Task};
 use crate::sweep::results::{CURVES_CSV, INSTANCES_CSV};
 
 /// The worst possible bin mean on the pendulum (reward cos θ).
@@ -30,6 +31,14 @@ pub const PENDULUM_WORST: f64 = -1.0;
 /// The worst possible episode return on mountain car (−1 per step, at most
 /// 5,000 steps).
 pub const MOUNTAIN_CAR_WORST: f64 = -(PAPER_MAX_STEPS as f64);
+
+/// The worst possible episode return on the robot: −(1 + 0.5·i²) per step
+/// with the measured current at most the sensor's range, times the episode
+/// cut.
+pub fn robot_worst(task: RobotTask) -> f64 {
+    let range = acrl_envs::robot::CURRENT_SENSOR_RANGE;
+    -(1.0 + 0.5 * range * range) * task.config().max_episode_steps as f64
+}
 
 /// How a task's runs are scored.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -49,7 +58,7 @@ impl Scoring {
     pub fn point_name(&self) -> &'static str {
         match self.task {
             Task::Pendulum => "mean reward per step",
-            Task::MountainCar => "return per episode",
+            Task::MountainCar | Task::Robot(_) => "return per episode",
         }
     }
 
@@ -57,7 +66,7 @@ impl Scoring {
     pub fn score_name(&self) -> &'static str {
         match self.task {
             Task::Pendulum => "average reward per step over the run",
-            Task::MountainCar => "mean return per episode over the run",
+            Task::MountainCar | Task::Robot(_) => "mean return per episode over the run",
         }
     }
 }
@@ -71,10 +80,11 @@ pub fn scoring(results: &SweepResults) -> Result<Scoring, CliError> {
             ((steps / bin) as usize, PENDULUM_WORST)
         }
         (Task::MountainCar, Length::Episodes(n), _) => (n as usize, MOUNTAIN_CAR_WORST),
+        (Task::Robot(r), Length::Episodes(n), _) => (n as usize, robot_worst(r)),
         _ => {
             return Err(CliError::Usage(format!(
                 "{}: `acrl report` needs a pendulum sweep measured in steps with \
-                 `record.bin_steps`, or a mountain-car sweep measured in `length.episodes`",
+                 `record.bin_steps`, or a mountain-car or robot sweep measured in `length.episodes`",
                 results.dir.join("spec.toml").display()
             )));
         }

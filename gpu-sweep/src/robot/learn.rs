@@ -15,14 +15,13 @@
 
 use std::time::{Duration, Instant};
 
+use acrl_envs::Environment;
 use acrl_envs::robot::{self, Contact, Robot, RobotConfig, RobotConfigError};
-use acrl_envs::{Environment, StepContext};
-use acrl_reference::agent::{Agent, AgentConfig, ConfigError, Learner, Transition};
+use acrl_reference::agent::{Agent, AgentConfig, ConfigError, Learner};
 use acrl_reference::fast::FastAgent;
-use acrl_reference::rng::{DrawKey, Stream, gaussian};
 use acrl_reference::{Algorithm, PolicyParams, Real, Setting, SigmaScaling};
 
-use crate::experiment::Implementation;
+use crate::experiment::{Implementation, learning_step};
 
 /// RLPark's trace threshold (1e-8), which selects the sparse trace path.
 pub const TRACE_THRESHOLD: f64 = 1e-8;
@@ -205,28 +204,21 @@ fn run_learner<R: Real>(
         let mut steps = 0u64;
         loop {
             let cycle_start = Instant::now();
-            let pi = agent.policy(&x);
-            let key = DrawKey::new(spec.seed, spec.run, t as u32, Stream::Action);
-            let a = pi.sample(gaussian::<R>(key));
-            let ctx = StepContext {
-                seed: spec.seed,
-                run: spec.run,
-                step: t as u32,
-            };
-            let outcome = env.step(a, ctx);
-            if !outcome.terminal {
-                tiles.active_into(env.observation(), &mut x_next);
-            }
-            let report = agent.update(&Transition {
-                x: &x,
-                a,
-                r: outcome.reward,
-                x_next: (!outcome.terminal).then_some(x_next.as_slice()),
-            });
-            if report.diverged.is_some() {
+            let step = learning_step(
+                &mut agent,
+                &mut env,
+                &tiles,
+                &x,
+                &mut x_next,
+                spec.seed,
+                spec.run,
+                t,
+            );
+            if step.diverged.is_some() {
                 out.diverged_at = Some(t);
                 break 'episodes;
             }
+            let (pi, outcome) = (step.policy, step.outcome);
             if let (Some(cycle), Some(timing)) = (pace, out.timing.as_mut()) {
                 let done = Instant::now();
                 timing

@@ -36,7 +36,7 @@ pub fn best_per_algorithm(
     }
     let better = |x: f64, y: f64| match spec.task {
         Task::Pendulum => x > y,
-        Task::MountainCar => x < y,
+        Task::MountainCar | Task::Robot(_) => x < y,
     };
     let mut s = String::new();
     for &algorithm in &spec.algorithms {

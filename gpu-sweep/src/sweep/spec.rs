@@ -6,13 +6,14 @@
 
 use std::collections::BTreeMap;
 
+use acrl_envs::robot::Contact;
 use acrl_reference::{Algorithm, SigmaScaling};
 use toml::Spanned;
 
 use super::location::{key_at, line_of};
-use super::spec_toml::{Numbers, OptionsToml, SpecToml};
+use super::spec_toml::{Numbers, OptionsToml, RobotToml, SpecToml};
 use crate::cli_error::CliError;
-use crate::experiment::{Length, Task};
+use crate::experiment::{Length, RobotTask, Task};
 use crate::run_args::Precision;
 
 /// The longest episode (mountain car's 5,000-step limit): bounds `episodes`
@@ -200,16 +201,28 @@ impl Checker<'_> {
 
     fn check(mut self, raw: SpecToml) -> Result<SweepSpec, CliError> {
         self.at("task", &raw.task);
-        let task = Task::from_name(raw.task.get_ref()).ok_or_else(|| {
-            self.err(
-                "task",
-                &raw.task,
-                format!(
-                    "unknown task `{}`; expected `pendulum` or `mountain-car`",
-                    raw.task.get_ref()
-                ),
-            )
-        })?;
+        let task = match raw.task.get_ref().as_str() {
+            "robot" => Task::Robot(self.robot(raw.robot.as_ref())?),
+            name => {
+                let task = Task::from_name(name).ok_or_else(|| {
+                    self.err(
+                        "task",
+                        &raw.task,
+                        format!(
+                            "unknown task `{name}`; expected `pendulum`, `mountain-car` or `robot`"
+                        ),
+                    )
+                })?;
+                if let Some(r) = &raw.robot {
+                    return Err(self.err(
+                        "robot",
+                        r,
+                        format!("applies to `task = \"robot\"` only, not `{name}`"),
+                    ));
+                }
+                task
+            }
+        };
         let algorithms = self.algorithms(&raw.algorithms)?;
         self.at("runs", &raw.runs);
         let runs = *raw.runs.get_ref();
@@ -264,6 +277,64 @@ impl Checker<'_> {
             options,
             lines: self.lines,
         })
+    }
+
+    /// `[robot]`: the control cycle, the first contact mode and the switch.
+    fn robot(&mut self, raw: Option<&Spanned<RobotToml>>) -> Result<RobotTask, CliError> {
+        let mut task = RobotTask {
+            cycle_ms: 10,
+            contact: Contact::Ground,
+            ground_after: None,
+        };
+        let Some(raw) = raw else { return Ok(task) };
+        let r = raw.get_ref();
+        if let Some(c) = &r.cycle_ms {
+            self.at("robot.cycle_ms", c);
+            let ms = *c.get_ref();
+            let max = RobotTask::MAX_CYCLE_MS;
+            if !(1..=i64::from(max)).contains(&ms) {
+                return Err(self.err(
+                    "robot.cycle_ms",
+                    c,
+                    format!("must be in 1..={max}, got {ms}"),
+                ));
+            }
+            task.cycle_ms = ms as u32;
+        }
+        if let Some(c) = &r.contact {
+            self.at("robot.contact", c);
+            task.contact = match c.get_ref().as_str() {
+                "ground" => Contact::Ground,
+                "suspended" => Contact::Suspended,
+                other => {
+                    return Err(self.err(
+                        "robot.contact",
+                        c,
+                        format!("unknown contact `{other}`; expected `ground` or `suspended`"),
+                    ));
+                }
+            };
+        }
+        if let Some(g) = &r.ground_after {
+            self.at("robot.ground_after", g);
+            let n = *g.get_ref();
+            if task.contact == Contact::Ground {
+                return Err(self.err(
+                    "robot.ground_after",
+                    g,
+                    "the robot starts on the ground; set `contact = \"suspended\"` to switch",
+                ));
+            }
+            if n < 1 {
+                return Err(self.err(
+                    "robot.ground_after",
+                    g,
+                    format!("must be at least 1 episode, got {n} (use `contact = \"ground\"` to start there)"),
+                ));
+            }
+            task.ground_after = Some(n as u64);
+        }
+        Ok(task)
     }
 
     fn algorithms(
@@ -332,7 +403,11 @@ impl Checker<'_> {
                     ));
                 }
                 let n = *e.get_ref();
-                let max = max_steps / MAX_EPISODE_STEPS;
+                let longest = match task {
+                    Task::Robot(r) => r.config().max_episode_steps,
+                    _ => MAX_EPISODE_STEPS,
+                };
+                let max = max_steps / longest;
                 if n < 1 || n as u64 > max {
                     return Err(self.err(
                         "length.episodes",
@@ -356,14 +431,17 @@ impl Checker<'_> {
         let given = raw.record.as_ref().and_then(|r| r.bin_steps.as_ref());
         let curves = raw.record.as_ref().and_then(|r| r.curves).unwrap_or(true);
         let bin = match (task, given) {
-            (Task::MountainCar, Some(b)) => {
+            (Task::MountainCar | Task::Robot(_), Some(b)) => {
                 return Err(self.err(
                     "record.bin_steps",
                     b,
-                    "applies to the pendulum only (mountain car's curve is per episode)",
+                    format!(
+                        "applies to the pendulum only ({}'s curve is per episode)",
+                        task.name()
+                    ),
                 ));
             }
-            (Task::MountainCar, None) => None,
+            (Task::MountainCar | Task::Robot(_), None) => None,
             (Task::Pendulum, given) => {
                 let bin = match given {
                     Some(b) => {
@@ -447,15 +525,16 @@ impl Checker<'_> {
                 ));
             }
             (Task::Pendulum, Some(list)) => self.factors("grid.alpha_r", list)?,
-            (Task::MountainCar, None) => vec![0.0],
-            (Task::MountainCar, Some(list)) => {
+            (Task::MountainCar | Task::Robot(_), None) => vec![0.0],
+            (Task::MountainCar | Task::Robot(_), Some(list)) => {
                 let v = self.factors("grid.alpha_r", list)?;
                 if let Some(x) = list.get_ref().iter().find(|x| *x.get_ref() != 0.0) {
                     return Err(self.err(
                         "grid.alpha_r",
                         x,
                         format!(
-                            "mountain car is a starting-state task with no average reward: omit `grid.alpha_r` or give [0], got {}",
+                            "{} is a starting-state task with no average reward: omit `grid.alpha_r` or give [0], got {}",
+                            task.name(),
                             x.get_ref()
                         ),
                     ));

@@ -9,7 +9,7 @@ use toml::Spanned;
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SpecToml {
-    /// `task = "pendulum"` or `"mountain-car"`.
+    /// `task = "pendulum"`, `"mountain-car"` or `"robot"`.
     pub task: Spanned<String>,
     /// `algorithms = ["A", "AC", "AC-S", "INAC", "INAC-S"]`.
     pub algorithms: Spanned<Vec<Spanned<String>>>,
@@ -30,6 +30,21 @@ pub struct SpecToml {
     /// `[options]`.
     #[serde(default)]
     pub options: Option<OptionsToml>,
+    /// `[robot]` (the robot task only).
+    #[serde(default)]
+    pub robot: Option<Spanned<RobotToml>>,
+}
+
+/// `[robot]`: the robot task's settings, each with a default.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotToml {
+    /// The control cycle, ms (default 10).
+    pub cycle_ms: Option<Spanned<i64>>,
+    /// `"ground"` (default) or `"suspended"`: the first episode's contact.
+    pub contact: Option<Spanned<String>>,
+    /// Put the robot on the ground after this many episodes (from suspended).
+    pub ground_after: Option<Spanned<i64>>,
 }
 
 /// `[length]`: exactly one of the two.

@@ -268,6 +268,7 @@ impl InstParams {
             task: match spec.task {
                 Task::MountainCar => 0,
                 Task::Pendulum => 1,
+                Task::Robot(_) => unreachable!("the robot has its own kernel"),
             },
             flags,
             scaling: match a.sigma_scaling {
