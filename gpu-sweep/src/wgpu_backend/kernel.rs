@@ -4,13 +4,15 @@ use super::context::GpuContext;
 use super::spirv::{ShaderError, create_module};
 
 /// The WGSL of the shared functions, in dependency order: comparisons,
-/// detmath, Threefry and Box–Muller, the tile coder, the environments.
-pub const LIBRARY_WGSL: [&str; 5] = [
+/// detmath, Threefry and Box–Muller, the tile coder, the environments, the
+/// agent's arithmetic.
+pub const LIBRARY_WGSL: [&str; 6] = [
     include_str!("real.wgsl"),
     include_str!("detmath.wgsl"),
     include_str!("rng.wgsl"),
     include_str!("tiles.wgsl"),
     include_str!("envs.wgsl"),
+    include_str!("agent.wgsl"),
 ];
 
 /// The learner's entry point.

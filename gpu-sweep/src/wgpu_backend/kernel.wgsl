@@ -52,35 +52,6 @@ const VEC_E_V: u32 = 5u;
 const VEC_E_MU: u32 = 6u;
 const VEC_E_SIGMA: u32 = 7u;
 
-// InstParams.flags bits.
-const FLAG_CRITIC: u32 = 1u;
-const FLAG_NATURAL: u32 = 2u;
-const FLAG_STARTING_STATE: u32 = 4u;
-const FLAG_LENGTH_EPISODES: u32 = 8u;
-
-// InstParams.scaling.
-const SCALING_NONE: u32 = 0u;
-const SCALING_BOTH: u32 = 1u;
-
-// InstState.status.
-const STATUS_RUNNING: u32 = 0u;
-const STATUS_FINISHED: u32 = 1u;
-const STATUS_DIVERGED: u32 = 2u;
-
-// Record kinds (records[i].x).
-const REC_BIN: u32 = 1u;
-const REC_EPISODE: u32 = 2u;
-
-// Per dispatch (uniform).
-struct DispatchParams {
-    // Steps each instance may take in this dispatch (≤ the loop budget).
-    budget: u32,
-    // Records each instance may hold in `records` before the host drains them.
-    record_cap: u32,
-    _pad0: u32,
-    _pad1: u32,
-}
-
 // Per task: the tile coder's partitions and the start state.
 struct TaskConsts {
     // parts[2·k + d]: tiling k, input d.
@@ -90,34 +61,6 @@ struct TaskConsts {
     // The active features of the start state (the reset tiles).
     start_x: array<u32, 11>,
     _pad: u32,
-}
-
-// Per instance, read only: the configuration (AgentConfig, RunSpec).
-struct InstParams {
-    task: u32,
-    flags: u32,
-    scaling: u32,
-    length: u32,
-    bin_steps: u32,
-    seed: u32,
-    run: u32,
-    bin_f: f32,
-    gamma: f32,
-    lambda: f32,
-    alpha_v: f32,
-    alpha_u: f32,
-    alpha_r: f32,
-    alpha_w: f32,
-    mean_offset: f32,
-    sigma_scale: f32,
-    sigma_epsilon: f32,
-    sigma_min: f32,
-    threshold: f32,
-    max_abs: f32,
-    _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
-    _pad3: u32,
 }
 
 // Per instance, carried across dispatches: the loop's scalar state.
@@ -195,34 +138,6 @@ var<private> start1: f32;
 var<private> start_x: array<u32, 11>;
 var<private> record_cap: u32;
 var<private> rec_count: u32;
-
-// Four consecutive features of one owner: the five weights and three traces.
-struct Slot {
-    v: vec4<f32>,
-    um: vec4<f32>,
-    us: vec4<f32>,
-    wm: vec4<f32>,
-    ws: vec4<f32>,
-    ev: vec4<f32>,
-    em: vec4<f32>,
-    es: vec4<f32>,
-}
-
-// The constants of one step's dense update.
-struct Dense {
-    critic: bool,
-    natural: bool,
-    clear: bool,
-    gl: f32,
-    theta: f32,
-    alpha_u: f32,
-    critic_step: f32,
-    actor_step: f32,
-    fisher_step: f32,
-    td_step: f32,
-    psi_mean: f32,
-    psi_sigma: f32,
-}
 
 // Σ_k w[x[k]] from 0, in tiling order, the constant feature last
 // (agent.rs `dot_active`), written out: one function per published vector
@@ -355,57 +270,20 @@ fn publish(q: u32, x: Slot) {
     tag[q] = vec4<u32>(0u);
 }
 
-// agent.rs `prune`: 0 where |e| ≤ θ or |e| < Real::TRACE_FLOOR = 2⁻¹⁰⁰
-// (both comparisons always evaluated), else e.
-fn prune(e: vec4<f32>, theta: f32) -> vec4<f32> {
-    let a = abs(e);
-    let drop = (a <= vec4<f32>(theta)) | (a < vec4<f32>(0x1p-100f /* 0x0d800000 */));
-    return select(e, vec4<f32>(0.0), drop);
-}
-
-// One step's update of four features (agent.rs Agent::update and fast.rs
-// dense passes, per element in their order; every vector operation is the
-// scalar one on each component):
-// inactive: e ← prune(γλ e);  active: e ← prune(γλ e + add).
+// One step's update of the owner's slot q (agent.wgsl `dense_update`), the
+// features active in s marked by this step's stamp; every weight it changes
+// is published for invocation 0.
 fn dense_step(q: u32, x: Slot, c: Dense, stamp: u32) -> Slot {
-    let act = tag[q] == vec4<u32>(stamp);
-    let zero = vec4<f32>(0.0);
-    var o = x;
-    // Critic: e_v ← prune(γλ e_v [+ 1]); v += (α_v δ) e_v.
+    let o = dense_update(x, tag[q] == vec4<u32>(stamp), c);
     if (c.critic) {
-        var e = vec4<f32>(c.gl) * x.ev;
-        e = prune(select(e, e + vec4<f32>(1.0), act), c.theta);
-        o.v = x.v + (vec4<f32>(c.critic_step) * e);
-        o.ev = select(e, zero, c.clear);
         w_v[q] = o.v;
     }
-    // Actor trace: e_u ← prune(γλ e_u [+ ψ]).
-    var m = vec4<f32>(c.gl) * x.em;
-    var s = vec4<f32>(c.gl) * x.es;
-    m = prune(select(m, m + vec4<f32>(c.psi_mean), act), c.theta);
-    s = prune(select(s, s + vec4<f32>(c.psi_sigma), act), c.theta);
     if (c.natural) {
-        // INAC: w[x] −= (α_w ψᵀw) ψ; w += (α_w δ) e_u; u += α_u w.
-        var wm = select(x.wm, x.wm - vec4<f32>(c.fisher_step * c.psi_mean), act);
-        var ws = select(x.ws, x.ws - vec4<f32>(c.fisher_step * c.psi_sigma), act);
-        wm = wm + (vec4<f32>(c.td_step) * m);
-        ws = ws + (vec4<f32>(c.td_step) * s);
-        o.wm = wm;
-        o.ws = ws;
-        o.um = x.um + (vec4<f32>(c.alpha_u) * wm);
-        o.us = x.us + (vec4<f32>(c.alpha_u) * ws);
         w_wm[q] = o.wm;
         w_ws[q] = o.ws;
-    } else {
-        // AC: u += (α_u δ) e_u.
-        o.um = x.um + (vec4<f32>(c.actor_step) * m);
-        o.us = x.us + (vec4<f32>(c.actor_step) * s);
     }
     w_um[q] = o.um;
     w_us[q] = o.us;
-    // Starting-state setting: the traces restart with the episode.
-    o.em = select(m, zero, c.clear);
-    o.es = select(s, zero, c.clear);
     return o;
 }
 
@@ -413,10 +291,6 @@ fn record(b: u32, kind: u32, value: f32, steps: u32, terminal: bool) {
     records[b * record_cap + rec_count] =
         vec4<u32>(kind, bitcast<u32>(value), steps, select(0u, 1u, terminal));
     rec_count = rec_count + 1u;
-}
-
-fn within(x: f32, bound: f32) -> bool {
-    return abs(x) <= bound;
 }
 
 // The scalar part of one step of `run_learner`, by invocation 0.
@@ -461,13 +335,10 @@ fn scalar_step(b: u32, p: InstParams) {
     tag[x_cur[9] >> 2u][x_cur[9] & 3u] = stamp;
     tag[x_cur[10] >> 2u][x_cur[10] & 3u] = stamp;
 
-    // Policy (policy.rs Gaussian::at) and action (rng::gaussian, sample).
-    let mu = d_um + p.mean_offset;
-    let guard = 0x1.4p6f /* 0x42a00000 */; // EXP_GUARD = 80
-    let sg = clamp_to(d_us, -guard, guard);
-    let sigma = max_of((det_exp(sg) * p.sigma_scale) + p.sigma_epsilon, p.sigma_min);
+    // Policy (agent.wgsl policy_at) and action (rng::gaussian, sample).
+    let pi = policy_at(p, d_um, d_us);
     let z = gaussian(p.seed, p.run, st.t, 0u);
-    let a = (z * sigma) + mu;
+    let a = (z * pi.sigma) + pi.mu;
 
     // Environment, then the tiles of s′ and v(s′) unless s′ is terminal.
     let e = env_step(p.task, st.env0, st.env1, a, st.env_counter);
@@ -478,48 +349,23 @@ fn scalar_step(b: u32, p: InstParams) {
     }
 
     // agent.rs prologue: δ, ψ, ψᵀw, the divergence rule.
-    let delta = ((e.reward - st.r_bar) + (p.gamma * v_next)) - d_v;
-    let dd = a - mu;
-    let sigma2 = sigma * sigma;
-    var psi_mean = dd;
-    var psi_sigma = (dd * dd) - sigma2;
-    if (p.scaling == SCALING_NONE) {
-        psi_mean = dd / sigma2;
-    }
-    if (p.scaling != SCALING_BOTH) {
-        psi_sigma = ((dd * dd) / sigma2) - 1.0;
-    }
-    let psi_w = (psi_mean * d_wm) + (psi_sigma * d_ws);
-    var cause = 0u;
-    if (!within(delta, p.max_abs)) {
-        cause = 1u;
-    } else if (!within(d_v, p.max_abs) || !within(v_next, p.max_abs)) {
-        cause = 2u;
-    } else if (!within(mu, p.max_abs)) {
-        cause = 3u;
-    } else if (!is_finite(d_us)) {
-        cause = 4u;
-    } else if (!is_finite(psi_mean) || !is_finite(psi_sigma)) {
-        cause = 5u;
-    } else if (!is_finite(psi_w)) {
-        cause = 6u;
-    }
-    if (cause != 0u) {
+    let pr = prologue(p, e.reward, st.r_bar, v_next, d_v, d_us, d_wm, d_ws, pi, a);
+    if (pr.cause != 0u) {
         st.status = STATUS_DIVERGED;
         st.diverged_step = st.t;
-        st.diverged_cause = cause;
+        st.diverged_cause = pr.cause;
         sh.live = 0u;
         return;
     }
 
     // The update's scalars (agent.rs Agent::update).
-    st.r_bar = st.r_bar + (p.alpha_r * delta);
-    sh.critic_step = p.alpha_v * delta;
-    sh.actor_step = p.alpha_u * delta;
-    sh.fisher_step = p.alpha_w * psi_w;
-    sh.td_step = p.alpha_w * delta;
-    sh.psi_mean = psi_mean;
-    sh.psi_sigma = psi_sigma;
+    st.r_bar = st.r_bar + (p.alpha_r * pr.delta);
+    sh.critic_step = p.alpha_v * pr.delta;
+    sh.actor_step = p.alpha_u * pr.delta;
+    sh.fisher_step = p.alpha_w * pr.psi_w;
+    sh.td_step = p.alpha_w * pr.delta;
+    sh.psi_mean = pr.psi_mean;
+    sh.psi_sigma = pr.psi_sigma;
 
     // The loop's bookkeeping (experiment.rs run_learner).
     st.t = st.t + 1u;
@@ -617,12 +463,7 @@ fn main(
     }
     workgroupBarrier();
 
-    var c: Dense;
-    c.critic = (p.flags & FLAG_CRITIC) != 0u;
-    c.natural = (p.flags & FLAG_NATURAL) != 0u;
-    c.gl = p.gamma * p.lambda;
-    c.theta = p.threshold;
-    c.alpha_u = p.alpha_u;
+    var c = dense_of(p);
     let budget = dparams.budget;
     for (var it = 0u; it < budget; it = it + 1u) {
         if (lid == 0u) {
