@@ -57,3 +57,30 @@ fn without_passthrough_the_gap_is_measured_and_reported() {
     let summary = std::fs::read_to_string(gpu.join("summary.json")).unwrap();
     assert!(summary.contains("\"bit_exact\": false"), "{summary}");
 }
+
+#[test]
+fn lavapipe_robot_sweep_files_equal_the_cpu_sweep_files() {
+    if wgpu_support::fallback_device().is_none() {
+        return;
+    }
+    let dir = temp();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../specs/robot-transition.toml"
+    ))
+    .unwrap()
+    .replace("runs = 20", "runs = 3")
+    .replace("ground_after = 200", "ground_after = 10")
+    .replace("episodes = 800", "episodes = 25");
+    assert!(text.contains("runs = 3") && text.contains("ground_after = 10"));
+    let spec = write_spec(dir.path(), "robot.toml", &text);
+    let (cpu, gpu) = (dir.path().join("cpu"), dir.path().join("gpu"));
+    acrl_ok(&sweep_args(
+        spec.to_str().unwrap(),
+        cpu.to_str().unwrap(),
+        &[],
+    ));
+    let out = acrl_ok(&wgpu_args(spec.to_str().unwrap(), gpu.to_str().unwrap()));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("llvmpipe"));
+    assert_same_results(&cpu, &gpu);
+}

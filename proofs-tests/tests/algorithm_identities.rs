@@ -33,6 +33,7 @@ fn spec<R: Real>(task: Task, algorithm: Algorithm, alpha_v: f64) -> RunSpec<R> {
     let length = match task {
         Task::Pendulum => Length::Steps(20_000),
         Task::MountainCar => Length::Episodes(2),
+        Task::Robot(_) => unreachable!("the identities are checked on the Section V tasks"),
     };
     RunSpec {
         task,

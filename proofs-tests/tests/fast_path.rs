@@ -1,12 +1,13 @@
 //! The fast agent (`acrl_reference::fast`) gives the reference agent's bits:
-//! whole learning runs of all five algorithms, on both tasks (so both
-//! settings), in f32 and f64, dense and with RLPark's 1e-8 trace threshold
+//! whole learning runs of all five algorithms, on both Section V tasks (so
+//! both settings) and the robot, in f32 and f64, dense and with RLPark's 1e-8 trace threshold
 //! (sparse traces), with step sizes that learn and step sizes that diverge.
 //! Equality is `RunResult`'s bitwise equality: every curve value, the
 //! divergence step and the FNV fingerprint of every final weight.
 
+use acrl_envs::robot::Contact;
 use acrl_gpu_sweep::experiment::{
-    Implementation, Length, Recording, RunSpec, Task, run_with_progress,
+    Implementation, Length, Recording, RobotTask, RunSpec, Task, run_with_progress,
 };
 use acrl_reference::agent::AgentConfig;
 use acrl_reference::algorithm::Algorithm;
@@ -38,6 +39,7 @@ fn spec<R: Real>(
     let length = match task {
         Task::Pendulum => Length::Steps(30_000),
         Task::MountainCar => Length::Episodes(3),
+        Task::Robot(_) => Length::Episodes(6),
     };
     RunSpec {
         task,
@@ -51,7 +53,14 @@ fn spec<R: Real>(
 
 fn check<R: Real>() {
     let (mut compared, mut diverged) = (0, 0);
-    for task in Task::ALL {
+    // The robot (50,001 features: the sparse path with the threshold),
+    // switched to the ground after two episodes.
+    let robot = Task::Robot(RobotTask {
+        cycle_ms: 10,
+        contact: Contact::Suspended,
+        ground_after: Some(2),
+    });
+    for task in [Task::MountainCar, Task::Pendulum, robot] {
         for algorithm in Algorithm::ALL {
             for threshold in [0.0, 1e-8] {
                 for factors in [(0.1, 0.01), (1.0, 1.0)] {

@@ -196,6 +196,18 @@ impl<R: Real> TileCoder<R> {
         Self::new(&ranges, vec![group], true).expect("the paper's layout is valid")
     }
 
+    /// The partition of input `input` (its position in the group) in tiling
+    /// `tiling` of group `group`: `[min_k, max_k, width, margin]` of the
+    /// module's formulas, for other implementations of the same arithmetic
+    /// (the wgpu kernels).
+    ///
+    /// # Panics
+    /// When an index is out of range.
+    pub fn partition(&self, group: usize, tiling: usize, input: usize) -> [R; 4] {
+        let p = &self.partitions[group][tiling][input];
+        [p.min, p.max, p.width, p.margin]
+    }
+
     /// Length of the feature vector.
     pub fn n_features(&self) -> usize {
         self.n_features as usize

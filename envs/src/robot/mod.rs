@@ -207,6 +207,33 @@ pub struct CycleLog<R> {
     pub peak_current: R,
 }
 
+/// The constants of one control cycle, in `R` ([`Robot::cycle_constants`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CycleConstants<R> {
+    /// Volts per command unit, V_s/100.
+    pub volts_per_unit: R,
+    /// Encoder edges per radian of the wheel times the fine step.
+    pub edges_per_rad_dt: R,
+    /// Wheel speed per edge counted in a cycle, rad/s.
+    pub speed_per_edge: R,
+    /// The target speed ẋ*, rad/s.
+    pub target: R,
+    /// 0.5 (rounding and the reward's current term).
+    pub half_step: R,
+    /// The current ADC step, A.
+    pub current_step: R,
+    /// The current noise's standard deviation, A.
+    pub current_noise: R,
+    /// The current sensor's range, ±A.
+    pub current_range: R,
+    /// The command bound, 100.
+    pub command_max: R,
+    /// Fine steps per cycle.
+    pub substeps: u32,
+    /// The episode cut, steps.
+    pub max_episode_steps: u64,
+}
+
 /// The robot task as an [`Environment`].
 #[derive(Clone, Debug)]
 pub struct Robot<R> {
@@ -272,7 +299,31 @@ impl<R: Real> Robot<R> {
     /// Puts the robot down or lifts it up; the state carries over unchanged.
     pub fn set_contact(&mut self, contact: Contact) {
         self.contact = contact;
-        self.stepper = Stepper::new(&self.cfg.params, contact, f64::from(FINE_STEP_US) * 1e-6);
+        self.stepper = self.stepper_for(contact);
+    }
+
+    /// The fine step's coefficients in `contact`, as the robot uses them.
+    pub fn stepper_for(&self, contact: Contact) -> Stepper<R> {
+        Stepper::new(&self.cfg.params, contact, f64::from(FINE_STEP_US) * 1e-6)
+    }
+
+    /// The constants of a control cycle in `R`, as [`Environment::step`]
+    /// uses them: for other implementations of the same arithmetic (the wgpu
+    /// kernel).
+    pub fn cycle_constants(&self) -> CycleConstants<R> {
+        CycleConstants {
+            volts_per_unit: self.volts_per_unit,
+            edges_per_rad_dt: self.edges_per_rad_dt,
+            speed_per_edge: self.speed_per_edge,
+            target: self.target,
+            half_step: self.half_step,
+            current_step: self.current_step,
+            current_noise: self.current_noise,
+            current_range: self.current_range,
+            command_max: R::from_f64(COMMAND_MAX),
+            substeps: self.cfg.substeps(),
+            max_episode_steps: self.cfg.max_episode_steps,
+        }
     }
 
     /// The true (unmeasured) current and wheel speed.

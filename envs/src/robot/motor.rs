@@ -187,19 +187,19 @@ impl DriveParams {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Stepper<R> {
     /// dt/L.
-    dt_over_l: R,
+    pub dt_over_l: R,
     /// 1 + dt·R/L.
-    denominator: R,
+    pub denominator: R,
     /// k_e·G.
-    emf: R,
+    pub emf: R,
     /// G·k_t.
-    torque: R,
+    pub torque: R,
     /// dt/J.
-    dt_over_j: R,
+    pub dt_over_j: R,
     /// b.
-    viscous: R,
+    pub viscous: R,
     /// (dt/J)·c.
-    friction_impulse: R,
+    pub friction_impulse: R,
 }
 
 /// The continuous state of one drive train.

@@ -364,9 +364,14 @@ pub fn render(report: &Report, source_label: &str) -> String {
     let task = report.scoring.task;
     let r = &report.results;
     let mut s = String::new();
+    // The robot is Section VI's task: the analysis is Fig. 1's, the task not.
+    let (figure, section) = match task {
+        Task::Robot(_) => ("Fig. 1's analysis", "Sections V and VI"),
+        _ => ("Fig. 1", "Section V"),
+    };
     let _ = writeln!(
         s,
-        "# Fig. 1 on the {}: {} configurations × {} runs\n",
+        "# {figure} on the {}: {} configurations × {} runs\n",
         task_title(task),
         r.configs.len(),
         r.spec.runs
@@ -374,7 +379,7 @@ pub fn render(report: &Report, source_label: &str) -> String {
     let _ = writeln!(
         s,
         "Made by `acrl report` from the sweep `{source_label}` (spec fingerprint `{}`, {} instances, \
-         {} diverged, {} instance-steps, bit-exact: {}). Degris, Pilarski & Sutton (2012), Section V.\n",
+         {} diverged, {} instance-steps, bit-exact: {}). Degris, Pilarski & Sutton (2012), {section}.\n",
         r.summary.spec_fingerprint,
         r.summary.instances,
         r.summary.diverged,
@@ -390,7 +395,8 @@ pub fn render(report: &Report, source_label: &str) -> String {
     let _ = writeln!(s, "## Best parameters (Fig. 1, bottom)\n");
     let _ = writeln!(
         s,
-        "Step sizes are factors, divided by the 11 active features; – marks an axis the algorithm does not use.\n"
+        "Step sizes are factors, divided by the {} active features; – marks an axis the algorithm does not use.\n",
+        task.tile_coder::<f64>().n_active()
     );
     let _ = writeln!(s, "{}", best_table(report));
     let _ = writeln!(s, "## The paper's four findings\n");

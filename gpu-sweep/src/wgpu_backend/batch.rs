@@ -11,13 +11,14 @@ use acrl_reference::agent::{DivergenceCause, Weights};
 use wgpu::util::DeviceExt;
 
 use super::context::GpuContext;
-use super::kernel::{Pipeline, steps_per_dispatch};
+use super::kernel::{Pipeline, robot_steps_per_dispatch, steps_per_dispatch};
 use super::layout::{
     DispatchParams, InstParams, InstState, N_FEATURES, NP, NVEC, REC_BIN, REC_EPISODE,
     RECORD_BYTES, STATUS_DIVERGED, STATUS_RUNNING, TaskConsts, VEC_BYTES,
 };
+use super::robot_layout::{self, RobotConsts, RobotState};
 use crate::backend::Instance;
-use crate::experiment::{Divergence, Episode, RunResult};
+use crate::experiment::{Divergence, Episode, RunResult, Task};
 
 /// Dispatches per queue submission (between two reads of the records).
 pub const DISPATCHES_PER_SUBMIT: u32 = 1;
@@ -38,12 +39,32 @@ pub fn budget(n: usize) -> u32 {
 
 /// The largest batch the device's limits allow.
 pub fn max_batch(limits: &wgpu::Limits) -> usize {
+    max_batch_of(
+        limits,
+        VEC_BYTES,
+        std::mem::size_of::<InstState>() as u64,
+        0,
+    )
+}
+
+/// The largest robot batch the device's limits allow.
+pub fn max_robot_batch(limits: &wgpu::Limits) -> usize {
+    max_batch_of(
+        limits,
+        robot_layout::VEC_BYTES,
+        std::mem::size_of::<RobotState>() as u64,
+        robot_layout::TAG_BYTES,
+    )
+}
+
+fn max_batch_of(limits: &wgpu::Limits, vec_bytes: u64, state_bytes: u64, tag_bytes: u64) -> usize {
     let binding = limits.max_storage_buffer_binding_size;
     let buffer = limits.max_buffer_size;
-    let per = |bytes: u64| (binding.min(buffer) / bytes) as usize;
-    per(VEC_BYTES)
+    let per = |bytes: u64| (binding.min(buffer) / bytes.max(1)) as usize;
+    per(vec_bytes)
         .min(per(RECORD_CAP as u64 * RECORD_BYTES))
-        .min(per(std::mem::size_of::<InstState>() as u64))
+        .min(per(state_bytes))
+        .min(per(tag_bytes))
         .min(limits.max_compute_workgroups_per_dimension as usize)
         .max(1)
 }
@@ -130,7 +151,6 @@ pub fn run_batch_with_weights(
     batch: &[Instance],
     progress: &mut dyn FnMut(u64),
 ) -> Result<Vec<(RunResult, Weights<f32>)>, String> {
-    let n = batch.len();
     let tasks = TaskConsts::both();
     let params: Vec<InstParams> = batch.iter().map(|i| InstParams::of(&i.spec)).collect();
     let states: Vec<InstState> = batch
@@ -138,7 +158,118 @@ pub fn run_batch_with_weights(
         .zip(&params)
         .map(|(i, p)| InstState::start(&i.spec, &tasks[p.task as usize]))
         .collect();
-    let state_bytes = (n * std::mem::size_of::<InstState>()) as u64;
+    let plan = Plan {
+        consts: bytemuck::cast_slice(&tasks),
+        params: bytemuck::cast_slice(&params),
+        states: bytemuck::cast_slice(&states),
+        state_size: std::mem::size_of::<InstState>(),
+        np: NP,
+        n_features: N_FEATURES,
+        tag_bytes: None,
+        budget: budget(batch.len()),
+    };
+    run_plan(ctx, learner, batch, &plan, progress)
+}
+
+/// Instance-steps a robot dispatch aims at: a robot step updates 50,001
+/// features, 50 times the work of a Section V step.
+pub const ROBOT_STEPS_PER_DISPATCH_TARGET: u64 = STEPS_PER_DISPATCH_TARGET / 64;
+
+/// [`run_batch_with_weights`] for robot runs, on the robot learner.
+pub fn run_robot_batch_with_weights(
+    ctx: &GpuContext,
+    learner: &Pipeline,
+    batch: &[Instance],
+    progress: &mut dyn FnMut(u64),
+) -> Result<Vec<(RunResult, Weights<f32>)>, String> {
+    let mut robots = Vec::with_capacity(batch.len());
+    for inst in batch {
+        let Task::Robot(task) = inst.spec.task else {
+            return Err(format!("instance {}: not a robot run", inst.index));
+        };
+        robots.push(RobotConsts::of(task));
+    }
+    let params: Vec<InstParams> = batch.iter().map(|i| InstParams::of(&i.spec)).collect();
+    let states: Vec<RobotState> = batch
+        .iter()
+        .zip(&robots)
+        .map(|(i, r)| RobotState::start(&i.spec, r))
+        .collect();
+    let iterations = robots
+        .iter()
+        .map(robot_layout::iterations_per_step)
+        .max()
+        .unwrap_or(1);
+    let per = ROBOT_STEPS_PER_DISPATCH_TARGET / batch.len().max(1) as u64;
+    let most = u64::from(robot_steps_per_dispatch(iterations));
+    let plan = Plan {
+        consts: bytemuck::cast_slice(&robots),
+        params: bytemuck::cast_slice(&params),
+        states: bytemuck::cast_slice(&states),
+        state_size: std::mem::size_of::<RobotState>(),
+        np: robot_layout::NP,
+        n_features: robot_layout::N_FEATURES,
+        tag_bytes: Some(robot_layout::TAG_BYTES),
+        budget: per.clamp(1, most) as u32,
+    };
+    run_plan(ctx, learner, batch, &plan, progress)
+}
+
+/// What differs between the two learners' batches.
+struct Plan<'a> {
+    /// Binding 1: the task constants (one per task, or one robot per instance).
+    consts: &'a [u8],
+    /// Binding 2: one `InstParams` per instance.
+    params: &'a [u8],
+    /// Binding 3: the states before the first step.
+    states: &'a [u8],
+    /// Bytes of one state; the first eleven words are [`StateHead`].
+    state_size: usize,
+    /// Padded vector length, floats.
+    np: usize,
+    /// Features.
+    n_features: usize,
+    /// Binding 7 (the robot's tags): bytes per instance.
+    tag_bytes: Option<u64>,
+    /// Steps per instance per dispatch.
+    budget: u32,
+}
+
+/// The words every learner's state starts with (kernel.wgsl `InstState`,
+/// robot_kernel.wgsl `RobotState`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+struct StateHead {
+    t: u32,
+    episodes: u32,
+    episode_steps: u32,
+    episode_reward: f32,
+    bin_count: u32,
+    bin_reward: f32,
+    counter: u32,
+    status: u32,
+    diverged_step: u32,
+    diverged_cause: u32,
+    r_bar: f32,
+}
+
+fn heads(bytes: &[u8], state_size: usize) -> Vec<StateHead> {
+    bytes
+        .chunks_exact(state_size)
+        .map(|s| bytemuck::pod_read_unaligned(&s[..std::mem::size_of::<StateHead>()]))
+        .collect()
+}
+
+fn run_plan(
+    ctx: &GpuContext,
+    learner: &Pipeline,
+    batch: &[Instance],
+    plan: &Plan,
+    progress: &mut dyn FnMut(u64),
+) -> Result<Vec<(RunResult, Weights<f32>)>, String> {
+    let n = batch.len();
+    let state_bytes = (n * plan.state_size) as u64;
+    let vec_bytes = (n * NVEC * plan.np * 4) as u64;
     let record_bytes = n as u64 * RECORD_CAP as u64 * RECORD_BYTES;
     let count_bytes = 4 * n as u64;
     let copy = wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
@@ -148,7 +279,7 @@ pub fn run_batch_with_weights(
         .create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("acrl dparams (binding 0)"),
             contents: bytemuck::bytes_of(&DispatchParams {
-                budget: budget(n),
+                budget: plan.budget,
                 record_cap: RECORD_CAP,
                 pad: [0; 2],
             }),
@@ -156,22 +287,17 @@ pub fn run_batch_with_weights(
         });
     let tasks_buf = storage(
         ctx,
-        "acrl tasks (binding 1)",
-        bytemuck::cast_slice(&tasks),
+        "acrl task constants (binding 1)",
+        plan.consts,
         wgpu::BufferUsages::empty(),
     );
     let params_buf = storage(
         ctx,
         "acrl params (binding 2)",
-        bytemuck::cast_slice(&params),
+        plan.params,
         wgpu::BufferUsages::empty(),
     );
-    let states_buf = storage(
-        ctx,
-        "acrl states (binding 3)",
-        bytemuck::cast_slice(&states),
-        copy,
-    );
+    let states_buf = storage(ctx, "acrl states (binding 3)", plan.states, copy);
     // Zero-initialised by wgpu: every weight and trace starts at +0.
     let make = |label: &str, size: u64| {
         ctx.device.create_buffer(&wgpu::BufferDescriptor {
@@ -181,25 +307,34 @@ pub fn run_batch_with_weights(
             mapped_at_creation: false,
         })
     };
-    let vecs_buf = make("acrl vecs (binding 4)", n as u64 * VEC_BYTES);
+    let vecs_buf = make("acrl vecs (binding 4)", vec_bytes);
     let records_buf = make("acrl records (binding 5)", record_bytes);
     let counts_buf = make("acrl record_counts (binding 6)", count_bytes);
+    let tags_buf = plan
+        .tag_bytes
+        .map(|b| make("acrl tags (binding 7)", n as u64 * b));
+    let mut buffers = vec![
+        &dparams,
+        &tasks_buf,
+        &params_buf,
+        &states_buf,
+        &vecs_buf,
+        &records_buf,
+        &counts_buf,
+    ];
+    buffers.extend(tags_buf.as_ref());
+    let entries: Vec<wgpu::BindGroupEntry> = buffers
+        .iter()
+        .enumerate()
+        .map(|(binding, b)| wgpu::BindGroupEntry {
+            binding: binding as u32,
+            resource: b.as_entire_binding(),
+        })
+        .collect();
     let bind_group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("acrl learner bind group"),
         layout: &learner.layout,
-        entries: &[
-            (0, &dparams),
-            (1, &tasks_buf),
-            (2, &params_buf),
-            (3, &states_buf),
-            (4, &vecs_buf),
-            (5, &records_buf),
-            (6, &counts_buf),
-        ]
-        .map(|(binding, b)| wgpu::BindGroupEntry {
-            binding,
-            resource: b.as_entire_binding(),
-        }),
+        entries: &entries,
     });
     let states_back = readback(ctx, "acrl states readback", state_bytes);
     let records_back = readback(ctx, "acrl records readback", record_bytes);
@@ -216,7 +351,7 @@ pub fn run_batch_with_weights(
         })
         .collect();
     let mut steps_seen = vec![0u32; n];
-    let mut last = states;
+    let mut last = heads(plan.states, plan.state_size);
     while last.iter().any(|s| s.status == STATUS_RUNNING) {
         let mut enc = ctx
             .device
@@ -240,7 +375,7 @@ pub fn run_batch_with_weights(
         let (states, counts, records) =
             read(ctx, &[&states_back, &counts_back, &records_back], |b| {
                 (
-                    bytemuck::cast_slice::<u8, InstState>(b[0]).to_vec(),
+                    heads(b[0], plan.state_size),
                     bytemuck::cast_slice::<u8, u32>(b[1]).to_vec(),
                     bytemuck::cast_slice::<u8, [u32; 4]>(b[2]).to_vec(),
                 )
@@ -278,7 +413,6 @@ pub fn run_batch_with_weights(
     }
 
     // The final weights.
-    let vec_bytes = n as u64 * VEC_BYTES;
     let vecs_back = readback(ctx, "acrl vecs readback", vec_bytes);
     let mut enc = ctx
         .device
@@ -292,7 +426,7 @@ pub fn run_batch_with_weights(
     })?;
     let mut out_all = Vec::with_capacity(n);
     for (i, (mut out, s)) in results.into_iter().zip(&last).enumerate() {
-        let v = |q: usize| vecs[(i * NVEC + q) * NP..][..N_FEATURES].to_vec();
+        let v = |q: usize| vecs[(i * NVEC + q) * plan.np..][..plan.n_features].to_vec();
         let w = Weights {
             v: v(0),
             u_mu: v(1),

@@ -18,6 +18,9 @@ pub const LIBRARY_WGSL: [&str; 6] = [
 /// The learner's entry point.
 pub const KERNEL_WGSL: &str = include_str!("kernel.wgsl");
 
+/// The robot learner's entry point.
+pub const ROBOT_KERNEL_WGSL: &str = include_str!("robot_kernel.wgsl");
+
 /// The library followed by `entry_source`: one WGSL module.
 pub fn with_library(entry_source: &str) -> String {
     let mut s = LIBRARY_WGSL.join("\n");
@@ -77,6 +80,32 @@ const BINDINGS: [(&str, wgpu::BufferBindingType); 7] = [
     // 6: record_counts, one per instance.
     (
         "record_counts",
+        wgpu::BufferBindingType::Storage { read_only: false },
+    ),
+];
+
+/// The most steps one robot dispatch may run when a step takes
+/// `iterations_per_step` loop iterations ([`super::robot_layout::iterations_per_step`]).
+pub const fn robot_steps_per_dispatch(iterations_per_step: u32) -> u32 {
+    let n = (LOOP_LIMIT - LOOP_MARGIN) / iterations_per_step;
+    if n == 0 { 1 } else { n }
+}
+
+/// The robot learner's binding types: the learner's, binding 1 holding one
+/// robot per instance, and binding 7 the tags of the active features.
+const ROBOT_BINDINGS: [(&str, wgpu::BufferBindingType); 8] = [
+    BINDINGS[0],
+    (
+        "robots",
+        wgpu::BufferBindingType::Storage { read_only: true },
+    ),
+    BINDINGS[2],
+    BINDINGS[3],
+    BINDINGS[4],
+    BINDINGS[5],
+    BINDINGS[6],
+    (
+        "tags",
         wgpu::BufferBindingType::Storage { read_only: false },
     ),
 ];
@@ -158,6 +187,18 @@ pub fn learner(ctx: &GpuContext) -> Result<Pipeline, ShaderError> {
     )
 }
 
+/// The robot learner pipeline.
+pub fn robot_learner(ctx: &GpuContext) -> Result<Pipeline, ShaderError> {
+    let types = ROBOT_BINDINGS.map(|(_, t)| t);
+    build_pipeline(
+        ctx,
+        "acrl robot learner kernel",
+        &with_library(ROBOT_KERNEL_WGSL),
+        super::robot_layout::WG,
+        &types,
+    )
+}
+
 /// The names of the learner's bindings, binding i at index i.
 pub fn binding_names() -> [&'static str; 7] {
     BINDINGS.map(|(n, _)| n)
@@ -170,6 +211,12 @@ mod tests {
     #[test]
     fn the_learner_compiles_to_spirv() {
         super::super::spirv::wgsl_to_spirv("learner", &with_library(KERNEL_WGSL), "main").unwrap();
+    }
+
+    #[test]
+    fn the_robot_learner_compiles_to_spirv() {
+        super::super::spirv::wgsl_to_spirv("robot", &with_library(ROBOT_KERNEL_WGSL), "main")
+            .unwrap();
     }
 
     #[test]

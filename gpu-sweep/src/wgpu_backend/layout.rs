@@ -52,6 +52,18 @@ pub struct Partition {
     pub margin: f32,
 }
 
+impl From<[f32; 4]> for Partition {
+    /// From [`acrl_reference::TileCoder::partition`]'s `[min, max, width, margin]`.
+    fn from([min, max, width, margin]: [f32; 4]) -> Self {
+        Self {
+            min,
+            max,
+            width,
+            margin,
+        }
+    }
+}
+
 /// Binding 1 (storage, read): `TaskConsts`, one per task.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
@@ -69,36 +81,20 @@ pub struct TaskConsts {
 }
 
 impl TaskConsts {
-    /// The constants of `task`: `TileCoder::paper_2d`'s partitions, computed
-    /// with tiles.rs's arithmetic (`Partition::new`), and the start state.
+    /// The constants of `task`: `TileCoder::paper_2d`'s partitions and the
+    /// start state.
     pub fn of(task: Task) -> Self {
-        let env = task.environment::<f32>();
-        let ranges = env.observation_ranges();
-        let (resolution, n_tilings) = (10u32, 10u32);
+        let tiles = task.tile_coder::<f32>();
         let mut parts = [Partition::zeroed(); 20];
-        for k in 0..n_tilings {
-            for (d, &(lo, hi)) in ranges.iter().take(2).enumerate() {
-                let r = f32::from_u32(resolution);
-                let n = f32::from_u32(n_tilings);
-                let offset = (hi - lo) / f32::from_u32(resolution * n_tilings - n_tilings + 1);
-                let shift = f32::from_u32(k) * offset;
-                let span = (offset * n) * r;
-                let min = lo - shift;
-                let max = min + span;
-                let width = (max - min) / r;
-                let margin = width * f32::from_f64(0.0001);
-                parts[(2 * k) as usize + d] = Partition {
-                    min,
-                    max,
-                    width,
-                    margin,
-                };
+        for k in 0..10 {
+            for d in 0..2 {
+                parts[2 * k + d] = Partition::from(tiles.partition(0, k, d));
             }
         }
         let mut env = task.environment::<f32>();
         env.reset();
         let obs = env.observation().to_vec();
-        let x = task.tile_coder::<f32>().active(&obs);
+        let x = tiles.active(&obs);
         let mut start_x = [0u32; N_ACTIVE];
         start_x.copy_from_slice(&x);
         Self {
@@ -129,7 +125,7 @@ pub const FLAG_LENGTH_EPISODES: u32 = 8;
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct InstParams {
-    /// 0 mountain car, 1 pendulum.
+    /// 0 mountain car, 1 pendulum, 2 the robot (robot_kernel.wgsl).
     pub task: u32,
     /// `FLAG_*` bits.
     pub flags: u32,
@@ -268,7 +264,7 @@ impl InstParams {
             task: match spec.task {
                 Task::MountainCar => 0,
                 Task::Pendulum => 1,
-                Task::Robot(_) => unreachable!("the robot has its own kernel"),
+                Task::Robot(_) => 2,
             },
             flags,
             scaling: match a.sigma_scaling {

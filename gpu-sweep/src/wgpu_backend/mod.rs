@@ -5,8 +5,10 @@
 //! - [`spirv`]: WGSL → SPIR-V with `NoContraction` on every float
 //!   instruction, loaded through passthrough (the project's only `unsafe`);
 //! - [`layout`]: the buffers and their Rust mirrors; batch sizes;
-//! - [`kernel`]: the learner (kernel.wgsl on real.wgsl, detmath.wgsl,
-//!   rng.wgsl, tiles.wgsl, envs.wgsl) and its loop budget;
+//! - [`robot_layout`]: the robot learner's;
+//! - [`kernel`]: the learners (kernel.wgsl for the Section V tasks,
+//!   robot_kernel.wgsl for the robot, on real.wgsl, detmath.wgsl, rng.wgsl,
+//!   tiles.wgsl, envs.wgsl, agent.wgsl) and their loop budgets;
 //! - [`batch`]: one batch, from buffers to [`RunResult`]s;
 //! - [`probe`]: single library functions on the device, for tests and the
 //!   self-check that decides the [`Guarantee`];
@@ -24,17 +26,20 @@ pub mod devices;
 pub mod kernel;
 pub mod layout;
 pub mod probe;
+pub mod robot_layout;
 pub mod spirv;
 
 pub use context::{AdapterChoice, GpuContext};
 
 use crate::backend::{Backend, BackendError, Guarantee, Instance};
-use crate::experiment::RunResult;
+use crate::experiment::{RunResult, Task};
 
 /// The wgpu backend on one device.
 pub struct WgpuBackend {
     ctx: GpuContext,
     learner: kernel::Pipeline,
+    /// The robot learner, compiled on the first robot batch.
+    robot_learner: std::cell::OnceCell<kernel::Pipeline>,
     guarantee: Guarantee,
     max_batch: usize,
 }
@@ -61,9 +66,81 @@ impl WgpuBackend {
         Ok(Self {
             ctx,
             learner,
+            robot_learner: std::cell::OnceCell::new(),
             guarantee,
             max_batch,
         })
+    }
+
+    fn robot_learner(&self) -> Result<&kernel::Pipeline, BackendError> {
+        if let Some(p) = self.robot_learner.get() {
+            return Ok(p);
+        }
+        let p = kernel::robot_learner(&self.ctx).map_err(failed)?;
+        Ok(self.robot_learner.get_or_init(|| p))
+    }
+
+    /// Runs `batch` (supported instances of one kind: all robot runs or
+    /// none) in chunks of the most a batch holds, calling `done` per result.
+    fn run_kind(
+        &self,
+        batch: &[Instance],
+        done: &mut dyn FnMut(Instance, RunResult, acrl_reference::agent::Weights<f32>),
+        progress: &mut dyn FnMut(u64),
+    ) -> Result<(), BackendError> {
+        let Some(first) = batch.first() else {
+            return Ok(());
+        };
+        let robot = matches!(first.spec.task, Task::Robot(_));
+        let limit = if robot {
+            self.max_batch.min(batch::max_robot_batch(&self.ctx.limits))
+        } else {
+            self.max_batch
+        };
+        for chunk in batch.chunks(limit) {
+            let results = if robot {
+                batch::run_robot_batch_with_weights(
+                    &self.ctx,
+                    self.robot_learner()?,
+                    chunk,
+                    progress,
+                )
+            } else {
+                batch::run_batch_with_weights(&self.ctx, &self.learner, chunk, progress)
+            }
+            .map_err(failed)?;
+            for (inst, (result, weights)) in chunk.iter().zip(results) {
+                done(*inst, result, weights);
+            }
+        }
+        Ok(())
+    }
+
+    /// Runs `batch` (robot runs and others, in any order), calling `done`
+    /// per result.
+    fn run_all(
+        &self,
+        batch: &[Instance],
+        done: &mut dyn FnMut(Instance, RunResult, acrl_reference::agent::Weights<f32>),
+        progress: &mut dyn FnMut(u64),
+    ) -> Result<(), BackendError> {
+        for inst in batch {
+            let reason = match inst.spec.task {
+                Task::Robot(_) => robot_layout::unsupported(&inst.spec),
+                _ => layout::unsupported(&inst.spec),
+            };
+            if let Some(reason) = reason {
+                return Err(BackendError::Instance {
+                    index: inst.index,
+                    reason,
+                });
+            }
+        }
+        let (robot, other): (Vec<Instance>, Vec<Instance>) = batch
+            .iter()
+            .partition(|i| matches!(i.spec.task, Task::Robot(_)));
+        self.run_kind(&other, done, progress)?;
+        self.run_kind(&robot, done, progress)
     }
 
     /// The device.
@@ -77,7 +154,19 @@ impl WgpuBackend {
         &self,
         batch: &[Instance],
     ) -> Result<Vec<(RunResult, acrl_reference::agent::Weights<f32>)>, BackendError> {
-        batch::run_batch_with_weights(&self.ctx, &self.learner, batch, &mut |_| {}).map_err(failed)
+        let mut out: Vec<Option<(RunResult, acrl_reference::agent::Weights<f32>)>> =
+            (0..batch.len()).map(|_| None).collect();
+        let position: std::collections::HashMap<u64, usize> = batch
+            .iter()
+            .enumerate()
+            .map(|(k, i)| (i.index, k))
+            .collect();
+        self.run_all(
+            batch,
+            &mut |inst, r, w| out[position[&inst.index]] = Some((r, w)),
+            &mut |_| {},
+        )?;
+        Ok(out.into_iter().flatten().collect())
     }
 
     /// The most instances one batch holds on this device.
@@ -119,22 +208,7 @@ impl Backend for WgpuBackend {
         done: &mut dyn FnMut(Instance, RunResult),
         progress: &mut dyn FnMut(u64),
     ) -> Result<(), BackendError> {
-        for inst in batch {
-            if let Some(reason) = layout::unsupported(&inst.spec) {
-                return Err(BackendError::Instance {
-                    index: inst.index,
-                    reason,
-                });
-            }
-        }
-        for chunk in batch.chunks(self.max_batch) {
-            let results =
-                batch::run_batch(&self.ctx, &self.learner, chunk, progress).map_err(failed)?;
-            for (inst, result) in chunk.iter().zip(results) {
-                done(*inst, result);
-            }
-        }
-        Ok(())
+        self.run_all(batch, &mut |inst, r, _| done(inst, r), progress)
     }
 }
 
