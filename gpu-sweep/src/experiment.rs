@@ -19,7 +19,7 @@
 use acrl_envs::robot::{self, Contact, Robot, RobotConfig};
 use acrl_envs::{Environment, MountainCar, Pendulum, StepContext, StepOutcome};
 use acrl_reference::agent::{
-    Agent, AgentConfig, ConfigError, DivergenceCause, Learner, Transition,
+    Agent, AgentConfig, ConfigError, DivergenceCause, Learner, StepReport, Transition,
 };
 use acrl_reference::algorithm::Setting;
 use acrl_reference::fast::FastAgent;
@@ -267,8 +267,9 @@ pub struct StepDone<R> {
     pub action: R,
     /// The environment's reward and how the episode goes on.
     pub outcome: StepOutcome<R>,
-    /// Set when the agent refused the update (the run stops here).
-    pub diverged: Option<DivergenceCause>,
+    /// The agent's report: v, v′, μ, σ, δ, r̄, and `diverged`, set when it
+    /// refused the update (the run stops there).
+    pub report: StepReport<R>,
 }
 
 /// One step of the loop, the same for every task and backend: the policy at
@@ -308,7 +309,7 @@ pub fn learning_step<R: Real, E: Environment<R> + ?Sized>(
         policy,
         action,
         outcome,
-        diverged: report.diverged,
+        report,
     }
 }
 
@@ -403,7 +404,7 @@ fn run_loop<R: Real, E: Environment<R> + ?Sized>(
             spec.run,
             t,
         );
-        if let Some(cause) = step.diverged {
+        if let Some(cause) = step.report.diverged {
             out.diverged = Some(Divergence { step: t, cause });
             break;
         }

@@ -6,12 +6,12 @@
 use std::io::Write;
 
 use acrl_envs::{Environment, MountainCar, Pendulum, StepContext, TimeLimit};
-use acrl_reference::agent::{Agent, AgentConfig, Transition};
+use acrl_reference::agent::{Agent, AgentConfig};
 use acrl_reference::rng::{DrawKey, Stream, gaussian};
 use acrl_reference::{Real, TileCoder};
 
 use super::writer::Line;
-use crate::experiment::Task;
+use crate::experiment::{Task, learning_step};
 
 /// The producer string of every golden vector.
 pub const PRODUCER: &str = "acrl-reference (acrl vectors)";
@@ -144,32 +144,18 @@ pub fn agent_trace<R: Real>(run: &AgentRun<R>, out: &mut dyn Write) -> Result<()
     let mut x = tiles.active(env.observation());
     let mut x_next = Vec::with_capacity(x.len());
     for t in 0..run.steps {
-        let pi = agent.policy(&x);
-        let key = DrawKey {
-            seed: run.seed,
-            run: run.run,
-            step: t as u32,
-            stream: Stream::Action as u32,
-        };
-        let a = pi.sample(gaussian::<R>(key));
         let reset = matches!(run.env, RunEnv::Pendulum { reset_period } if t % reset_period == 0);
-        let o = env.step(
-            a,
-            StepContext {
-                seed: run.seed,
-                run: run.run,
-                step: t as u32,
-            },
+        let step = learning_step(
+            &mut agent,
+            &mut *env,
+            &tiles,
+            &x,
+            &mut x_next,
+            run.seed,
+            run.run,
+            t,
         );
-        if !o.terminal {
-            tiles.active_into(env.observation(), &mut x_next);
-        }
-        let report = agent.update(&Transition {
-            x: &x,
-            a,
-            r: o.reward,
-            x_next: (!o.terminal).then_some(x_next.as_slice()),
-        });
+        let (a, o, report) = (step.action, step.outcome, step.report);
         if let Some(cause) = report.diverged {
             return Err(format!("the run diverged at step {t} ({})", cause.name()));
         }

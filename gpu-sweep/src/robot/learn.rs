@@ -214,7 +214,7 @@ fn run_learner<R: Real>(
                 spec.run,
                 t,
             );
-            if step.diverged.is_some() {
+            if step.report.diverged.is_some() {
                 out.diverged_at = Some(t);
                 break 'episodes;
             }

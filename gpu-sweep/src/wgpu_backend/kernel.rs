@@ -15,11 +15,22 @@ pub const LIBRARY_WGSL: [&str; 6] = [
     include_str!("agent.wgsl"),
 ];
 
+/// What the robot learner shares with kernel.wgsl's loop (learner.wgsl).
+/// kernel.wgsl keeps its own copy: built on learner.wgsl it ran 17% slower
+/// on lavapipe (sweep_throughput: 250k against 205k instance-steps/s, four
+/// alternating runs each), for the same bits.
+pub const LEARNER_WGSL: &str = include_str!("learner.wgsl");
+
 /// The learner's entry point.
 pub const KERNEL_WGSL: &str = include_str!("kernel.wgsl");
 
 /// The robot learner's entry point.
 pub const ROBOT_KERNEL_WGSL: &str = include_str!("robot_kernel.wgsl");
+
+/// The library and learner.wgsl followed by `entry_source`: a learner's module.
+pub fn learner_module(entry_source: &str) -> String {
+    with_library(&format!("{LEARNER_WGSL}\n{entry_source}"))
+}
 
 /// The library followed by `entry_source`: one WGSL module.
 pub fn with_library(entry_source: &str) -> String {
@@ -193,7 +204,7 @@ pub fn robot_learner(ctx: &GpuContext) -> Result<Pipeline, ShaderError> {
     build_pipeline(
         ctx,
         "acrl robot learner kernel",
-        &with_library(ROBOT_KERNEL_WGSL),
+        &learner_module(ROBOT_KERNEL_WGSL),
         super::robot_layout::WG,
         &types,
     )
@@ -215,7 +226,7 @@ mod tests {
 
     #[test]
     fn the_robot_learner_compiles_to_spirv() {
-        super::super::spirv::wgsl_to_spirv("robot", &with_library(ROBOT_KERNEL_WGSL), "main")
+        super::super::spirv::wgsl_to_spirv("robot", &learner_module(ROBOT_KERNEL_WGSL), "main")
             .unwrap();
     }
 

@@ -23,9 +23,11 @@
 // Loop budget (llvmpipe stops a loop after 65,535 iterations per invocation,
 // summed over the shader's loops): per step invocation 0 runs the step loop
 // (1), the dot products over the 51 active features (51), the tiles (5 + 50),
-// v(s′) (51), the fine steps (substeps) and its share of the dense loop
-// (⌈12,501/64⌉ = 196): robot_kernel.rs `robot_steps_per_dispatch` allows
-// ITERATIONS_PER_STEP = 384 + substeps.
+// v(s′) (51), the copy of the next state's features (51), the fine steps
+// (substeps) and its share of the dense loop (⌈12,501/64⌉ = 196): 405 +
+// substeps; robot_layout.rs `iterations_per_step` counts 448 + substeps.
+// (gpu-sweep/tests/wgpu_robot.rs runs at that budget; 2,000 steps per
+// dispatch, over the limit, fails it.)
 
 const WG: u32 = 64u;
 const NQR: u32 = 12501u;
@@ -86,20 +88,9 @@ struct RobotConsts {
     _pad: array<u32, 2>,
 }
 
-// Per instance, carried across dispatches. The first eleven words are
-// kernel.wgsl's InstState's (the host reads both through one view).
+// Per instance, carried across dispatches: the loop's state and the robot's.
 struct RobotState {
-    t: u32,
-    episodes: u32,
-    episode_steps: u32,
-    episode_reward: f32,
-    bin_count: u32,
-    bin_reward: f32,
-    _counter: u32,
-    status: u32,
-    diverged_step: u32,
-    diverged_cause: u32,
-    r_bar: f32,
+    lp: LoopState,
     contact: u32,
     current: f32,
     speed: f32,
@@ -109,30 +100,15 @@ struct RobotState {
     _pad: array<u32, 3>,
 }
 
-@group(0) @binding(0) var<uniform> dparams: DispatchParams;
+// Bindings 0, 5 and 6 (the dispatch, the records): learner.wgsl.
 @group(0) @binding(1) var<storage, read> robots: array<RobotConsts>;
 @group(0) @binding(2) var<storage, read> params: array<InstParams>;
 @group(0) @binding(3) var<storage, read_write> states: array<RobotState>;
 // vecs[(instance·NVEC + vector)·NQR + j / 4][j % 4].
 @group(0) @binding(4) var<storage, read_write> vecs: array<vec4<f32>>;
-@group(0) @binding(5) var<storage, read_write> records: array<vec4<u32>>;
-@group(0) @binding(6) var<storage, read_write> record_counts: array<u32>;
 // tags[instance·NQR + j / 4][j % 4] == stamp: feature j is active in s.
 @group(0) @binding(7) var<storage, read_write> tags: array<vec4<u32>>;
 
-struct StepScalars {
-    go: u32,
-    live: u32,
-    clear: u32,
-    stamp: u32,
-    critic_step: f32,
-    actor_step: f32,
-    fisher_step: f32,
-    td_step: f32,
-    psi_mean: f32,
-    psi_sigma: f32,
-}
-var<workgroup> sh: StepScalars;
 // The active features of s and of the state after it (workgroup memory:
 // indexed by a loop counter, which llvmpipe lowers to a real load here).
 var<workgroup> x_cur: array<u32, 51>;
@@ -140,14 +116,7 @@ var<workgroup> x_new: array<u32, 51>;
 
 var<private> st: RobotState;
 var<private> rc: RobotConsts;
-var<private> record_cap: u32;
-var<private> rec_count: u32;
 
-fn record(b: u32, kind: u32, value: f32, steps: u32, terminal: bool) {
-    records[b * record_cap + rec_count] =
-        vec4<u32>(kind, bitcast<u32>(value), steps, select(0u, 1u, terminal));
-    rec_count = rec_count + 1u;
-}
 
 // Stepper::step: implicit current, semi-implicit speed, Coulomb impulse.
 fn fine_step(m: Stepper, v: f32) {
@@ -188,7 +157,7 @@ fn robot_step(p: InstParams, a: f32) -> RobotStep {
     let edges = floor(st.phase);
     st.phase = st.phase - edges;
     let speed = edges * rc.speed_per_edge;
-    let z = gaussian(p.seed, p.run, st.t, 1u);
+    let z = gaussian(p.seed, p.run, lp.t, 1u);
     let noisy = clamp_to(st.current + (z * rc.current_noise), -rc.current_range, rc.current_range);
     let current = floor((noisy / rc.current_step) + rc.half_step) * rc.current_step;
     // obs.copy_within(0..12, 3), newest first.
@@ -207,7 +176,7 @@ fn robot_step(p: InstParams, a: f32) -> RobotStep {
     st.obs[0] = speed;
     st.obs[1] = current;
     st.obs[2] = command;
-    let steps = st.episode_steps + 1u;
+    let steps = lp.episode_steps + 1u;
     let reached = abs(speed) >= rc.target_speed;
     let below = select(1.0, 0.0, reached);
     let reward = -(below + (rc.half_step * (current * current)));
@@ -237,26 +206,10 @@ fn weight(a: u32, vector: u32, j: u32) -> f32 {
 
 // The scalar part of one step, by invocation 0.
 fn scalar_step(b: u32, p: InstParams) {
-    sh.go = 0u;
-    if (st.status != STATUS_RUNNING) {
-        sh.live = 0u;
+    if (!begin_step(p)) {
         return;
     }
-    var done = st.t >= p.length;
-    if ((p.flags & FLAG_LENGTH_EPISODES) != 0u) {
-        done = st.episodes >= p.length;
-    }
-    if (done) {
-        st.status = STATUS_FINISHED;
-        sh.live = 0u;
-        return;
-    }
-    if (rec_count + 2u > record_cap) {
-        sh.live = 0u;
-        return;
-    }
-    let stamp = st.t + 1u;
-    sh.stamp = stamp;
+    let stamp = sh.stamp;
     let a0 = b * NVEC * NQR;
     let tb = b * NQR;
 
@@ -277,7 +230,7 @@ fn scalar_step(b: u32, p: InstParams) {
     }
 
     let pi = policy_at(p, d_um, d_us);
-    let z = gaussian(p.seed, p.run, st.t, 0u);
+    let z = gaussian(p.seed, p.run, lp.t, 0u);
     let a = (z * pi.sigma) + pi.mu;
 
     let e = robot_step(p, a);
@@ -289,45 +242,20 @@ fn scalar_step(b: u32, p: InstParams) {
         }
     }
 
-    let pr = prologue(p, e.reward, st.r_bar, v_next, d_v, d_us, d_wm, d_ws, pi, a);
+    let pr = prologue(p, e.reward, lp.r_bar, v_next, d_v, d_us, d_wm, d_ws, pi, a);
     if (pr.cause != 0u) {
-        st.status = STATUS_DIVERGED;
-        st.diverged_step = st.t;
-        st.diverged_cause = pr.cause;
-        sh.live = 0u;
+        diverge(pr.cause);
         return;
     }
 
-    st.r_bar = st.r_bar + (p.alpha_r * pr.delta);
-    sh.critic_step = p.alpha_v * pr.delta;
-    sh.actor_step = p.alpha_u * pr.delta;
-    sh.fisher_step = p.alpha_w * pr.psi_w;
-    sh.td_step = p.alpha_w * pr.delta;
-    sh.psi_mean = pr.psi_mean;
-    sh.psi_sigma = pr.psi_sigma;
-
-    // The loop's bookkeeping (experiment.rs run_loop).
-    st.t = st.t + 1u;
-    st.episode_reward = st.episode_reward + e.reward;
-    st.episode_steps = st.episode_steps + 1u;
-    st.bin_reward = st.bin_reward + e.reward;
-    st.bin_count = st.bin_count + 1u;
-    if (st.bin_count == p.bin_steps) {
-        record(b, REC_BIN, st.bin_reward / p.bin_f, 0u, false);
-        st.bin_reward = 0.0;
-        st.bin_count = 0u;
-    }
+    // The update's scalars and the loop's bookkeeping (learner.wgsl); at an
+    // episode's end the switch to the ground, then Robot::reset.
+    let ended = end_step(b, p, pr, e.reward, e.terminal, e.truncated);
     var clear = 0u;
-    var next_is_start = false;
-    if (e.terminal || e.truncated) {
-        record(b, REC_EPISODE, st.episode_reward, st.episode_steps, e.terminal);
-        st.episode_reward = 0.0;
-        st.episode_steps = 0u;
-        st.episodes = st.episodes + 1u;
-        if (st.episodes == rc.ground_after) {
+    if (ended) {
+        if (lp.episodes == rc.ground_after) {
             st.contact = CONTACT_GROUND;
         }
-        // Robot::reset.
         st.current = 0.0;
         st.speed = 0.0;
         st.phase = 0.0;
@@ -335,10 +263,9 @@ fn scalar_step(b: u32, p: InstParams) {
         if ((p.flags & FLAG_STARTING_STATE) != 0u) {
             clear = 1u;
         }
-        next_is_start = true;
     }
     for (var k = 0u; k < N_ACTIVE_R; k = k + 1u) {
-        x_cur[k] = select(x_new[k], rc.start_x[k], next_is_start);
+        x_cur[k] = select(x_new[k], rc.start_x[k], ended);
     }
     sh.clear = clear;
     sh.go = 1u;
@@ -371,8 +298,9 @@ fn main(
     let b = wid.x;
     if (lid == 0u) {
         st = states[b];
+        lp = st.lp;
         rec_count = record_counts[b];
-        sh.live = select(0u, 1u, st.status == STATUS_RUNNING && rec_count + 2u <= dparams.record_cap);
+        sh.live = select(0u, 1u, may_run());
     }
     if (workgroupUniformLoad(&sh.live) == 0u) {
         return;
@@ -425,6 +353,7 @@ fn main(
         }
     }
     if (lid == 0u) {
+        st.lp = lp;
         st.x = x_cur;
         states[b] = st;
         record_counts[b] = rec_count;

@@ -166,7 +166,7 @@ impl RobotConsts {
 }
 
 /// Binding 3 (storage, read_write): `RobotState`, one per instance; its
-/// first eleven words are [`super::layout::InstState`]'s.
+/// first eleven words are learner.wgsl's `LoopState`, as [`super::layout::InstState`]'s.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct RobotState {
@@ -254,9 +254,9 @@ pub fn unsupported(spec: &RunSpec<f32>) -> Option<String> {
 }
 
 /// Loop iterations per step of invocation 0 (robot_kernel.wgsl's header):
-/// 384 + the fine steps of a cycle.
+/// 405 + the fine steps of a cycle, counted as 448 + the fine steps.
 pub fn iterations_per_step(consts: &RobotConsts) -> u32 {
-    384 + consts.substeps
+    448 + consts.substeps
 }
 
 #[cfg(test)]
@@ -271,8 +271,9 @@ mod tests {
         assert!(src.contains("const NQR: u32 = 12501u;"));
         assert!(src.contains("const WG: u32 = 64u;"));
         assert!(src.contains("@workgroup_size(64, 1, 1)"));
-        assert!(src.contains("ITERATIONS_PER_STEP = 384 + substeps"));
-        // 196 dense iterations + 1 + 51 + 55 + 51 = 354 ≤ 384.
-        assert!(NQR.div_ceil(WG as usize) + 1 + 51 + 55 + 51 <= 384);
+        assert!(src.contains("counts 448 + substeps"));
+        // 196 dense iterations + the step loop + dots, tiles, v(s′), copy.
+        assert!(NQR.div_ceil(WG as usize) + 1 + 51 + 55 + 51 + 51 <= 448);
+        assert_eq!(src.matches("for (").count(), 8, "a new loop needs counting");
     }
 }
