@@ -191,7 +191,10 @@ fn a_robot_sweep_writes_its_results() {
     let path = write_spec(
         dir.path(),
         "robot.toml",
-        &robot_spec("[robot]\ncycle_ms = 250\n"),
+        &robot_spec(
+            "[robot]\ncycle_ms = 250\n\n[options]\ngamma = 0.99\nsigma_scaling = \"mean\"\n\
+             sigma0 = 40\nsigma_min = 1\ntrace_threshold = 1e-8\n",
+        ),
     );
     let out_dir = dir.path().join("out");
     let out = acrl(&sweep_args(
@@ -203,6 +206,13 @@ fn a_robot_sweep_writes_its_results() {
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
+    );
+    // The robot's best configuration is chosen by return (the reward
+    // charges the current), not by steps as mountain car's.
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("best AC-S: config 0") && stdout.contains("mean return per episode -"),
+        "{stdout}"
     );
     let instances = std::fs::read_to_string(out_dir.join("instances.csv")).unwrap();
     assert_eq!(instances.lines().count(), 3, "{instances}");

@@ -1,7 +1,9 @@
 //! The best configuration of each algorithm, as the bottom of the paper's
 //! Fig. 1 picks it: the largest mean over runs of the curve's mean (pendulum:
 //! reward per step) or the smallest (mountain car: steps per episode), among
-//! configurations none of whose runs diverged. Printed, not written.
+//! configurations none of whose runs diverged; on the robot, whose reward
+//! also charges the current, the largest mean return per episode. Printed,
+//! not written.
 
 use std::fmt::Write as _;
 
@@ -23,9 +25,12 @@ pub fn best_per_algorithm(
     for r in records {
         let (config, _) = config_and_run(spec, r.index);
         let a = &mut acc[config as usize];
-        let mean = r
-            .result()
-            .and_then(|res| Curve::from_result(&res, spec.bin_steps).mean());
+        let mean = r.result().and_then(|res| match spec.task {
+            Task::Robot(_) => (!res.episodes.is_empty()).then(|| {
+                res.episodes.iter().map(|e| e.total_reward).sum::<f64>() / res.episodes.len() as f64
+            }),
+            _ => Curve::from_result(&res, spec.bin_steps).mean(),
+        });
         match (mean, &r.diverged) {
             (Some(m), None) => {
                 a.0 += m;
@@ -35,8 +40,12 @@ pub fn best_per_algorithm(
         }
     }
     let better = |x: f64, y: f64| match spec.task {
-        Task::Pendulum => x > y,
-        Task::MountainCar | Task::Robot(_) => x < y,
+        Task::Pendulum | Task::Robot(_) => x > y,
+        Task::MountainCar => x < y,
+    };
+    let measure = match spec.task {
+        Task::Robot(_) => "mean return per episode",
+        _ => "mean",
     };
     let mut s = String::new();
     for &algorithm in &spec.algorithms {
@@ -53,7 +62,7 @@ pub fn best_per_algorithm(
             Some((c, mean, runs)) => {
                 let _ = writeln!(
                     s,
-                    "best {}: config {} ({}): mean {mean:.4} over {runs} runs",
+                    "best {}: config {} ({}): {measure} {mean:.4} over {runs} runs",
                     algorithm.name(),
                     c.id,
                     describe(c)

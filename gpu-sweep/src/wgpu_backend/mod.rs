@@ -37,7 +37,9 @@ use crate::experiment::{RunResult, Task};
 /// The wgpu backend on one device.
 pub struct WgpuBackend {
     ctx: GpuContext,
-    learner: kernel::Pipeline,
+    /// The Section V learner, compiled on the first batch that needs it
+    /// (a robot sweep never does).
+    learner: std::cell::OnceCell<kernel::Pipeline>,
     /// The robot learner, compiled on the first robot batch.
     robot_learner: std::cell::OnceCell<kernel::Pipeline>,
     guarantee: Guarantee,
@@ -52,32 +54,36 @@ fn failed(reason: impl std::fmt::Display) -> BackendError {
 }
 
 impl WgpuBackend {
-    /// The backend on the adapter `choice` names: compiles the kernels and
-    /// runs the self-check.
+    /// The backend on the adapter `choice` names: runs the self-check (the
+    /// learners compile on their first batch).
     pub fn new(choice: &AdapterChoice) -> Result<Self, BackendError> {
         Self::on(GpuContext::new(choice).map_err(failed)?)
     }
 
     /// The backend on an existing device.
     pub fn on(ctx: GpuContext) -> Result<Self, BackendError> {
-        let learner = kernel::learner(&ctx).map_err(failed)?;
         let guarantee = guarantee_of(&ctx).map_err(failed)?;
         let max_batch = batch::max_batch(&ctx.limits);
         Ok(Self {
             ctx,
-            learner,
+            learner: std::cell::OnceCell::new(),
             robot_learner: std::cell::OnceCell::new(),
             guarantee,
             max_batch,
         })
     }
 
-    fn robot_learner(&self) -> Result<&kernel::Pipeline, BackendError> {
-        if let Some(p) = self.robot_learner.get() {
+    /// The pipeline in `cell`, built by `build` the first time.
+    fn compiled<'a>(
+        &self,
+        cell: &'a std::cell::OnceCell<kernel::Pipeline>,
+        build: fn(&GpuContext) -> Result<kernel::Pipeline, spirv::ShaderError>,
+    ) -> Result<&'a kernel::Pipeline, BackendError> {
+        if let Some(p) = cell.get() {
             return Ok(p);
         }
-        let p = kernel::robot_learner(&self.ctx).map_err(failed)?;
-        Ok(self.robot_learner.get_or_init(|| p))
+        let p = build(&self.ctx).map_err(failed)?;
+        Ok(cell.get_or_init(|| p))
     }
 
     /// Runs `batch` (supported instances of one kind: all robot runs or
@@ -101,12 +107,17 @@ impl WgpuBackend {
             let results = if robot {
                 batch::run_robot_batch_with_weights(
                     &self.ctx,
-                    self.robot_learner()?,
+                    self.compiled(&self.robot_learner, kernel::robot_learner)?,
                     chunk,
                     progress,
                 )
             } else {
-                batch::run_batch_with_weights(&self.ctx, &self.learner, chunk, progress)
+                batch::run_batch_with_weights(
+                    &self.ctx,
+                    self.compiled(&self.learner, kernel::learner)?,
+                    chunk,
+                    progress,
+                )
             }
             .map_err(failed)?;
             for (inst, (result, weights)) in chunk.iter().zip(results) {
