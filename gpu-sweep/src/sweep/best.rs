@@ -69,9 +69,24 @@ pub fn best_per_algorithm(
                 );
             }
             None => {
+                let mine = || {
+                    configs
+                        .iter()
+                        .zip(&acc)
+                        .filter(|(c, _)| c.algorithm == algorithm)
+                };
+                let (diverged, total) = (mine().filter(|(_, a)| a.2).count(), mine().count());
+                let why = if diverged == total {
+                    format!("each of its {total} configurations has a diverged run")
+                } else {
+                    format!(
+                        "{diverged} of its {total} configurations have a diverged run, \
+                         the others are unfinished"
+                    )
+                };
                 let _ = writeln!(
                     s,
-                    "best {}: none (every configuration diverged or is unfinished)",
+                    "best {}: none ({why}; a configuration with a diverged run is not ranked)",
                     algorithm.name()
                 );
             }
