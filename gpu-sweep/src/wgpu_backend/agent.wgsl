@@ -4,6 +4,18 @@
 // ψᵀw, the divergence rule) and the dense update of four features — the
 // WGSL twins of reference/src/policy.rs and agent.rs `Agent::update`.
 
+// The eight vectors of an instance in a learner's `vecs`, in this order
+// (each kernel says how long a vector is and where an instance's start).
+const NVEC: u32 = 8u;
+const VEC_V: u32 = 0u;
+const VEC_U_MU: u32 = 1u;
+const VEC_U_SIGMA: u32 = 2u;
+const VEC_W_MU: u32 = 3u;
+const VEC_W_SIGMA: u32 = 4u;
+const VEC_E_V: u32 = 5u;
+const VEC_E_MU: u32 = 6u;
+const VEC_E_SIGMA: u32 = 7u;
+
 // InstParams.flags bits.
 const FLAG_CRITIC: u32 = 1u;
 const FLAG_NATURAL: u32 = 2u;

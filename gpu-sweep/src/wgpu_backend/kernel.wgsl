@@ -40,17 +40,7 @@
 const WG: u32 = 16u;
 // vec4 entries per vector: NQ = WG · SLOTS, SLOTS = 16 per invocation.
 const NQ: u32 = 256u;
-const NVEC: u32 = 8u;
-
-// Offsets of the eight vectors of one instance in `vecs` (units of NQ vec4s).
-const VEC_V: u32 = 0u;
-const VEC_U_MU: u32 = 1u;
-const VEC_U_SIGMA: u32 = 2u;
-const VEC_W_MU: u32 = 3u;
-const VEC_W_SIGMA: u32 = 4u;
-const VEC_E_V: u32 = 5u;
-const VEC_E_MU: u32 = 6u;
-const VEC_E_SIGMA: u32 = 7u;
+// The eight vectors of an instance (NVEC, VEC_*): agent.wgsl.
 
 // Per task: the tile coder's partitions and the start state.
 struct TaskConsts {

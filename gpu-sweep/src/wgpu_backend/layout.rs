@@ -224,6 +224,12 @@ pub fn unsupported(spec: &RunSpec<f32>) -> Option<String> {
             spec.agent.n_features
         ));
     }
+    counters_unsupported(spec)
+}
+
+/// Why `spec`'s length or bins cannot run on a kernel's 32-bit counters, or
+/// its agent at all (both learners).
+pub fn counters_unsupported(spec: &RunSpec<f32>) -> Option<String> {
     let n = match spec.length {
         Length::Steps(n) | Length::Episodes(n) => n,
     };

@@ -31,21 +31,11 @@
 
 const WG: u32 = 64u;
 const NQR: u32 = 12501u;
-const NVEC: u32 = 8u;
 const N_ACTIVE_R: u32 = 51u;
 const GROUPS: u32 = 5u;
 const TILES_PER_GROUP: u32 = 10000u;
 const TILES_PER_TILING_R: u32 = 1000u;
 const BIAS_R: u32 = 50000u;
-
-const VEC_V: u32 = 0u;
-const VEC_U_MU: u32 = 1u;
-const VEC_U_SIGMA: u32 = 2u;
-const VEC_W_MU: u32 = 3u;
-const VEC_W_SIGMA: u32 = 4u;
-const VEC_E_V: u32 = 5u;
-const VEC_E_MU: u32 = 6u;
-const VEC_E_SIGMA: u32 = 7u;
 
 const CONTACT_SUSPENDED: u32 = 0u;
 const CONTACT_GROUND: u32 = 1u;

@@ -6,7 +6,7 @@ use acrl_envs::robot::{self, Contact, Stepper};
 use bytemuck::{Pod, Zeroable};
 
 use super::layout::Partition;
-use crate::experiment::{Length, RobotTask, RunSpec, Task};
+use crate::experiment::{RobotTask, RunSpec, Task};
 
 /// Features of the robot's tile coder.
 pub const N_FEATURES: usize = robot::features::N_FEATURES;
@@ -239,18 +239,7 @@ pub fn unsupported(spec: &RunSpec<f32>) -> Option<String> {
             "ground_after {n} does not fit the kernel's 32-bit counter"
         ));
     }
-    let n = match spec.length {
-        Length::Steps(n) | Length::Episodes(n) => n,
-    };
-    if n >= u32::MAX as u64 {
-        return Some(format!(
-            "length {n} does not fit the kernel's 32-bit counters"
-        ));
-    }
-    if spec.recording.bin_steps > u32::MAX as u64 {
-        return Some("bin_steps does not fit in 32 bits".into());
-    }
-    spec.agent.validate().err().map(|e| e.to_string())
+    super::layout::counters_unsupported(spec)
 }
 
 /// Loop iterations per step of invocation 0 (robot_kernel.wgsl's header):
