@@ -113,12 +113,6 @@ impl Task {
         }
     }
 
-    /// Whether the task's curve is one point per episode (else per bin of
-    /// steps).
-    pub fn is_episodic(self) -> bool {
-        self.setting() == Setting::StartingState
-    }
-
     /// The paper's features for this task: ten 10×10 tilings plus the
     /// constant (Section V); the robot's five groups of ten 10×10×10 tilings
     /// plus the constant (Section VI).
@@ -355,7 +349,7 @@ fn run_learner<R: Real>(
 }
 
 /// The loop of the module's description on `env`; `between(env, n)` runs
-/// after the n-th episode ends, before the environment is reset.
+/// before the environment is reset for episode n (after n episodes ended).
 fn run_loop<R: Real, E: Environment<R> + ?Sized>(
     spec: &RunSpec<R>,
     mut agent: impl Learner<R>,
@@ -375,9 +369,7 @@ fn run_loop<R: Real, E: Environment<R> + ?Sized>(
         fingerprint: 0,
         weight_sums: [0.0; 6],
     };
-    if spec.task.is_episodic() {
-        between(env, 0);
-    }
+    between(env, 0);
     env.reset();
     agent.begin_episode();
     let mut x = tiles.active(env.observation());

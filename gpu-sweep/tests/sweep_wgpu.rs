@@ -13,14 +13,11 @@ fn wgpu_args<'a>(spec: &'a str, out: &'a str) -> Vec<&'a str> {
     args
 }
 
-#[test]
-fn lavapipe_sweep_files_equal_the_cpu_sweep_files() {
-    if wgpu_support::fallback_device().is_none() {
-        return;
-    }
-    let dir = temp();
-    let spec = write_spec(dir.path(), "s.toml", &small_spec(3000));
-    let (cpu, gpu) = (dir.path().join("cpu"), dir.path().join("gpu"));
+/// Sweeps `spec` on the CPU backend into `dir/cpu` and on lavapipe into
+/// `dir/gpu`, checks that the result files are byte-identical, and returns
+/// the lavapipe directory.
+fn lavapipe_equals_cpu(dir: &std::path::Path, spec: &std::path::Path) -> std::path::PathBuf {
+    let (cpu, gpu) = (dir.join("cpu"), dir.join("gpu"));
     acrl_ok(&sweep_args(
         spec.to_str().unwrap(),
         cpu.to_str().unwrap(),
@@ -29,6 +26,17 @@ fn lavapipe_sweep_files_equal_the_cpu_sweep_files() {
     let out = acrl_ok(&wgpu_args(spec.to_str().unwrap(), gpu.to_str().unwrap()));
     assert!(String::from_utf8_lossy(&out.stdout).contains("llvmpipe"));
     assert_same_results(&cpu, &gpu);
+    gpu
+}
+
+#[test]
+fn lavapipe_sweep_files_equal_the_cpu_sweep_files() {
+    if wgpu_support::fallback_device().is_none() {
+        return;
+    }
+    let dir = temp();
+    let spec = write_spec(dir.path(), "s.toml", &small_spec(3000));
+    let gpu = lavapipe_equals_cpu(dir.path(), &spec);
     let timing = std::fs::read_to_string(gpu.join("timing.json")).unwrap();
     assert!(timing.contains("\"measured_gap_vs_cpu\": null"), "{timing}");
 }
@@ -74,13 +82,5 @@ fn lavapipe_robot_sweep_files_equal_the_cpu_sweep_files() {
     .replace("episodes = 800", "episodes = 25");
     assert!(text.contains("runs = 3") && text.contains("ground_after = 10"));
     let spec = write_spec(dir.path(), "robot.toml", &text);
-    let (cpu, gpu) = (dir.path().join("cpu"), dir.path().join("gpu"));
-    acrl_ok(&sweep_args(
-        spec.to_str().unwrap(),
-        cpu.to_str().unwrap(),
-        &[],
-    ));
-    let out = acrl_ok(&wgpu_args(spec.to_str().unwrap(), gpu.to_str().unwrap()));
-    assert!(String::from_utf8_lossy(&out.stdout).contains("llvmpipe"));
-    assert_same_results(&cpu, &gpu);
+    lavapipe_equals_cpu(dir.path(), &spec);
 }

@@ -10,7 +10,7 @@ use wgpu_support as common;
 
 use acrl_envs::robot::Contact;
 use acrl_gpu_sweep::backend::{Backend, Guarantee, Instance};
-use acrl_gpu_sweep::experiment::{self, Length, Recording, RobotTask, RunResult, RunSpec, Task};
+use acrl_gpu_sweep::experiment::{self, Length, Recording, RobotTask, RunSpec, Task};
 use acrl_gpu_sweep::robot::learn::paper_agent;
 use acrl_gpu_sweep::wgpu_backend::WgpuBackend;
 use acrl_reference::algorithm::Algorithm;
@@ -76,20 +76,11 @@ fn every_robot_instance_equals_the_cpu_run_bit_for_bit() {
         .collect();
     let mut backend = WgpuBackend::on(ctx).expect("backend");
     assert_eq!(backend.guarantee(), Guarantee::BitExact);
-    let mut gpu: Vec<Option<RunResult>> = vec![None; batch.len()];
-    let start = std::time::Instant::now();
-    backend
-        .run(
-            &batch,
-            &mut |inst, r| gpu[inst.index as usize] = Some(r),
-            &mut |_| {},
-        )
-        .expect("wgpu run");
-    let gpu_time = start.elapsed();
+    let (gpu, gpu_time) = common::run_indexed(&mut backend, &batch);
     let (mut mismatches, mut diverged, mut switched, mut steps) = (Vec::new(), 0, 0, 0);
     for inst in &batch {
         let cpu = experiment::run(&inst.spec).expect("cpu run");
-        let got = gpu[inst.index as usize].as_ref().expect("reported");
+        let got = &gpu[inst.index as usize];
         if *got != cpu {
             mismatches.push(format!(
                 "instance {} ({:?} {:?} θ={} α_u={}): gpu steps {} div {:?} fp {:016x} eps {}; cpu steps {} div {:?} fp {:016x} eps {}",

@@ -8,7 +8,7 @@ mod wgpu_support;
 use wgpu_support as common;
 
 use acrl_gpu_sweep::backend::{Backend, Guarantee, Instance};
-use acrl_gpu_sweep::experiment::{self, Length, Recording, RunResult, RunSpec, Task};
+use acrl_gpu_sweep::experiment::{self, Length, Recording, RunSpec, Task};
 use acrl_gpu_sweep::wgpu_backend::WgpuBackend;
 use acrl_gpu_sweep::wgpu_backend::kernel::steps_per_dispatch;
 use acrl_reference::agent::AgentConfig;
@@ -144,25 +144,14 @@ fn every_instance_equals_the_cpu_run_bit_for_bit() {
         Guarantee::BitExact,
         "lavapipe with passthrough must be bit-exact"
     );
-    let mut gpu: Vec<Option<RunResult>> = vec![None; batch.len()];
-    let start = std::time::Instant::now();
-    backend
-        .run(
-            &batch,
-            &mut |inst, r| gpu[inst.index as usize] = Some(r),
-            &mut |_| {},
-        )
-        .expect("wgpu run");
-    let gpu_time = start.elapsed();
+    let (gpu, gpu_time) = common::run_indexed(&mut backend, &batch);
 
     let start = std::time::Instant::now();
     let mut mismatches = Vec::new();
     let (mut diverged, mut thresholded, mut long) = (0, 0, 0);
     for inst in &batch {
         let cpu = experiment::run(&inst.spec).expect("cpu run");
-        let got = gpu[inst.index as usize]
-            .as_ref()
-            .expect("every instance reported");
+        let got = &gpu[inst.index as usize];
         if *got != cpu {
             mismatches.push(format!(
                 "instance {} ({:?} {:?} α={} λ={} θ={} {:?}): gpu steps {} div {:?} fp {:016x} bins {} eps {}; cpu steps {} div {:?} fp {:016x} bins {} eps {}",

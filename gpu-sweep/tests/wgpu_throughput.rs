@@ -59,16 +59,8 @@ fn pendulum_acs_instance_steps_per_second() {
     let total = (n as u64 * steps) as f64;
 
     let mut backend = WgpuBackend::on(ctx).expect("backend");
-    let mut gpu: Vec<Option<RunResult>> = vec![None; n];
-    let t = Instant::now();
-    backend
-        .run(
-            &batch,
-            &mut |i, r| gpu[i.index as usize] = Some(r),
-            &mut |_| {},
-        )
-        .expect("wgpu run");
-    let gpu_s = t.elapsed().as_secs_f64();
+    let (gpu, gpu_time) = common::run_indexed(&mut backend, &batch);
+    let gpu_s = gpu_time.as_secs_f64();
 
     // CPU: one thread on a sample, then two threads on the same sample.
     let sample = n.min(32);
@@ -99,7 +91,7 @@ fn pendulum_acs_instance_steps_per_second() {
     let sample_steps = (sample as u64 * steps) as f64;
     for (i, c) in cpu.iter().enumerate() {
         if std::env::var("NOCHECK").is_err() {
-            assert_eq!(gpu[i].as_ref(), Some(c), "instance {i} differs");
+            assert_eq!(&gpu[i], c, "instance {i} differs");
         }
     }
     println!(

@@ -13,7 +13,7 @@ use wgpu::util::DeviceExt;
 use super::context::GpuContext;
 use super::kernel::{Pipeline, robot_steps_per_dispatch, steps_per_dispatch};
 use super::layout::{
-    DispatchParams, InstParams, InstState, N_FEATURES, NP, NVEC, REC_BIN, REC_EPISODE,
+    DispatchParams, InstParams, InstState, LoopState, N_FEATURES, NP, NVEC, REC_BIN, REC_EPISODE,
     RECORD_BYTES, STATUS_DIVERGED, STATUS_RUNNING, TaskConsts, VEC_BYTES,
 };
 use super::robot_layout::{self, RobotConsts, RobotState};
@@ -223,7 +223,7 @@ struct Plan<'a> {
     params: &'a [u8],
     /// Binding 3: the states before the first step.
     states: &'a [u8],
-    /// Bytes of one state; the first eleven words are [`StateHead`].
+    /// Bytes of one state; it starts with a [`LoopState`].
     state_size: usize,
     /// Padded vector length, floats.
     np: usize,
@@ -235,28 +235,11 @@ struct Plan<'a> {
     budget: u32,
 }
 
-/// The words every learner's state starts with (kernel.wgsl `InstState`,
-/// robot_kernel.wgsl `RobotState`).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
-struct StateHead {
-    t: u32,
-    episodes: u32,
-    episode_steps: u32,
-    episode_reward: f32,
-    bin_count: u32,
-    bin_reward: f32,
-    counter: u32,
-    status: u32,
-    diverged_step: u32,
-    diverged_cause: u32,
-    r_bar: f32,
-}
-
-fn heads(bytes: &[u8], state_size: usize) -> Vec<StateHead> {
+/// The loop part of each state in `bytes` (states of `state_size` bytes).
+fn loop_states(bytes: &[u8], state_size: usize) -> Vec<LoopState> {
     bytes
         .chunks_exact(state_size)
-        .map(|s| bytemuck::pod_read_unaligned(&s[..std::mem::size_of::<StateHead>()]))
+        .map(|s| bytemuck::pod_read_unaligned(&s[..std::mem::size_of::<LoopState>()]))
         .collect()
 }
 
@@ -351,7 +334,7 @@ fn run_plan(
         })
         .collect();
     let mut steps_seen = vec![0u32; n];
-    let mut last = heads(plan.states, plan.state_size);
+    let mut last = loop_states(plan.states, plan.state_size);
     while last.iter().any(|s| s.status == STATUS_RUNNING) {
         let mut enc = ctx
             .device
@@ -375,7 +358,7 @@ fn run_plan(
         let (states, counts, records) =
             read(ctx, &[&states_back, &counts_back, &records_back], |b| {
                 (
-                    heads(b[0], plan.state_size),
+                    loop_states(b[0], plan.state_size),
                     bytemuck::cast_slice::<u8, u32>(b[1]).to_vec(),
                     bytemuck::cast_slice::<u8, [u32; 4]>(b[2]).to_vec(),
                 )

@@ -169,10 +169,12 @@ pub struct InstParams {
     pub pad: [u32; 4],
 }
 
-/// Binding 3 (storage, read_write): `InstState`, one per instance.
+/// The learning loop's state, the first eleven words of both learners'
+/// per-instance states (kernel.wgsl `InstState`, learner.wgsl `LoopState`),
+/// which the host reads after every dispatch.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct InstState {
+pub struct LoopState {
     /// Steps taken.
     pub t: u32,
     /// Completed episodes.
@@ -185,7 +187,7 @@ pub struct InstState {
     pub bin_count: u32,
     /// Reward of the current bin.
     pub bin_reward: f32,
-    /// The environment's step counter.
+    /// The environment's step counter (Section V tasks; unused by the robot).
     pub env_counter: u32,
     /// 0 running, 1 finished, 2 diverged.
     pub status: u32,
@@ -195,6 +197,14 @@ pub struct InstState {
     pub diverged_cause: u32,
     /// r̄.
     pub r_bar: f32,
+}
+
+/// Binding 3 (storage, read_write): `InstState`, one per instance.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct InstState {
+    /// The loop's state.
+    pub lp: LoopState,
     /// Environment state, first entry.
     pub env0: f32,
     /// Environment state, second entry.
@@ -205,11 +215,11 @@ pub struct InstState {
     pub pad: [u32; 8],
 }
 
-/// `InstState.status`.
+/// `LoopState.status`.
 pub const STATUS_RUNNING: u32 = 0;
-/// `InstState.status`.
+/// `LoopState.status`.
 pub const STATUS_FINISHED: u32 = 1;
-/// `InstState.status`.
+/// `LoopState.status`.
 pub const STATUS_DIVERGED: u32 = 2;
 /// Record kind: a reward bin.
 pub const REC_BIN: u32 = 1;
@@ -300,12 +310,22 @@ impl InstParams {
     }
 }
 
+impl LoopState {
+    /// Before the first step of `spec`: every counter 0, running, r̄ = r̄0.
+    pub fn start(spec: &RunSpec<f32>) -> Self {
+        Self {
+            r_bar: spec.agent.r_bar0,
+            ..Self::zeroed()
+        }
+    }
+}
+
 impl InstState {
     /// The state before the first step of `spec`: the environment reset,
     /// r̄ = r̄0, the start state's features.
     pub fn start(spec: &RunSpec<f32>, task: &TaskConsts) -> Self {
         Self {
-            r_bar: spec.agent.r_bar0,
+            lp: LoopState::start(spec),
             env0: task.start0,
             env1: task.start1,
             x: task.start_x,

@@ -5,7 +5,7 @@
 use acrl_envs::robot::{self, Contact, Stepper};
 use bytemuck::{Pod, Zeroable};
 
-use super::layout::Partition;
+use super::layout::{LoopState, Partition};
 use crate::experiment::{RobotTask, RunSpec, Task};
 
 /// Features of the robot's tile coder.
@@ -165,33 +165,12 @@ impl RobotConsts {
     }
 }
 
-/// Binding 3 (storage, read_write): `RobotState`, one per instance; its
-/// first eleven words are learner.wgsl's `LoopState`, as [`super::layout::InstState`]'s.
+/// Binding 3 (storage, read_write): `RobotState`, one per instance.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct RobotState {
-    /// Steps taken.
-    pub t: u32,
-    /// Completed episodes.
-    pub episodes: u32,
-    /// Steps of the current episode.
-    pub episode_steps: u32,
-    /// Reward of the current episode.
-    pub episode_reward: f32,
-    /// Steps in the current bin.
-    pub bin_count: u32,
-    /// Reward of the current bin.
-    pub bin_reward: f32,
-    /// Unused (`InstState.env_counter`'s place).
-    pub counter: u32,
-    /// 0 running, 1 finished, 2 diverged.
-    pub status: u32,
-    /// The refused step.
-    pub diverged_step: u32,
-    /// The divergence cause code.
-    pub diverged_cause: u32,
-    /// r̄.
-    pub r_bar: f32,
+    /// The loop's state.
+    pub lp: LoopState,
     /// 0 suspended, 1 ground.
     pub contact: u32,
     /// The true current, A.
@@ -213,7 +192,7 @@ impl RobotState {
     /// mode, r̄ = r̄0, the start state's features.
     pub fn start(spec: &RunSpec<f32>, consts: &RobotConsts) -> Self {
         Self {
-            r_bar: spec.agent.r_bar0,
+            lp: LoopState::start(spec),
             contact: consts.start_contact,
             x: consts.start_x,
             ..Self::zeroed()

@@ -24,3 +24,31 @@ pub fn fallback_device() -> Option<GpuContext> {
         }
     }
 }
+
+/// Runs `batch` (instance indices 0..n) on `backend`; returns every result,
+/// at its index, and the wall time the backend took.
+pub fn run_indexed(
+    backend: &mut acrl_gpu_sweep::wgpu_backend::WgpuBackend,
+    batch: &[acrl_gpu_sweep::backend::Instance],
+) -> (
+    Vec<acrl_gpu_sweep::experiment::RunResult>,
+    std::time::Duration,
+) {
+    use acrl_gpu_sweep::backend::Backend;
+    let mut gpu = vec![None; batch.len()];
+    let start = std::time::Instant::now();
+    backend
+        .run(
+            batch,
+            &mut |inst, r| gpu[inst.index as usize] = Some(r),
+            &mut |_| {},
+        )
+        .expect("wgpu run");
+    let elapsed = start.elapsed();
+    let results = gpu
+        .into_iter()
+        .enumerate()
+        .map(|(i, r)| r.unwrap_or_else(|| panic!("instance {i} was not reported")))
+        .collect();
+    (results, elapsed)
+}
