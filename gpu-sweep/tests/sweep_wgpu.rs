@@ -84,3 +84,34 @@ fn lavapipe_robot_sweep_files_equal_the_cpu_sweep_files() {
     let spec = write_spec(dir.path(), "robot.toml", &text);
     lavapipe_equals_cpu(dir.path(), &spec);
 }
+
+#[test]
+fn a_robot_switch_beyond_the_kernels_counters_is_refused_naming_the_instance() {
+    if wgpu_support::fallback_device().is_none() {
+        return;
+    }
+    let dir = temp();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../specs/robot-transition.toml"
+    ))
+    .unwrap()
+    .replace("runs = 20", "runs = 1")
+    .replace("ground_after = 200", "ground_after = 5000000000")
+    .replace("episodes = 800", "episodes = 3");
+    let spec = write_spec(dir.path(), "robot.toml", &text);
+    let gpu = dir.path().join("gpu");
+    let out = acrl(&wgpu_args(spec.to_str().unwrap(), gpu.to_str().unwrap()));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_ne!(out.status.code(), Some(0), "stderr: {stderr}");
+    assert!(
+        stderr.contains(
+            "instance 0: ground_after 5000000000 does not fit the kernel's 32-bit counter"
+        ),
+        "stderr: {stderr}"
+    );
+    assert!(
+        !gpu.join("summary.json").exists(),
+        "no summary for a failed sweep"
+    );
+}
