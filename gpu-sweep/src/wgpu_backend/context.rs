@@ -113,11 +113,10 @@ impl GpuContext {
         let forbid = std::env::var("ACRL_WGPU_NO_PASSTHROUGH").as_deref() == Ok("1");
         let passthrough = has_passthrough(adapter) && !forbid;
         let limits = adapter.limits();
-        let features = if passthrough {
-            wgpu::Features::PASSTHROUGH_SHADERS
-        } else {
-            wgpu::Features::empty()
-        };
+        let mut features = adapter.features() & wgpu::Features::SUBGROUP;
+        if passthrough {
+            features |= wgpu::Features::PASSTHROUGH_SHADERS;
+        }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("acrl wgpu backend"),
             required_features: features,

@@ -186,12 +186,39 @@ pub fn build_pipeline(
     Ok(Pipeline { pipeline, layout })
 }
 
+/// The subgroup size the learner needs at least: its workgroup of
+/// [`super::layout::WG`] invocations exchanges the active features' weights
+/// with `subgroupShuffle`, so it must lie in one subgroup.
+pub const LEARNER_MIN_SUBGROUP: u32 = super::layout::WG;
+
+/// Why the learner cannot run on `ctx`'s device, if it cannot: it needs
+/// subgroup operations with subgroups of at least [`LEARNER_MIN_SUBGROUP`].
+pub fn learner_unsupported(ctx: &GpuContext) -> Option<String> {
+    if !ctx.device.features().contains(wgpu::Features::SUBGROUP) {
+        return Some("the adapter offers no subgroup operations".into());
+    }
+    let min = ctx.info.subgroup_min_size;
+    (min < LEARNER_MIN_SUBGROUP).then(|| {
+        format!(
+            "its subgroups may have {min} invocations; the learner needs at least {LEARNER_MIN_SUBGROUP}"
+        )
+    })
+}
+
 /// The learner pipeline.
 pub fn learner(ctx: &GpuContext) -> Result<Pipeline, ShaderError> {
+    let label = "acrl learner kernel";
+    if let Some(message) = learner_unsupported(ctx) {
+        return Err(ShaderError::Adapter {
+            label: label.into(),
+            adapter: ctx.info.name.clone(),
+            message,
+        });
+    }
     let types = BINDINGS.map(|(_, t)| t);
     build_pipeline(
         ctx,
-        "acrl learner kernel",
+        label,
         &with_library(KERNEL_WGSL),
         super::layout::WG,
         &types,
@@ -228,6 +255,66 @@ mod tests {
     fn the_robot_learner_compiles_to_spirv() {
         super::super::spirv::wgsl_to_spirv("robot", &learner_module(ROBOT_KERNEL_WGSL), "main")
             .unwrap();
+    }
+
+    /// kernel.wgsl writes out where each tiling's features lie and which
+    /// tilings each slot overlaps; both must follow from the layout (slot s
+    /// holds features 32s..32s+31) and the tile coder (tiling k: features
+    /// 100k..100k+99, the constant feature 1000).
+    #[test]
+    fn the_written_out_slot_ranges_follow_from_the_layout() {
+        use acrl_reference::tiles::TileCoder;
+        let per_slot = 4 * super::super::layout::WG as usize;
+        let slots = super::super::layout::NP / per_slot;
+        let (tilings, tiles) = (10, 100);
+        let bias = tilings * tiles;
+        // The reference's coder puts tiling k's active feature in
+        // 100k..100k+99 and the constant feature last, at 1000.
+        let coder = TileCoder::<f64>::paper_2d([(0.0, 1.0), (-1.0, 1.0)]);
+        assert_eq!(coder.n_features(), bias + 1);
+        for i in 0..=40 {
+            let obs = [i as f64 / 40.0, (i as f64 / 20.0) - 1.0];
+            let x = coder.active(&obs);
+            for (k, &f) in x[..tilings].iter().enumerate() {
+                assert!((k * tiles..(k + 1) * tiles).contains(&(f as usize)));
+            }
+            assert_eq!(x[tilings] as usize, bias);
+        }
+        for k in 0..=tilings {
+            let (first, last) = if k < tilings {
+                (k * tiles, k * tiles + tiles - 1)
+            } else {
+                (bias, bias)
+            };
+            // Four candidate slots from `base`, the last one ending the vectors.
+            let base = (first / per_slot).min(slots - 4);
+            assert!(
+                last / per_slot <= base + 3,
+                "tiling {k} spans more than four slots"
+            );
+            let five = format!(
+                "pick5(x[{k}], {base}u, s{base}, s{}, s{}, s{})",
+                base + 1,
+                base + 2,
+                base + 3
+            );
+            let v = format!(
+                "pickv(x[{k}], {base}u, s{base}.v, s{}.v, s{}.v, s{}.v)",
+                base + 1,
+                base + 2,
+                base + 3
+            );
+            assert!(KERNEL_WGSL.contains(&five), "kernel.wgsl lacks `{five}`");
+            assert!(KERNEL_WGSL.contains(&v), "kernel.wgsl lacks `{v}`");
+        }
+        let tiling_of = |f: usize| if f >= bias { tilings } else { f / tiles };
+        for s in 0..slots {
+            let lo = tiling_of(s * per_slot);
+            let hi = tiling_of((s * per_slot + per_slot - 1).min(bias));
+            assert!(hi <= lo + 1, "slot {s} overlaps more than two tilings");
+            let call = format!("s{s} = dense_step({s}u, s{s}, c, x_cur[{lo}], x_cur[{hi}]);");
+            assert!(KERNEL_WGSL.contains(&call), "kernel.wgsl lacks `{call}`");
+        }
     }
 
     #[test]

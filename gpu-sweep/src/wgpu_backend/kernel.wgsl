@@ -4,32 +4,36 @@
 // reference/src/agent.rs `Agent::update` (online), bit for bit in f32.
 //
 // Layout (see layout.rs, whose Rust structs mirror these byte for byte):
-// - workgroup size WG = 16 (two 8-lane SIMD groups on llvmpipe);
-//   invocation `lid` owns sixteen slots of four consecutive features each:
-//   vec4 entries q = s·WG + lid for s = 0..15, features 4q..4q+3 (1024 ≥ 1001
-//   features; the padding features are never active and stay 0);
-// - the owner keeps its slots' five weights and three traces in registers
-//   (the variables s0..s15, written out, never an indexed array: llvmpipe
-//   lowers dynamically indexed private arrays to compare-and-select chains)
-//   for the whole dispatch, loaded from and stored to `vecs` at its start and
-//   end, and publishes every weight it changes to workgroup memory, where
-//   invocation 0 reads the 11 active entries;
-// - invocation 0 runs the scalar part of a step (policy, Gaussian draw,
-//   environment, tiles of s′, δ, divergence rule, r̄, curve records) and
-//   marks the active features of s in `tag` with a per-step stamp; after a
-//   barrier every invocation applies the dense update to its slots; a second
-//   barrier ends the step;
-// - every constant a step needs (the task's partitions and start state, the
-//   record capacity, the budget) is read from its buffer into a private
-//   variable once per dispatch: llvmpipe's storage and uniform loads inside
-//   the step loop cost about a quarter of the kernel's instructions
-//   (measured with callgrind: 1.22 G → 0.84 G instructions for 8 instances ×
-//   600 steps). Computing the scalar part in every invocation, in uniform
-//   control flow, instead of invocation 0 alone was measured too: 40% more
-//   instructions, so llvmpipe pays for the scalar part in every SIMD group
-//   either way; hence few groups: 16 invocations (2 groups) of 16 slots
-//   take 0.44 G instructions where 64 invocations (8 groups) of 4 slots
-//   take 0.84 G, at the price of a longer shader compile (about 8 s).
+// - workgroup size WG = 8, one SIMD group on llvmpipe (its subgroup size);
+//   invocation `lane` owns 32 slots of four consecutive features each: vec4
+//   entries q = s·WG + lane for s = 0..31, features 4q..4q+3, so slot s
+//   holds features 32s..32s+31 across the group (1024 ≥ 1001 features; the
+//   padding features are never active and stay 0);
+// - each invocation keeps its slots' five weights and three traces in
+//   registers (the private variables s0..s31, written out, never an indexed
+//   array: llvmpipe lowers dynamically indexed arrays to compare-and-select
+//   chains) for the whole dispatch, loaded from and stored to `vecs` at its
+//   start and end;
+// - every invocation runs the scalar part of a step (policy, Gaussian draw,
+//   environment, tiles of s′, δ, divergence rule, r̄) on the same values, so
+//   every one knows the active features and the update's scalars without
+//   workgroup memory or barriers; only invocation 0 writes records and the
+//   state back;
+// - the scalar part's dot products read the weights of the 11 active
+//   features from their owners with subgroupShuffle: tiling k's 100
+//   features (100k..100k+99) lie in the four slots from ⌊100k/32⌋, so each
+//   invocation picks its candidate from four registers and the owner's
+//   (lane (f/4) mod 8) is read; the constant feature 1000 is in slot 31;
+// - each slot's active features are found by comparing its feature numbers
+//   with those of the (at most two) tilings it overlaps.
+//
+// Why this shape, measured with sweep_throughput on llvmpipe (Mesa 22.3,
+// docs/lavapipe.md): llvmpipe runs every workgroup- and storage-memory
+// access as a loop over the SIMD lanes and executes both sides of every
+// branch under a mask, so the previous layout (16 invocations in two SIMD
+// groups, invocation 0 alone running the scalar part and reading published
+// weights from workgroup memory) paid for the scalar part twice and for
+// five workgroup stores per slot per step.
 //
 // Loop budget: llvmpipe stops a loop after 65,535 iterations per invocation
 // summed over every loop of the shader. The only loop is the step loop: the
@@ -37,8 +41,8 @@
 // Threefry rounds and the reduction of sin/cos are written out. kernel.rs
 // (`steps_per_dispatch`) keeps a margin of 64: 65,471 steps per dispatch.
 
-const WG: u32 = 16u;
-// vec4 entries per vector: NQ = WG · SLOTS, SLOTS = 16 per invocation.
+const WG: u32 = 8u;
+// vec4 entries per vector: NQ = WG · SLOTS, SLOTS = 32 per invocation.
 const NQ: u32 = 256u;
 // The eight vectors of an instance (NVEC, VEC_*): agent.wgsl.
 
@@ -86,24 +90,47 @@ struct InstState {
 @group(0) @binding(5) var<storage, read_write> records: array<vec4<u32>>;
 // Binding 6: records held per instance (the host clears them after reading).
 @group(0) @binding(6) var<storage, read_write> record_counts: array<u32>;
+// This invocation's lane: its subgroup invocation id, 0..7 (the workgroup
+// is one subgroup, or part of one: kernel.rs requires subgroups of ≥ 8).
+var<private> lane: u32;
+// The invocation's slots: slot s holds entry q = s·WG + lane of each vector.
+var<private> s0: Slot;
+var<private> s1: Slot;
+var<private> s2: Slot;
+var<private> s3: Slot;
+var<private> s4: Slot;
+var<private> s5: Slot;
+var<private> s6: Slot;
+var<private> s7: Slot;
+var<private> s8: Slot;
+var<private> s9: Slot;
+var<private> s10: Slot;
+var<private> s11: Slot;
+var<private> s12: Slot;
+var<private> s13: Slot;
+var<private> s14: Slot;
+var<private> s15: Slot;
+var<private> s16: Slot;
+var<private> s17: Slot;
+var<private> s18: Slot;
+var<private> s19: Slot;
+var<private> s20: Slot;
+var<private> s21: Slot;
+var<private> s22: Slot;
+var<private> s23: Slot;
+var<private> s24: Slot;
+var<private> s25: Slot;
+var<private> s26: Slot;
+var<private> s27: Slot;
+var<private> s28: Slot;
+var<private> s29: Slot;
+var<private> s30: Slot;
+var<private> s31: Slot;
 
-// The instance's weights as the scalar part reads them, four features per
-// vec4: feature j is component j % 4 of entry j / 4. Their owners keep the
-// master copy in registers and publish every change here.
-var<workgroup> w_v: array<vec4<f32>, NQ>;
-var<workgroup> w_um: array<vec4<f32>, NQ>;
-var<workgroup> w_us: array<vec4<f32>, NQ>;
-var<workgroup> w_wm: array<vec4<f32>, NQ>;
-var<workgroup> w_ws: array<vec4<f32>, NQ>;
-// tag[j / 4][j % 4] == stamp: feature j is active in s this step.
-var<workgroup> tag: array<vec4<u32>, NQ>;
-
-// What invocation 0 hands the dense update of one step.
+// The scalars of one step's update (agent.rs Agent::update).
 struct StepScalars {
-    go: u32,
-    live: u32,
-    clear: u32,
-    stamp: u32,
+    go: bool,
+    clear: bool,
     critic_step: f32,
     actor_step: f32,
     fisher_step: f32,
@@ -111,9 +138,8 @@ struct StepScalars {
     psi_mean: f32,
     psi_sigma: f32,
 }
-var<workgroup> sh: StepScalars;
 
-// Invocation 0's copy of the instance's scalar state.
+// The instance's scalar state (the same in every invocation).
 var<private> st: InstState;
 // The active features of s (this step's) and of the state after it.
 var<private> x_cur: array<u32, 11>;
@@ -129,87 +155,101 @@ var<private> start_x: array<u32, 11>;
 var<private> record_cap: u32;
 var<private> rec_count: u32;
 
+// The five weights of one feature.
+struct Five {
+    v: f32,
+    um: f32,
+    us: f32,
+    wm: f32,
+    ws: f32,
+}
+
+// This invocation's candidate for feature f of a tiling whose features lie
+// in the four slots base..base+3 (a, b, c, d): the entry of f's slot and
+// component among its own. Only the owner's candidate is f's weight.
+fn pick5(f: u32, base: u32, a: Slot, b: Slot, c: Slot, d: Slot) -> Five {
+    let s = f >> 5u;
+    let j = f & 3u;
+    let v = select(select(select(a.v, b.v, s == base + 1u), c.v, s == base + 2u), d.v, s == base + 3u);
+    let um = select(select(select(a.um, b.um, s == base + 1u), c.um, s == base + 2u), d.um, s == base + 3u);
+    let us = select(select(select(a.us, b.us, s == base + 1u), c.us, s == base + 2u), d.us, s == base + 3u);
+    let wm = select(select(select(a.wm, b.wm, s == base + 1u), c.wm, s == base + 2u), d.wm, s == base + 3u);
+    let ws = select(select(select(a.ws, b.ws, s == base + 1u), c.ws, s == base + 2u), d.ws, s == base + 3u);
+    return Five(v[j], um[j], us[j], wm[j], ws[j]);
+}
+
+fn pickv(f: u32, base: u32, a: vec4<f32>, b: vec4<f32>, c: vec4<f32>, d: vec4<f32>) -> f32 {
+    let s = f >> 5u;
+    let v = select(select(select(a, b, s == base + 1u), c, s == base + 2u), d, s == base + 3u);
+    return v[f & 3u];
+}
+
+// Feature f's owner: the lane of entry f / 4.
+fn owner(f: u32) -> u32 {
+    return (f >> 2u) & (WG - 1u);
+}
+
+fn owned(f: u32, c: Five) -> Five {
+    let o = owner(f);
+    return Five(
+        subgroupShuffle(c.v, o), subgroupShuffle(c.um, o), subgroupShuffle(c.us, o),
+        subgroupShuffle(c.wm, o), subgroupShuffle(c.ws, o),
+    );
+}
+
+fn owned_v(f: u32, c: f32) -> f32 {
+    return subgroupShuffle(c, owner(f));
+}
+
+// The five weights of the active features x, in tiling order.
+fn weights_at(x: array<u32, 11>) -> array<Five, 11> {
+    return array<Five, 11>(
+        owned(x[0], pick5(x[0], 0u, s0, s1, s2, s3)),
+        owned(x[1], pick5(x[1], 3u, s3, s4, s5, s6)),
+        owned(x[2], pick5(x[2], 6u, s6, s7, s8, s9)),
+        owned(x[3], pick5(x[3], 9u, s9, s10, s11, s12)),
+        owned(x[4], pick5(x[4], 12u, s12, s13, s14, s15)),
+        owned(x[5], pick5(x[5], 15u, s15, s16, s17, s18)),
+        owned(x[6], pick5(x[6], 18u, s18, s19, s20, s21)),
+        owned(x[7], pick5(x[7], 21u, s21, s22, s23, s24)),
+        owned(x[8], pick5(x[8], 25u, s25, s26, s27, s28)),
+        owned(x[9], pick5(x[9], 28u, s28, s29, s30, s31)),
+        owned(x[10], pick5(x[10], 28u, s28, s29, s30, s31))
+    );
+}
+
+// v at the active features x, in tiling order.
+fn v_at(x: array<u32, 11>) -> array<f32, 11> {
+    return array<f32, 11>(
+        owned_v(x[0], pickv(x[0], 0u, s0.v, s1.v, s2.v, s3.v)),
+        owned_v(x[1], pickv(x[1], 3u, s3.v, s4.v, s5.v, s6.v)),
+        owned_v(x[2], pickv(x[2], 6u, s6.v, s7.v, s8.v, s9.v)),
+        owned_v(x[3], pickv(x[3], 9u, s9.v, s10.v, s11.v, s12.v)),
+        owned_v(x[4], pickv(x[4], 12u, s12.v, s13.v, s14.v, s15.v)),
+        owned_v(x[5], pickv(x[5], 15u, s15.v, s16.v, s17.v, s18.v)),
+        owned_v(x[6], pickv(x[6], 18u, s18.v, s19.v, s20.v, s21.v)),
+        owned_v(x[7], pickv(x[7], 21u, s21.v, s22.v, s23.v, s24.v)),
+        owned_v(x[8], pickv(x[8], 25u, s25.v, s26.v, s27.v, s28.v)),
+        owned_v(x[9], pickv(x[9], 28u, s28.v, s29.v, s30.v, s31.v)),
+        owned_v(x[10], pickv(x[10], 28u, s28.v, s29.v, s30.v, s31.v))
+    );
+}
+
 // Σ_k w[x[k]] from 0, in tiling order, the constant feature last
-// (agent.rs `dot_active`), written out: one function per published vector
-// (WGSL passes no workgroup pointers to functions).
-
-fn dot_v(x: array<u32, 11>) -> f32 {
+// (agent.rs `dot_active`).
+fn dot11(w: array<f32, 11>) -> f32 {
     var d = 0.0;
-    d = d + w_v[x[0] >> 2u][x[0] & 3u];
-    d = d + w_v[x[1] >> 2u][x[1] & 3u];
-    d = d + w_v[x[2] >> 2u][x[2] & 3u];
-    d = d + w_v[x[3] >> 2u][x[3] & 3u];
-    d = d + w_v[x[4] >> 2u][x[4] & 3u];
-    d = d + w_v[x[5] >> 2u][x[5] & 3u];
-    d = d + w_v[x[6] >> 2u][x[6] & 3u];
-    d = d + w_v[x[7] >> 2u][x[7] & 3u];
-    d = d + w_v[x[8] >> 2u][x[8] & 3u];
-    d = d + w_v[x[9] >> 2u][x[9] & 3u];
-    d = d + w_v[x[10] >> 2u][x[10] & 3u];
-    return d;
-}
-
-fn dot_um(x: array<u32, 11>) -> f32 {
-    var d = 0.0;
-    d = d + w_um[x[0] >> 2u][x[0] & 3u];
-    d = d + w_um[x[1] >> 2u][x[1] & 3u];
-    d = d + w_um[x[2] >> 2u][x[2] & 3u];
-    d = d + w_um[x[3] >> 2u][x[3] & 3u];
-    d = d + w_um[x[4] >> 2u][x[4] & 3u];
-    d = d + w_um[x[5] >> 2u][x[5] & 3u];
-    d = d + w_um[x[6] >> 2u][x[6] & 3u];
-    d = d + w_um[x[7] >> 2u][x[7] & 3u];
-    d = d + w_um[x[8] >> 2u][x[8] & 3u];
-    d = d + w_um[x[9] >> 2u][x[9] & 3u];
-    d = d + w_um[x[10] >> 2u][x[10] & 3u];
-    return d;
-}
-
-fn dot_us(x: array<u32, 11>) -> f32 {
-    var d = 0.0;
-    d = d + w_us[x[0] >> 2u][x[0] & 3u];
-    d = d + w_us[x[1] >> 2u][x[1] & 3u];
-    d = d + w_us[x[2] >> 2u][x[2] & 3u];
-    d = d + w_us[x[3] >> 2u][x[3] & 3u];
-    d = d + w_us[x[4] >> 2u][x[4] & 3u];
-    d = d + w_us[x[5] >> 2u][x[5] & 3u];
-    d = d + w_us[x[6] >> 2u][x[6] & 3u];
-    d = d + w_us[x[7] >> 2u][x[7] & 3u];
-    d = d + w_us[x[8] >> 2u][x[8] & 3u];
-    d = d + w_us[x[9] >> 2u][x[9] & 3u];
-    d = d + w_us[x[10] >> 2u][x[10] & 3u];
-    return d;
-}
-
-fn dot_wm(x: array<u32, 11>) -> f32 {
-    var d = 0.0;
-    d = d + w_wm[x[0] >> 2u][x[0] & 3u];
-    d = d + w_wm[x[1] >> 2u][x[1] & 3u];
-    d = d + w_wm[x[2] >> 2u][x[2] & 3u];
-    d = d + w_wm[x[3] >> 2u][x[3] & 3u];
-    d = d + w_wm[x[4] >> 2u][x[4] & 3u];
-    d = d + w_wm[x[5] >> 2u][x[5] & 3u];
-    d = d + w_wm[x[6] >> 2u][x[6] & 3u];
-    d = d + w_wm[x[7] >> 2u][x[7] & 3u];
-    d = d + w_wm[x[8] >> 2u][x[8] & 3u];
-    d = d + w_wm[x[9] >> 2u][x[9] & 3u];
-    d = d + w_wm[x[10] >> 2u][x[10] & 3u];
-    return d;
-}
-
-fn dot_ws(x: array<u32, 11>) -> f32 {
-    var d = 0.0;
-    d = d + w_ws[x[0] >> 2u][x[0] & 3u];
-    d = d + w_ws[x[1] >> 2u][x[1] & 3u];
-    d = d + w_ws[x[2] >> 2u][x[2] & 3u];
-    d = d + w_ws[x[3] >> 2u][x[3] & 3u];
-    d = d + w_ws[x[4] >> 2u][x[4] & 3u];
-    d = d + w_ws[x[5] >> 2u][x[5] & 3u];
-    d = d + w_ws[x[6] >> 2u][x[6] & 3u];
-    d = d + w_ws[x[7] >> 2u][x[7] & 3u];
-    d = d + w_ws[x[8] >> 2u][x[8] & 3u];
-    d = d + w_ws[x[9] >> 2u][x[9] & 3u];
-    d = d + w_ws[x[10] >> 2u][x[10] & 3u];
+    d = d + w[0];
+    d = d + w[1];
+    d = d + w[2];
+    d = d + w[3];
+    d = d + w[4];
+    d = d + w[5];
+    d = d + w[6];
+    d = d + w[7];
+    d = d + w[8];
+    d = d + w[9];
+    d = d + w[10];
     return d;
 }
 
@@ -231,8 +271,10 @@ fn wget(a: u32, q: u32) -> vec4<f32> {
     return vecs[a + q];
 }
 
-// Slot q of the instance whose vectors start at vec4 index `a` (vecs).
-fn load_slot(a: u32, q: u32) -> Slot {
+// Slot s of this invocation, of the instance whose vectors start at vec4
+// index `a` (vecs).
+fn load_slot(a: u32, s: u32) -> Slot {
+    let q = s * WG + lane;
     return Slot(
         wget(a + VEC_V * NQ, q), wget(a + VEC_U_MU * NQ, q), wget(a + VEC_U_SIGMA * NQ, q),
         wget(a + VEC_W_MU * NQ, q), wget(a + VEC_W_SIGMA * NQ, q),
@@ -240,7 +282,8 @@ fn load_slot(a: u32, q: u32) -> Slot {
     );
 }
 
-fn store_slot(a: u32, q: u32, x: Slot) {
+fn store_slot(a: u32, s: u32, x: Slot) {
+    let q = s * WG + lane;
     vecs[a + VEC_V * NQ + q] = x.v;
     vecs[a + VEC_U_MU * NQ + q] = x.um;
     vecs[a + VEC_U_SIGMA * NQ + q] = x.us;
@@ -251,44 +294,28 @@ fn store_slot(a: u32, q: u32, x: Slot) {
     vecs[a + VEC_E_SIGMA * NQ + q] = x.es;
 }
 
-fn publish(q: u32, x: Slot) {
-    w_v[q] = x.v;
-    w_um[q] = x.um;
-    w_us[q] = x.us;
-    w_wm[q] = x.wm;
-    w_ws[q] = x.ws;
-    tag[q] = vec4<u32>(0u);
-}
-
-// One step's update of the owner's slot q (agent.wgsl `dense_update`), the
-// features active in s marked by this step's stamp; every weight it changes
-// is published for invocation 0.
-fn dense_step(q: u32, x: Slot, c: Dense, stamp: u32) -> Slot {
-    let o = dense_update(x, tag[q] == vec4<u32>(stamp), c);
-    if (c.critic) {
-        w_v[q] = o.v;
-    }
-    if (c.natural) {
-        w_wm[q] = o.wm;
-        w_ws[q] = o.ws;
-    }
-    w_um[q] = o.um;
-    w_us[q] = o.us;
-    return o;
+// One step's update of slot s (agent.wgsl `dense_update`); fa and fb are
+// the active features of the tilings the slot overlaps.
+fn dense_step(s: u32, x: Slot, c: Dense, fa: u32, fb: u32) -> Slot {
+    let f = vec4<u32>(4u * (s * WG + lane)) + vec4<u32>(0u, 1u, 2u, 3u);
+    let act = (f == vec4<u32>(fa)) | (f == vec4<u32>(fb));
+    return dense_update(x, act, c);
 }
 
 fn record(b: u32, kind: u32, value: f32, steps: u32, terminal: bool) {
-    records[b * record_cap + rec_count] =
-        vec4<u32>(kind, bitcast<u32>(value), steps, select(0u, 1u, terminal));
+    if (lane == 0u) {
+        records[b * record_cap + rec_count] =
+            vec4<u32>(kind, bitcast<u32>(value), steps, select(0u, 1u, terminal));
+    }
     rec_count = rec_count + 1u;
 }
 
-// The scalar part of one step of `run_learner`, by invocation 0.
-fn scalar_step(b: u32, p: InstParams) {
-    sh.go = 0u;
+// The scalar part of one step of `run_learner`, in every invocation alike.
+fn scalar_step(b: u32, p: InstParams) -> StepScalars {
+    var sh: StepScalars;
+    sh.go = false;
     if (st.status != STATUS_RUNNING) {
-        sh.live = 0u;
-        return;
+        return sh;
     }
     var done = st.t >= p.length;
     if ((p.flags & FLAG_LENGTH_EPISODES) != 0u) {
@@ -296,34 +323,25 @@ fn scalar_step(b: u32, p: InstParams) {
     }
     if (done) {
         st.status = STATUS_FINISHED;
-        sh.live = 0u;
-        return;
+        return sh;
     }
     // A step writes at most two records; pause until the host drains them.
     if (rec_count + 2u > record_cap) {
-        sh.live = 0u;
-        return;
+        return sh;
     }
-    let stamp = st.t + 1u;
-    sh.stamp = stamp;
 
     // Dot products over the active features of s, in tiling order from 0.
-    let d_um = dot_um(x_cur);
-    let d_us = dot_us(x_cur);
-    let d_v = dot_v(x_cur);
-    let d_wm = dot_wm(x_cur);
-    let d_ws = dot_ws(x_cur);
-    tag[x_cur[0] >> 2u][x_cur[0] & 3u] = stamp;
-    tag[x_cur[1] >> 2u][x_cur[1] & 3u] = stamp;
-    tag[x_cur[2] >> 2u][x_cur[2] & 3u] = stamp;
-    tag[x_cur[3] >> 2u][x_cur[3] & 3u] = stamp;
-    tag[x_cur[4] >> 2u][x_cur[4] & 3u] = stamp;
-    tag[x_cur[5] >> 2u][x_cur[5] & 3u] = stamp;
-    tag[x_cur[6] >> 2u][x_cur[6] & 3u] = stamp;
-    tag[x_cur[7] >> 2u][x_cur[7] & 3u] = stamp;
-    tag[x_cur[8] >> 2u][x_cur[8] & 3u] = stamp;
-    tag[x_cur[9] >> 2u][x_cur[9] & 3u] = stamp;
-    tag[x_cur[10] >> 2u][x_cur[10] & 3u] = stamp;
+    let w = weights_at(x_cur);
+    let d_um = dot11(array<f32, 11>(
+        w[0].um, w[1].um, w[2].um, w[3].um, w[4].um, w[5].um, w[6].um, w[7].um, w[8].um, w[9].um, w[10].um));
+    let d_us = dot11(array<f32, 11>(
+        w[0].us, w[1].us, w[2].us, w[3].us, w[4].us, w[5].us, w[6].us, w[7].us, w[8].us, w[9].us, w[10].us));
+    let d_v = dot11(array<f32, 11>(
+        w[0].v, w[1].v, w[2].v, w[3].v, w[4].v, w[5].v, w[6].v, w[7].v, w[8].v, w[9].v, w[10].v));
+    let d_wm = dot11(array<f32, 11>(
+        w[0].wm, w[1].wm, w[2].wm, w[3].wm, w[4].wm, w[5].wm, w[6].wm, w[7].wm, w[8].wm, w[9].wm, w[10].wm));
+    let d_ws = dot11(array<f32, 11>(
+        w[0].ws, w[1].ws, w[2].ws, w[3].ws, w[4].ws, w[5].ws, w[6].ws, w[7].ws, w[8].ws, w[9].ws, w[10].ws));
 
     // Policy (agent.wgsl policy_at) and action (rng::gaussian, sample).
     let pi = policy_at(p, d_um, d_us);
@@ -335,7 +353,7 @@ fn scalar_step(b: u32, p: InstParams) {
     var v_next = 0.0;
     if (!e.terminal) {
         x_new = tiles_of(p.task, e.s0, e.s1);
-        v_next = dot_v(x_new);
+        v_next = dot11(v_at(x_new));
     }
 
     // agent.rs prologue: δ, ψ, ψᵀw, the divergence rule.
@@ -344,8 +362,7 @@ fn scalar_step(b: u32, p: InstParams) {
         st.status = STATUS_DIVERGED;
         st.diverged_step = st.t;
         st.diverged_cause = pr.cause;
-        sh.live = 0u;
-        return;
+        return sh;
     }
 
     // The update's scalars (agent.rs Agent::update).
@@ -371,7 +388,7 @@ fn scalar_step(b: u32, p: InstParams) {
     st.env0 = e.s0;
     st.env1 = e.s1;
     st.env_counter = e.counter;
-    var clear = 0u;
+    sh.clear = false;
     if (e.terminal || e.truncated) {
         record(b, REC_EPISODE, st.episode_reward, st.episode_steps, e.terminal);
         st.episode_reward = 0.0;
@@ -382,141 +399,151 @@ fn scalar_step(b: u32, p: InstParams) {
         if (p.task == TASK_MOUNTAIN_CAR) {
             st.env_counter = 0u;
         }
-        if ((p.flags & FLAG_STARTING_STATE) != 0u) {
-            clear = 1u;
-        }
+        sh.clear = (p.flags & FLAG_STARTING_STATE) != 0u;
         x_new = start_x;
     }
-    x_cur = x_new;
-    sh.clear = clear;
-    sh.go = 1u;
+    sh.go = true;
+    return sh;
 }
 
-@compute @workgroup_size(16, 1, 1)
+@compute @workgroup_size(8, 1, 1)
 fn main(
-    @builtin(local_invocation_index) lid: u32,
+    @builtin(subgroup_invocation_id) sid: u32,
     @builtin(workgroup_id) wid: vec3<u32>,
 ) {
     let b = wid.x;
-    if (lid == 0u) {
-        st = states[b];
-        rec_count = record_counts[b];
-        sh.live = select(0u, 1u, st.status == STATUS_RUNNING && rec_count + 2u <= dparams.record_cap);
-    }
-    if (workgroupUniformLoad(&sh.live) == 0u) {
+    lane = sid;
+    st = states[b];
+    rec_count = record_counts[b];
+    record_cap = dparams.record_cap;
+    if (st.status != STATUS_RUNNING || rec_count + 2u > record_cap) {
         return;
     }
     let p = params[b];
+    x_cur = st.x;
+    parts = tasks[p.task].parts;
+    start0 = tasks[p.task].start0;
+    start1 = tasks[p.task].start1;
+    start_x = tasks[p.task].start_x;
 
-    // Load: this invocation's four slots to registers, published to the
-    // workgroup; tags cleared.
+    // Load: this invocation's slots to registers.
     let a = b * NVEC * NQ;
-    var s0 = load_slot(a, lid);
-    var s1 = load_slot(a, WG + lid);
-    var s2 = load_slot(a, 2u * WG + lid);
-    var s3 = load_slot(a, 3u * WG + lid);
-    var s4 = load_slot(a, 4u * WG + lid);
-    var s5 = load_slot(a, 5u * WG + lid);
-    var s6 = load_slot(a, 6u * WG + lid);
-    var s7 = load_slot(a, 7u * WG + lid);
-    var s8 = load_slot(a, 8u * WG + lid);
-    var s9 = load_slot(a, 9u * WG + lid);
-    var s10 = load_slot(a, 10u * WG + lid);
-    var s11 = load_slot(a, 11u * WG + lid);
-    var s12 = load_slot(a, 12u * WG + lid);
-    var s13 = load_slot(a, 13u * WG + lid);
-    var s14 = load_slot(a, 14u * WG + lid);
-    var s15 = load_slot(a, 15u * WG + lid);
-    publish(lid, s0);
-    publish(WG + lid, s1);
-    publish(2u * WG + lid, s2);
-    publish(3u * WG + lid, s3);
-    publish(4u * WG + lid, s4);
-    publish(5u * WG + lid, s5);
-    publish(6u * WG + lid, s6);
-    publish(7u * WG + lid, s7);
-    publish(8u * WG + lid, s8);
-    publish(9u * WG + lid, s9);
-    publish(10u * WG + lid, s10);
-    publish(11u * WG + lid, s11);
-    publish(12u * WG + lid, s12);
-    publish(13u * WG + lid, s13);
-    publish(14u * WG + lid, s14);
-    publish(15u * WG + lid, s15);
-    if (lid == 0u) {
-        x_cur = st.x;
-        parts = tasks[p.task].parts;
-        start0 = tasks[p.task].start0;
-        start1 = tasks[p.task].start1;
-        start_x = tasks[p.task].start_x;
-        record_cap = dparams.record_cap;
-    }
-    workgroupBarrier();
+    s0 = load_slot(a, 0u);
+    s1 = load_slot(a, 1u);
+    s2 = load_slot(a, 2u);
+    s3 = load_slot(a, 3u);
+    s4 = load_slot(a, 4u);
+    s5 = load_slot(a, 5u);
+    s6 = load_slot(a, 6u);
+    s7 = load_slot(a, 7u);
+    s8 = load_slot(a, 8u);
+    s9 = load_slot(a, 9u);
+    s10 = load_slot(a, 10u);
+    s11 = load_slot(a, 11u);
+    s12 = load_slot(a, 12u);
+    s13 = load_slot(a, 13u);
+    s14 = load_slot(a, 14u);
+    s15 = load_slot(a, 15u);
+    s16 = load_slot(a, 16u);
+    s17 = load_slot(a, 17u);
+    s18 = load_slot(a, 18u);
+    s19 = load_slot(a, 19u);
+    s20 = load_slot(a, 20u);
+    s21 = load_slot(a, 21u);
+    s22 = load_slot(a, 22u);
+    s23 = load_slot(a, 23u);
+    s24 = load_slot(a, 24u);
+    s25 = load_slot(a, 25u);
+    s26 = load_slot(a, 26u);
+    s27 = load_slot(a, 27u);
+    s28 = load_slot(a, 28u);
+    s29 = load_slot(a, 29u);
+    s30 = load_slot(a, 30u);
+    s31 = load_slot(a, 31u);
 
     var c = dense_of(p);
     let budget = dparams.budget;
     for (var it = 0u; it < budget; it = it + 1u) {
-        if (lid == 0u) {
-            scalar_step(b, p);
+        let sh = scalar_step(b, p);
+        if (!sh.go) {
+            break;
         }
-        workgroupBarrier();
-        if (sh.go == 1u) {
-            let stamp = sh.stamp;
-            c.clear = sh.clear == 1u;
-            c.critic_step = sh.critic_step;
-            c.actor_step = sh.actor_step;
-            c.fisher_step = sh.fisher_step;
-            c.td_step = sh.td_step;
-            c.psi_mean = sh.psi_mean;
-            c.psi_sigma = sh.psi_sigma;
-            s0 = dense_step(lid, s0, c, stamp);
-            s1 = dense_step(WG + lid, s1, c, stamp);
-            s2 = dense_step(2u * WG + lid, s2, c, stamp);
-            s3 = dense_step(3u * WG + lid, s3, c, stamp);
-            s4 = dense_step(4u * WG + lid, s4, c, stamp);
-            s5 = dense_step(5u * WG + lid, s5, c, stamp);
-            s6 = dense_step(6u * WG + lid, s6, c, stamp);
-            s7 = dense_step(7u * WG + lid, s7, c, stamp);
-            s8 = dense_step(8u * WG + lid, s8, c, stamp);
-            s9 = dense_step(9u * WG + lid, s9, c, stamp);
-            s10 = dense_step(10u * WG + lid, s10, c, stamp);
-            s11 = dense_step(11u * WG + lid, s11, c, stamp);
-            s12 = dense_step(12u * WG + lid, s12, c, stamp);
-            s13 = dense_step(13u * WG + lid, s13, c, stamp);
-            s14 = dense_step(14u * WG + lid, s14, c, stamp);
-            s15 = dense_step(15u * WG + lid, s15, c, stamp);
-        }
-        workgroupBarrier();
-        if ((it & 15u) == 15u) {
-            // workgroupUniformLoad synchronises before its load only: the
-            // barrier after it keeps invocation 0's next step from changing
-            // `live` before every invocation has read it.
-            let live = workgroupUniformLoad(&sh.live);
-            workgroupBarrier();
-            if (live == 0u) {
-                break;
-            }
-        }
+        c.clear = sh.clear;
+        c.critic_step = sh.critic_step;
+        c.actor_step = sh.actor_step;
+        c.fisher_step = sh.fisher_step;
+        c.td_step = sh.td_step;
+        c.psi_mean = sh.psi_mean;
+        c.psi_sigma = sh.psi_sigma;
+        s0 = dense_step(0u, s0, c, x_cur[0], x_cur[0]);
+        s1 = dense_step(1u, s1, c, x_cur[0], x_cur[0]);
+        s2 = dense_step(2u, s2, c, x_cur[0], x_cur[0]);
+        s3 = dense_step(3u, s3, c, x_cur[0], x_cur[1]);
+        s4 = dense_step(4u, s4, c, x_cur[1], x_cur[1]);
+        s5 = dense_step(5u, s5, c, x_cur[1], x_cur[1]);
+        s6 = dense_step(6u, s6, c, x_cur[1], x_cur[2]);
+        s7 = dense_step(7u, s7, c, x_cur[2], x_cur[2]);
+        s8 = dense_step(8u, s8, c, x_cur[2], x_cur[2]);
+        s9 = dense_step(9u, s9, c, x_cur[2], x_cur[3]);
+        s10 = dense_step(10u, s10, c, x_cur[3], x_cur[3]);
+        s11 = dense_step(11u, s11, c, x_cur[3], x_cur[3]);
+        s12 = dense_step(12u, s12, c, x_cur[3], x_cur[4]);
+        s13 = dense_step(13u, s13, c, x_cur[4], x_cur[4]);
+        s14 = dense_step(14u, s14, c, x_cur[4], x_cur[4]);
+        s15 = dense_step(15u, s15, c, x_cur[4], x_cur[5]);
+        s16 = dense_step(16u, s16, c, x_cur[5], x_cur[5]);
+        s17 = dense_step(17u, s17, c, x_cur[5], x_cur[5]);
+        s18 = dense_step(18u, s18, c, x_cur[5], x_cur[6]);
+        s19 = dense_step(19u, s19, c, x_cur[6], x_cur[6]);
+        s20 = dense_step(20u, s20, c, x_cur[6], x_cur[6]);
+        s21 = dense_step(21u, s21, c, x_cur[6], x_cur[7]);
+        s22 = dense_step(22u, s22, c, x_cur[7], x_cur[7]);
+        s23 = dense_step(23u, s23, c, x_cur[7], x_cur[7]);
+        s24 = dense_step(24u, s24, c, x_cur[7], x_cur[7]);
+        s25 = dense_step(25u, s25, c, x_cur[8], x_cur[8]);
+        s26 = dense_step(26u, s26, c, x_cur[8], x_cur[8]);
+        s27 = dense_step(27u, s27, c, x_cur[8], x_cur[8]);
+        s28 = dense_step(28u, s28, c, x_cur[8], x_cur[9]);
+        s29 = dense_step(29u, s29, c, x_cur[9], x_cur[9]);
+        s30 = dense_step(30u, s30, c, x_cur[9], x_cur[9]);
+        s31 = dense_step(31u, s31, c, x_cur[9], x_cur[10]);
+        x_cur = x_new;
     }
 
     // Store.
-    store_slot(a, lid, s0);
-    store_slot(a, WG + lid, s1);
-    store_slot(a, 2u * WG + lid, s2);
-    store_slot(a, 3u * WG + lid, s3);
-    store_slot(a, 4u * WG + lid, s4);
-    store_slot(a, 5u * WG + lid, s5);
-    store_slot(a, 6u * WG + lid, s6);
-    store_slot(a, 7u * WG + lid, s7);
-    store_slot(a, 8u * WG + lid, s8);
-    store_slot(a, 9u * WG + lid, s9);
-    store_slot(a, 10u * WG + lid, s10);
-    store_slot(a, 11u * WG + lid, s11);
-    store_slot(a, 12u * WG + lid, s12);
-    store_slot(a, 13u * WG + lid, s13);
-    store_slot(a, 14u * WG + lid, s14);
-    store_slot(a, 15u * WG + lid, s15);
-    if (lid == 0u) {
+    store_slot(a, 0u, s0);
+    store_slot(a, 1u, s1);
+    store_slot(a, 2u, s2);
+    store_slot(a, 3u, s3);
+    store_slot(a, 4u, s4);
+    store_slot(a, 5u, s5);
+    store_slot(a, 6u, s6);
+    store_slot(a, 7u, s7);
+    store_slot(a, 8u, s8);
+    store_slot(a, 9u, s9);
+    store_slot(a, 10u, s10);
+    store_slot(a, 11u, s11);
+    store_slot(a, 12u, s12);
+    store_slot(a, 13u, s13);
+    store_slot(a, 14u, s14);
+    store_slot(a, 15u, s15);
+    store_slot(a, 16u, s16);
+    store_slot(a, 17u, s17);
+    store_slot(a, 18u, s18);
+    store_slot(a, 19u, s19);
+    store_slot(a, 20u, s20);
+    store_slot(a, 21u, s21);
+    store_slot(a, 22u, s22);
+    store_slot(a, 23u, s23);
+    store_slot(a, 24u, s24);
+    store_slot(a, 25u, s25);
+    store_slot(a, 26u, s26);
+    store_slot(a, 27u, s27);
+    store_slot(a, 28u, s28);
+    store_slot(a, 29u, s29);
+    store_slot(a, 30u, s30);
+    store_slot(a, 31u, s31);
+    if (lane == 0u) {
         st.x = x_cur;
         states[b] = st;
         record_counts[b] = rec_count;

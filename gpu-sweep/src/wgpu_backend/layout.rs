@@ -14,10 +14,10 @@ pub const N_FEATURES: usize = 1001;
 /// Active features per state.
 pub const N_ACTIVE: usize = 11;
 /// Invocations per workgroup (kernel.wgsl `WG`).
-pub const WG: u32 = 16;
-/// Features each invocation owns: sixteen slots of a vec4 (kernel.wgsl).
-pub const FEATURES_PER_INVOCATION: u32 = 64;
-/// Padded vector length (kernel.wgsl `4·NQ` = WG·64 = 1024).
+pub const WG: u32 = 8;
+/// Features each invocation owns: 32 slots of a vec4 (kernel.wgsl).
+pub const FEATURES_PER_INVOCATION: u32 = 128;
+/// Padded vector length (kernel.wgsl `4·NQ` = WG·128 = 1024).
 pub const NP: usize = (WG * FEATURES_PER_INVOCATION) as usize;
 /// Vectors per instance in `vecs` (five weights, three traces).
 pub const NVEC: usize = 8;

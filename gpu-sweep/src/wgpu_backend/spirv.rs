@@ -49,6 +49,16 @@ pub enum ShaderError {
         /// What is wrong.
         message: String,
     },
+    /// The adapter lacks what the module needs.
+    #[error("`{label}` cannot run on {adapter}: {message}")]
+    Adapter {
+        /// The module's label.
+        label: String,
+        /// The adapter's name.
+        adapter: String,
+        /// What it lacks.
+        message: String,
+    },
 }
 
 /// Parses and validates `source` with naga and writes SPIR-V 1.3 for the
@@ -64,8 +74,10 @@ pub fn wgsl_to_spirv(label: &str, source: &str, entry: &str) -> Result<Vec<u32>,
         naga::front::wgsl::parse_str(source).map_err(|e| wgsl_err(e.emit_to_string(source)))?;
     let info = naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::default(),
+        naga::valid::Capabilities::default() | naga::valid::Capabilities::SUBGROUP,
     )
+    .subgroup_stages(naga::valid::ShaderStages::COMPUTE)
+    .subgroup_operations(naga::valid::SubgroupOperationSet::all())
     .validate(&module)
     .map_err(|e| wgsl_err(e.emit_to_string(source)))?;
     let restrict = naga::proc::BoundsCheckPolicy::Restrict;
