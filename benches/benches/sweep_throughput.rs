@@ -4,7 +4,8 @@
 //!
 //! `cargo bench -p acrl-benches --bench sweep_throughput` (add `-- --steps N
 //! --instances M` to change the batch). A bench binary rather than criterion:
-//! one batch takes seconds, and the figure of merit is a rate.
+//! one batch takes seconds, and the figure of merit is a rate. The wgpu
+//! learner is compiled before the timed batch.
 
 use acrl_gpu_sweep::backend::{Backend, Instance};
 use acrl_gpu_sweep::experiment::{Length, Recording, RunSpec, Task};
@@ -78,6 +79,15 @@ fn main() {
     match acrl_gpu_sweep::sweep::open_wgpu(Some("fallback")) {
         Ok(mut gpu) => {
             let name = gpu.name();
+            // The learner compiles on its first batch (seconds on llvmpipe
+            // unless Mesa's shader cache has it): a small batch first keeps
+            // the compile out of the timed one.
+            let start = Instant::now();
+            rate(gpu.as_mut(), &batch(1, 10));
+            println!(
+                "{name}: compile and warm-up {:.1} s (not timed)",
+                start.elapsed().as_secs_f64()
+            );
             let lavapipe = rate(gpu.as_mut(), &work);
             println!(
                 "{name}: {lavapipe:>12.0} instance-steps/s  ({:.2}× the 2-thread CPU backend, {:.1}× slower)",
