@@ -17,6 +17,8 @@ pub struct AdapterReport {
     pub fallback: bool,
     /// Whether it offers SPIR-V passthrough.
     pub passthrough: bool,
+    /// Its subgroup sizes (min, max), or `None` without subgroup operations.
+    pub subgroups: Option<(u32, u32)>,
     /// The backend's promise on it, or why it could not be determined.
     pub guarantee: Result<Guarantee, String>,
 }
@@ -38,6 +40,10 @@ pub fn reports() -> Vec<AdapterReport> {
                 device_type: format!("{:?}", info.device_type),
                 driver: format!("{} {}", info.driver, info.driver_info),
                 passthrough: context::has_passthrough(&adapter),
+                subgroups: adapter
+                    .features()
+                    .contains(wgpu::Features::SUBGROUP)
+                    .then_some((info.subgroup_min_size, info.subgroup_max_size)),
                 guarantee,
             }
         })
@@ -54,7 +60,7 @@ pub fn render(reports: &[AdapterReport]) -> String {
     for (i, r) in reports.iter().enumerate() {
         let _ = writeln!(
             s,
-            "[{i}] {}{}\n    type: {}, driver: {}\n    SPIR-V passthrough: {}\n    guarantee: {}",
+            "[{i}] {}{}\n    type: {}, driver: {}\n    SPIR-V passthrough: {}\n    subgroups: {}\n    guarantee: {}",
             r.name,
             if r.fallback {
                 "  (fallback adapter: --adapter fallback)"
@@ -64,6 +70,7 @@ pub fn render(reports: &[AdapterReport]) -> String {
             r.device_type,
             r.driver.trim(),
             if r.passthrough { "yes" } else { "no" },
+            subgroup_text(r.subgroups),
             match &r.guarantee {
                 Ok(Guarantee::BitExact) =>
                     "bit-exact (passthrough with NoContraction; self-check equal to the reference)"
@@ -79,6 +86,20 @@ pub fn render(reports: &[AdapterReport]) -> String {
         );
     }
     s
+}
+
+/// The subgroups line: the sizes, and whether the Section V learner runs.
+fn subgroup_text(subgroups: Option<(u32, u32)>) -> String {
+    let (min, max) = subgroups.unwrap_or((0, 0));
+    let sizes = match subgroups {
+        None => "none".to_string(),
+        Some(_) if min == max => format!("{min} invocations"),
+        Some(_) => format!("{min}–{max} invocations"),
+    };
+    match super::kernel::subgroup_shortfall(subgroups.is_some(), min) {
+        None => format!("{sizes} (the pendulum and mountain-car learner runs)"),
+        Some(why) => format!("{sizes}: pendulum and mountain car cannot run here ({why})"),
+    }
 }
 
 /// `acrl devices`: prints the adapters; an error when there are none.

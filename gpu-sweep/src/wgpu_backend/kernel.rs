@@ -191,18 +191,26 @@ pub fn build_pipeline(
 /// with `subgroupShuffle`, so it must lie in one subgroup.
 pub const LEARNER_MIN_SUBGROUP: u32 = super::layout::WG;
 
-/// Why the learner cannot run on `ctx`'s device, if it cannot: it needs
-/// subgroup operations with subgroups of at least [`LEARNER_MIN_SUBGROUP`].
-pub fn learner_unsupported(ctx: &GpuContext) -> Option<String> {
-    if !ctx.device.features().contains(wgpu::Features::SUBGROUP) {
-        return Some("the adapter offers no subgroup operations".into());
+/// Why the learner cannot run on a device with subgroup operations or not
+/// (`subgroups`) whose subgroups have at least `min_size` invocations, if it
+/// cannot.
+pub fn subgroup_shortfall(subgroups: bool, min_size: u32) -> Option<String> {
+    if !subgroups {
+        return Some("the adapter offers no subgroup operations (use --backend cpu)".into());
     }
-    let min = ctx.info.subgroup_min_size;
-    (min < LEARNER_MIN_SUBGROUP).then(|| {
+    (min_size < LEARNER_MIN_SUBGROUP).then(|| {
         format!(
-            "its subgroups may have {min} invocations; the learner needs at least {LEARNER_MIN_SUBGROUP}"
+            "its subgroups may have {min_size} invocations; the learner needs at least {LEARNER_MIN_SUBGROUP} (use --backend cpu)"
         )
     })
+}
+
+/// Why the learner cannot run on `ctx`'s device, if it cannot.
+pub fn learner_unsupported(ctx: &GpuContext) -> Option<String> {
+    subgroup_shortfall(
+        ctx.device.features().contains(wgpu::Features::SUBGROUP),
+        ctx.info.subgroup_min_size,
+    )
 }
 
 /// The learner pipeline.
@@ -315,6 +323,19 @@ mod tests {
             let call = format!("s{s} = dense_step({s}u, s{s}, c, x_cur[{lo}], x_cur[{hi}]);");
             assert!(KERNEL_WGSL.contains(&call), "kernel.wgsl lacks `{call}`");
         }
+    }
+
+    #[test]
+    fn the_learner_needs_subgroups_of_eight() {
+        assert_eq!(subgroup_shortfall(true, 8), None);
+        assert_eq!(subgroup_shortfall(true, 32), None);
+        let small = subgroup_shortfall(true, 4).unwrap();
+        assert!(small.contains("may have 4 invocations") && small.contains("at least 8"));
+        assert!(
+            subgroup_shortfall(false, 32)
+                .unwrap()
+                .contains("no subgroup operations")
+        );
     }
 
     #[test]
