@@ -30,8 +30,46 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::Duration;
 
-/// (x, a, r, x′) transitions to replay.
-type Recorded<R> = Vec<(Vec<u32>, R, R, Vec<u32>)>;
+/// (x, z, r, x′) transitions to replay, stored flat: transition k's s and
+/// s′ features are `features[2mk..2mk + m]` and `[2mk + m..2mk + 2m]` (m
+/// active features each), its noise draw and reward `zr[k]`. Contiguous, so
+/// that replaying streams through memory instead of chasing one heap
+/// allocation per state into cache misses a learning loop, whose tile
+/// buffers stay in L1, does not have (with a `Vec` per state they added
+/// ~40 ns to a 0.24 µs step).
+struct Recorded<R> {
+    m: usize,
+    features: Vec<u32>,
+    zr: Vec<(R, R)>,
+}
+
+impl<R: Real> Recorded<R> {
+    fn new(m: usize) -> Self {
+        Self {
+            m,
+            features: Vec::new(),
+            zr: Vec::new(),
+        }
+    }
+
+    fn push(&mut self, x: &[u32], z: R, r: R, x_next: &[u32]) {
+        assert!(x.len() == self.m && x_next.len() == self.m);
+        self.features.extend_from_slice(x);
+        self.features.extend_from_slice(x_next);
+        self.zr.push((z, r));
+    }
+
+    fn len(&self) -> usize {
+        self.zr.len()
+    }
+
+    /// Transition k: (x, z, r, x′).
+    fn get(&self, k: usize) -> (&[u32], R, R, &[u32]) {
+        let f = &self.features[2 * self.m * k..2 * self.m * (k + 1)];
+        let (z, r) = self.zr[k];
+        (&f[..self.m], z, r, &f[self.m..])
+    }
+}
 
 fn pendulum_config<R: Real>(algorithm: Algorithm, rlpark: bool) -> AgentConfig<R> {
     let tiles: TileCoder<R> = Task::Pendulum.tile_coder();
@@ -71,30 +109,29 @@ fn pendulum_transitions<R: Real>(cfg: AgentConfig<R>, n: usize) -> Recorded<R> {
         step: 0,
     };
     let mut x = tiles.active(env.observation());
-    (0..n)
-        .map(|t| {
-            let key = DrawKey {
-                seed: 1,
-                run: 0,
-                step: t as u32,
-                stream: Stream::Action as u32,
-            };
-            let z = gaussian::<R>(key);
-            let a = agent.policy(&x).sample(z);
-            let out = env.step(a, ctx);
-            let x_next = tiles.active(env.observation());
-            let report = agent.update(&Transition {
-                x: &x,
-                a,
-                r: out.reward,
-                x_next: Some(&x_next),
-            });
-            assert!(report.diverged.is_none(), "the recorded run diverged");
-            let step = (x.clone(), z, out.reward, x_next.clone());
-            x = x_next;
-            step
-        })
-        .collect()
+    let mut out = Recorded::new(x.len());
+    for t in 0..n {
+        let key = DrawKey {
+            seed: 1,
+            run: 0,
+            step: t as u32,
+            stream: Stream::Action as u32,
+        };
+        let z = gaussian::<R>(key);
+        let a = agent.policy(&x).sample(z);
+        let step = env.step(a, ctx);
+        let x_next = tiles.active(env.observation());
+        let report = agent.update(&Transition {
+            x: &x,
+            a,
+            r: step.reward,
+            x_next: Some(&x_next),
+        });
+        assert!(report.diverged.is_none(), "the recorded run diverged");
+        out.push(&x, z, step.reward, &x_next);
+        x = x_next;
+    }
+    out
 }
 
 /// Transitions over `n_features` with `n_active` active features per state,
@@ -108,17 +145,17 @@ fn synthetic_transitions(n_features: usize, n_active: usize, n: usize) -> Record
         x.push(n_features as u32 - 1);
         x
     };
-    (0..n)
-        .map(|t| {
-            let z = gaussian::<f32>(DrawKey {
-                seed: 2,
-                run: 0,
-                step: t as u32,
-                stream: 0,
-            });
-            (state(t), z, -1.0, state(t + 1))
-        })
-        .collect()
+    let mut out = Recorded::new(n_active);
+    for t in 0..n {
+        let z = gaussian::<f32>(DrawKey {
+            seed: 2,
+            run: 0,
+            step: t as u32,
+            stream: 0,
+        });
+        out.push(&state(t), z, -1.0, &state(t + 1));
+    }
+    out
 }
 
 fn bench_updates<R: Real, L: Learner<R>>(
@@ -128,13 +165,13 @@ fn bench_updates<R: Real, L: Learner<R>>(
 ) {
     let mut i = 0;
     b.iter(|| {
-        let (x, z, r, x_next) = &data[i % data.len()];
+        let (x, z, r, x_next) = data.get(i % data.len());
         i += 1;
-        let a = agent.policy(x).sample(*z);
+        let a = agent.policy(x).sample(z);
         black_box(agent.update(&Transition {
             x,
             a,
-            r: *r,
+            r,
             x_next: Some(x_next),
         }))
     });

@@ -592,25 +592,93 @@ pub(crate) struct Prologue<R> {
     pub(crate) psi_w: R,
 }
 
+/// The dot products of a step's prologue: the weights before this step at
+/// the active features of s (and v at those of s′), each summed in the order
+/// of `x` from 0 ([`dot_active`]), and the policy they give.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ActiveDots<R> {
+    /// π(·|s) = [`Gaussian::from_dots`]`(u_μᵀx, u_σᵀx)`.
+    pub(crate) pi: Gaussian<R>,
+    pub(crate) u_sigma: R,
+    pub(crate) v: R,
+    /// v(s′), 0 when s′ is terminal.
+    pub(crate) v_next: R,
+    pub(crate) w_mu: R,
+    pub(crate) w_sigma: R,
+}
+
+impl<R: Real> ActiveDots<R> {
+    /// The dot products with `weights` for transition `t`, under `policy`.
+    pub(crate) fn of(
+        weights: &Weights<R>,
+        t: &Transition<'_, R>,
+        policy: &PolicyParams<R>,
+    ) -> Self {
+        let (u_mu, u_sigma) = (
+            dot_active(&weights.u_mu, t.x),
+            dot_active(&weights.u_sigma, t.x),
+        );
+        Self {
+            pi: Gaussian::from_dots(u_mu, u_sigma, policy),
+            u_sigma,
+            v: dot_active(&weights.v, t.x),
+            v_next: t.x_next.map_or(R::ZERO, |xn| dot_active(&weights.v, xn)),
+            w_mu: dot_active(&weights.w_mu, t.x),
+            w_sigma: dot_active(&weights.w_sigma, t.x),
+        }
+    }
+}
+
+/// Σ_k w(x[k]) from 0 in the order of `x` ([`dot_active`] with the weights
+/// behind a function).
+#[inline]
+pub(crate) fn dot_by<R: Real>(x: &[u32], w: impl Fn(usize) -> R) -> R {
+    let mut sum = R::ZERO;
+    for &i in x {
+        sum += w(i as usize);
+    }
+    sum
+}
+
+/// The policy's weight vectors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum ActorVector {
+    UMu,
+    USigma,
+}
+
 /// μ, σ, v(s), v(s′) and δ with the weights before this step.
 pub(crate) fn prologue_report<R: Real>(
     cfg: &AgentConfig<R>,
     weights: &Weights<R>,
     t: &Transition<'_, R>,
 ) -> StepReport<R> {
+    report_from(
+        cfg,
+        weights.r_bar,
+        t,
+        &ActiveDots::of(weights, t, &cfg.policy),
+    )
+}
+
+/// [`prologue_report`] from the dot products and r̄.
+pub(crate) fn report_from<R: Real>(
+    cfg: &AgentConfig<R>,
+    r_bar: R,
+    t: &Transition<'_, R>,
+    d: &ActiveDots<R>,
+) -> StepReport<R> {
     // Policy at s with the weights that sampled a (Section IV).
-    let pi = Gaussian::at(&weights.u_mu, &weights.u_sigma, t.x, &cfg.policy);
+    let pi = d.pi;
     // TD error (Section III-A): δ = r − r̄ + γ v(s′) − v(s).
-    let v = dot_active(&weights.v, t.x);
-    let v_next = t.x_next.map_or(R::ZERO, |xn| dot_active(&weights.v, xn));
-    let delta = ((t.r - weights.r_bar) + cfg.gamma * v_next) - v;
+    let delta = ((t.r - r_bar) + cfg.gamma * d.v_next) - d.v;
     StepReport {
-        v,
-        v_next,
+        v: d.v,
+        v_next: d.v_next,
         mu: pi.mu,
         sigma: pi.sigma,
         delta,
-        r_bar: weights.r_bar,
+        r_bar,
         diverged: None,
     }
 }
@@ -626,8 +694,20 @@ pub(crate) fn prologue<R: Real>(
     if diverged.is_some() {
         return None;
     }
-    let report = prologue_report(cfg, weights, t);
-    let log_sigma_arg = dot_active(&weights.u_sigma, t.x);
+    let dots = ActiveDots::of(weights, t, &cfg.policy);
+    prologue_from(cfg, weights.r_bar, t, &dots, diverged)
+}
+
+/// [`prologue`] from the dot products and r̄ (for an agent that has not
+/// diverged).
+pub(crate) fn prologue_from<R: Real>(
+    cfg: &AgentConfig<R>,
+    r_bar: R,
+    t: &Transition<'_, R>,
+    d: &ActiveDots<R>,
+    diverged: &mut Option<DivergenceCause>,
+) -> Option<Prologue<R>> {
+    let report = report_from(cfg, r_bar, t, d);
     let StepReport {
         v,
         v_next,
@@ -642,14 +722,13 @@ pub(crate) fn prologue<R: Real>(
         sigma: report.sigma,
     }
     .compatible(t.a, cfg.sigma_scaling);
-    let psi_w =
-        psi.mean * dot_active(&weights.w_mu, t.x) + psi.sigma * dot_active(&weights.w_sigma, t.x);
+    let psi_w = psi.mean * d.w_mu + psi.sigma * d.w_sigma;
     let quantities = StepQuantities {
         delta,
         v,
         v_next,
         mu,
-        log_sigma_arg,
+        log_sigma_arg: d.u_sigma,
         psi,
         psi_w,
     };

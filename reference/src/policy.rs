@@ -124,8 +124,14 @@ pub fn dot_active<R: Real>(w: &[R], x: &[u32]) -> R {
 impl<R: Real> Gaussian<R> {
     /// μ(s) = u_μ·x + μ0 and σ(s) = max(σ_min, σ0·exp(clamp(u_σ·x, ±G)) + ε).
     pub fn at(u_mu: &[R], u_sigma: &[R], x: &[u32], p: &PolicyParams<R>) -> Self {
-        let mu = dot_active(u_mu, x) + p.mean_offset;
-        let s = dot_active(u_sigma, x).clamp_to(-R::EXP_GUARD, R::EXP_GUARD);
+        Self::from_dots(dot_active(u_mu, x), dot_active(u_sigma, x), p)
+    }
+
+    /// The policy from the dot products u_μᵀx (`mean_dot`) and u_σᵀx
+    /// (`sigma_dot`), for implementations that keep the weights elsewhere.
+    pub fn from_dots(mean_dot: R, sigma_dot: R, p: &PolicyParams<R>) -> Self {
+        let mu = mean_dot + p.mean_offset;
+        let s = sigma_dot.clamp_to(-R::EXP_GUARD, R::EXP_GUARD);
         let sigma = (s.exp() * p.sigma_scale + p.sigma_epsilon).max_of(p.sigma_min);
         Self { mu, sigma }
     }

@@ -3,44 +3,71 @@
 //!
 //! [`crate::agent`] is the readable definition; this module reorganises the
 //! same per-element arithmetic without changing any element's operations or
-//! their order:
-//! - **dense** (trace threshold 0, the paper's dense equations, or few
-//!   features): each trace's
+//! their order. Three modes, chosen from the configuration:
+//! - **compact** (A, AC and AC-S, with or without a trace threshold; see
+//!   `fast/compact.rs`): every feature's weights v, u_μ, u_σ and traces stored
+//!   permuted, the features whose traces may be non-zero first, so that a
+//!   step is one vectorised pass over those few hundred (traces decay below
+//!   θ, or below `Real::TRACE_FLOOR` = 2⁻¹⁰⁰ without a threshold, within
+//!   tens to hundreds of steps). The learning loop's `policy(x)` followed
+//!   by `update` at the same x computes π once.
+//! - **dense** (INAC and INAC-S without a threshold, or with one below
+//!   [`SPARSE_MIN_FEATURES`] features): each trace's
 //!   decay, the feature add, the pruning (threshold and floor), and the weight
 //!   update it feeds are fused into one
 //!   pass over memory, split at the (sorted) active indices so that the long
 //!   runs between them are branch-free loops the compiler vectorises.
-//!   Element-wise updates are exact under any vectorisation when each
-//!   element's operation order is kept. The passes are compiled twice
-//!   (`multiversion`): for the baseline x86-64 (SSE2, 4 lanes) and for AVX2
-//!   (8 lanes), picked at run time. The bits are the same: rustc never
-//!   contracts `a·b + c` into a fused multiply-add, so widening the lanes
-//!   changes no operation (`proofs-tests/tests/fast_path.rs` checks whole
-//!   runs against [`crate::agent::Agent`] on whichever the machine has).
-//! - **sparse** (trace threshold θ > 0, RLPark's 1e-8, and at least
-//!   [`SPARSE_MIN_FEATURES`] features; below that the dense passes apply the
-//!   threshold per element and are faster): each trace keeps the
-//!   list of its non-zero entries and only those are touched. This is exact
-//!   because a skipped entry is exactly 0: decaying it gives 0, the threshold
-//!   keeps it 0, and `w + c·0 = w` for every weight the update can produce
-//!   (no weight is ever −0: IEEE round-to-nearest sums of opposite values give
-//!   +0), and `c` is finite whenever the update runs (the divergence rule
-//!   refuses non-finite δ).
+//!   INAC's `u ← u + α_u·w` touches every feature anyway (w is dense).
+//! - **sparse** (INAC and INAC-S with a threshold and at least
+//!   [`SPARSE_MIN_FEATURES`] features): each trace keeps the
+//!   list of its non-zero entries and only those are touched.
 //!
-//! INAC's `u ← u + α_u·w` stays a dense pass in both modes: `w` is dense.
+//! Element-wise updates are exact under any vectorisation when each
+//! element's operation order is kept. The passes are compiled for the
+//! baseline x86-64 and for AVX2 (and compact mode's for AVX-512), picked at
+//! run time (`multiversion`). The bits are the same: rustc never contracts
+//! `a·b + c` into a fused multiply-add, so widening the lanes changes no
+//! operation (`proofs-tests/tests/fast_path.rs` checks whole runs against
+//! [`crate::agent::Agent`] on whichever the machine has). Skipping a
+//! feature (sparse and compact modes) is exact because its traces are
+//! exactly 0: decaying gives 0, the threshold keeps it 0, and `w + c·0 = w`
+//! for every weight the update can produce (no weight is ever −0: IEEE
+//! round-to-nearest sums of opposite values give +0), and `c` is finite
+//! whenever the update runs (the divergence rule refuses non-finite δ).
+//!
 //! Offline mode is not offered here; use [`crate::agent::Agent`].
 
+mod compact;
+
 use crate::agent::{
-    AgentConfig, ConfigError, DivergenceCause, Prologue, StepReport, Traces, Transition, Weights,
-    axpy, prologue, prologue_report, prune,
+    ActorVector, AgentConfig, ConfigError, DivergenceCause, Prologue, StepReport, Traces,
+    Transition, Weights, axpy, dot_by, prologue, prologue_from, prologue_report, prune,
+    report_from,
 };
 use crate::policy::{Gaussian, dot_active};
 use crate::real::Real;
+use compact::Compact;
+use std::cell::{OnceCell, RefCell};
 
-/// Below this many features, dense passes (vectorised, threshold applied per
-/// element) beat sparse bookkeeping even with a trace threshold: measured on
-/// the pendulum's 1001 features, a trace of ~360 non-zero entries costs more
-/// to track than 1001 vector lanes cost to sweep.
+/// The policy [`FastAgent::policy`] last computed, at features `x`, with its
+/// dot products: the update that follows a policy call at the same features
+/// (the learning loop's pattern) reuses it instead of recomputing the same
+/// sums and exp from the same weights.
+#[derive(Clone, Debug)]
+struct CachedPolicy<R> {
+    /// Whether the weights are still those it was computed with.
+    valid: bool,
+    x: Vec<u32>,
+    /// u_σᵀx (the divergence rule checks it).
+    u_sigma: R,
+    pi: Gaussian<R>,
+}
+
+/// INAC and INAC-S: below this many features, dense passes (vectorised,
+/// threshold applied per element) beat sparse bookkeeping even with a trace
+/// threshold: measured on the pendulum's 1001 features, a trace of ~360
+/// non-zero entries costs more to track than 1001 vector lanes cost to
+/// sweep.
 pub const SPARSE_MIN_FEATURES: usize = 4096;
 
 /// The indices of a trace's non-zero entries, with a membership flag per
@@ -77,14 +104,25 @@ impl Support {
 }
 
 /// A learning agent with the update of [`crate::agent::Agent`] (online),
-/// computed with fused dense passes or sparse traces.
+/// computed with fused dense passes, sparse traces or compact traces.
 #[derive(Clone, Debug)]
 pub struct FastAgent<R> {
     cfg: AgentConfig<R>,
+    /// The weights; in compact mode only r̄ and INAC's w (zero) are current
+    /// here, v, u_μ and u_σ being in `compact`.
     weights: Weights<R>,
+    /// The traces (unused in compact mode).
     traces: Traces<R>,
     /// Sparse mode: the non-zero entries of e_v and of (e_μ, e_σ) jointly.
     support: Option<[Support; 2]>,
+    /// Compact mode (A, AC, AC-S): v, u_μ, u_σ and the traces, the features
+    /// with non-zero traces first.
+    compact: Option<Compact<R>>,
+    /// Compact mode: the weights and traces as [`FastAgent::weights`] and
+    /// [`FastAgent::traces`] return them, assembled on demand.
+    synced: OnceCell<(Weights<R>, Traces<R>)>,
+    /// Compact mode: the last policy computed.
+    cached: RefCell<CachedPolicy<R>>,
     /// `active[i]`: feature i is active in the current step (sparse mode).
     active: Vec<bool>,
     sorted: Vec<u32>,
@@ -92,28 +130,41 @@ pub struct FastAgent<R> {
 }
 
 impl<R: Real> FastAgent<R> {
-    /// A new agent with all weights and traces 0 and r̄ = `r_bar0`; sparse
-    /// when `cfg.trace_threshold > 0`.
+    /// A new agent with all weights and traces 0 and r̄ = `r_bar0`, in the
+    /// mode its configuration calls for (module docs).
     pub fn new(cfg: AgentConfig<R>) -> Result<Self, ConfigError> {
         cfg.validate()?;
         let n = cfg.n_features;
         let zeros = || vec![R::ZERO; n];
+        let compact = !cfg.algorithm.is_natural();
+        let weights = Weights {
+            v: zeros(),
+            u_mu: zeros(),
+            u_sigma: zeros(),
+            w_mu: zeros(),
+            w_sigma: zeros(),
+            r_bar: cfg.r_bar0,
+        };
         Ok(Self {
-            weights: Weights {
-                v: zeros(),
-                u_mu: zeros(),
-                u_sigma: zeros(),
-                w_mu: zeros(),
-                w_sigma: zeros(),
-                r_bar: cfg.r_bar0,
-            },
+            compact: compact.then(|| Compact::new(&weights)),
+            weights,
             traces: Traces {
                 e_v: zeros(),
                 e_mu: zeros(),
                 e_sigma: zeros(),
             },
-            support: (cfg.trace_threshold > R::ZERO && n >= SPARSE_MIN_FEATURES)
+            support: (cfg.trace_threshold > R::ZERO && n >= SPARSE_MIN_FEATURES && !compact)
                 .then(|| [Support::new(n), Support::new(n)]),
+            synced: OnceCell::new(),
+            cached: RefCell::new(CachedPolicy {
+                valid: false,
+                x: Vec::new(),
+                u_sigma: R::ZERO,
+                pi: Gaussian {
+                    mu: R::ZERO,
+                    sigma: R::ONE,
+                },
+            }),
             active: vec![false; n],
             sorted: Vec::new(),
             cfg,
@@ -128,12 +179,27 @@ impl<R: Real> FastAgent<R> {
 
     /// The current weights.
     pub fn weights(&self) -> &Weights<R> {
-        &self.weights
+        match &self.compact {
+            Some(_) => &self.synced().0,
+            None => &self.weights,
+        }
     }
 
     /// The traces.
     pub fn traces(&self) -> &Traces<R> {
-        &self.traces
+        match &self.compact {
+            Some(_) => &self.synced().1,
+            None => &self.traces,
+        }
+    }
+
+    /// Compact mode: the weights with the checked-out ones written in, and
+    /// every trace, until the next update or episode start.
+    fn synced(&self) -> &(Weights<R>, Traces<R>) {
+        self.synced.get_or_init(|| {
+            let c = self.compact.as_ref().expect("compact mode");
+            (c.weights(&self.weights), c.traces())
+        })
     }
 
     /// Why the agent stopped learning, if it did.
@@ -143,6 +209,16 @@ impl<R: Real> FastAgent<R> {
 
     /// The policy at features `x`.
     pub fn policy(&self, x: &[u32]) -> Gaussian<R> {
+        if let Some(c) = &self.compact {
+            let u_mu = dot_by(x, |i| c.actor_at(ActorVector::UMu, i));
+            let u_sigma = dot_by(x, |i| c.actor_at(ActorVector::USigma, i));
+            let pi = Gaussian::from_dots(u_mu, u_sigma, &self.cfg.policy);
+            let mut cache = self.cached.borrow_mut();
+            cache.x.clear();
+            cache.x.extend_from_slice(x);
+            (cache.valid, cache.u_sigma, cache.pi) = (true, u_sigma, pi);
+            return pi;
+        }
         Gaussian::at(
             &self.weights.u_mu,
             &self.weights.u_sigma,
@@ -153,11 +229,20 @@ impl<R: Real> FastAgent<R> {
 
     /// v·x.
     pub fn value(&self, x: &[u32]) -> R {
-        dot_active(&self.weights.v, x)
+        match &self.compact {
+            Some(c) => dot_by(x, |i| c.v_at(i)),
+            None => dot_active(&self.weights.v, x),
+        }
     }
 
     /// Clears every trace (the start of an episode in the starting-state setting).
     pub fn begin_episode(&mut self) {
+        if let Some(c) = &mut self.compact {
+            self.synced = OnceCell::new();
+            self.cached.get_mut().valid = false;
+            c.clear();
+            return;
+        }
         match &mut self.support {
             Some(supports) => {
                 for &i in &supports[0].list {
@@ -183,6 +268,9 @@ impl<R: Real> FastAgent<R> {
 
     /// One transition; the same result as [`crate::agent::Agent::update`], bit for bit.
     pub fn update(&mut self, t: &Transition<'_, R>) -> StepReport<R> {
+        if self.compact.is_some() {
+            return self.update_compact(t);
+        }
         let cfg = self.cfg;
         let Some(Prologue { report, psi, psi_w }) =
             prologue(&cfg, &self.weights, t, &mut self.diverged)
@@ -315,6 +403,44 @@ impl<R: Real> FastAgent<R> {
         }
         report
     }
+
+    /// [`FastAgent::update`] in compact mode.
+    fn update_compact(&mut self, t: &Transition<'_, R>) -> StepReport<R> {
+        self.synced = OnceCell::new();
+        let cfg = self.cfg;
+        let c = self.compact.as_mut().expect("compact mode");
+        let w = &mut self.weights;
+        let cache = self.cached.get_mut();
+        let known = (cache.valid && cache.x == t.x).then_some((cache.u_sigma, cache.pi));
+        cache.valid = false;
+        let dots = c.dots(t, &cfg.policy, known);
+        let prologue = match self.diverged {
+            Some(_) => None,
+            None => prologue_from(&cfg, w.r_bar, t, &dots, &mut self.diverged),
+        };
+        let Some(Prologue {
+            mut report, psi, ..
+        }) = prologue
+        else {
+            return StepReport {
+                diverged: self.diverged,
+                ..report_from(&cfg, w.r_bar, t, &dots)
+            };
+        };
+        let delta = report.delta;
+        w.r_bar += cfg.alpha_r * delta;
+        report.r_bar = w.r_bar;
+        let step = compact::Step {
+            gl: cfg.gamma * cfg.lambda,
+            theta: cfg.trace_threshold,
+            critic_step: cfg.algorithm.has_critic().then(|| cfg.alpha_v * delta),
+            actor_step: cfg.alpha_u * delta,
+            psi_mean: psi.mean,
+            psi_sigma: psi.sigma,
+        };
+        c.step(t.x, &step);
+        report
+    }
 }
 
 /// Calls `run(lo, hi)` for each stretch between the sorted active indices and
@@ -405,5 +531,85 @@ fn dense_natural<R: Real>(
         for (ui, wi) in u.iter_mut().zip(wv.iter()) {
             *ui += p.alpha_u * *wi;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::algorithm::{Algorithm, Setting};
+
+    /// Compact mode's policy cache must never answer for other weights or
+    /// other features: updates with and without a policy call before them,
+    /// at the called features and elsewhere, an update repeated, and
+    /// episode starts, against the reference agent, bit for bit.
+    #[test]
+    fn the_policy_cache_never_serves_stale_weights() {
+        let n = 64;
+        let mut cfg = AgentConfig::new(
+            Algorithm::ACS,
+            Setting::StartingState,
+            n,
+            0.9f32,
+            0.05,
+            0.02,
+            0.0,
+        );
+        cfg.trace_threshold = 1e-6;
+        let mut fast = FastAgent::new(cfg).unwrap();
+        let mut reference = crate::agent::Agent::new(cfg).unwrap();
+        assert!(fast.compact.is_some());
+        let states: Vec<Vec<u32>> = (0..7u32)
+            .map(|s| vec![s % 8, 8 + (3 * s) % 8, 16 + (5 * s) % 8, 63])
+            .collect();
+        for t in 0..400usize {
+            let x = &states[t % 7];
+            let x_next = &states[(t * 3 + 1) % 7];
+            // Every third step asks for the policy at other features, every
+            // fifth not at all; the rest at x, as the learning loop does.
+            match t % 15 {
+                0 | 5 | 10 => {}
+                3 | 6 | 9 | 12 => {
+                    let other = &states[(t + 2) % 7];
+                    assert_eq!(
+                        format!("{:?}", fast.policy(other)),
+                        format!("{:?}", reference.policy(other))
+                    );
+                }
+                _ => {
+                    assert_eq!(
+                        format!("{:?}", fast.policy(x)),
+                        format!("{:?}", reference.policy(x))
+                    );
+                }
+            }
+            let a = ((t * 37) % 11) as f32 / 5.0 - 1.0;
+            let r = if t % 4 == 0 { 1.0 } else { -0.5 };
+            let tr = Transition {
+                x,
+                a,
+                r,
+                x_next: (t % 13 != 12).then_some(x_next.as_slice()),
+            };
+            let repeats = if t % 7 == 3 { 2 } else { 1 };
+            for _ in 0..repeats {
+                assert_eq!(
+                    format!("{:?}", fast.update(&tr)),
+                    format!("{:?}", reference.update(&tr)),
+                    "step {t}"
+                );
+            }
+            if t % 13 == 12 {
+                fast.begin_episode();
+                reference.begin_episode();
+            }
+        }
+        let bits = |w: &Weights<f32>| -> Vec<u32> {
+            w.vectors()
+                .iter()
+                .flat_map(|v| v.iter().map(|x| x.to_bits()))
+                .collect()
+        };
+        assert_eq!(bits(fast.weights()), bits(reference.weights()));
     }
 }
