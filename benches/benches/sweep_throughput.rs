@@ -66,7 +66,7 @@ fn arg(name: &str, default: u64) -> u64 {
 }
 
 fn main() {
-    let (instances, steps) = (arg("--instances", 32), arg("--steps", 20_000));
+    let (instances, steps) = (arg("--instances", 32), arg("--steps", 100_000));
     let work = batch(instances, steps);
     println!("pendulum AC-S, {instances} instances × {steps} steps (f32)");
     let one = rate(&mut CpuBackend::with_threads(1).unwrap(), &work);

@@ -640,13 +640,6 @@ pub(crate) fn dot_by<R: Real>(x: &[u32], w: impl Fn(usize) -> R) -> R {
     sum
 }
 
-/// The policy's weight vectors.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum ActorVector {
-    UMu,
-    USigma,
-}
-
 /// μ, σ, v(s), v(s′) and δ with the weights before this step.
 pub(crate) fn prologue_report<R: Real>(
     cfg: &AgentConfig<R>,

@@ -91,7 +91,8 @@ struct Dense {
     natural: bool,
     clear: bool,
     gl: f32,
-    theta: f32,
+    // `prune_cut` of the trace threshold θ.
+    cut: f32,
     alpha_u: f32,
     critic_step: f32,
     actor_step: f32,
@@ -101,16 +102,22 @@ struct Dense {
     psi_sigma: f32,
 }
 
-// agent.rs `prune`: 0 where |e| ≤ θ or |e| < Real::TRACE_FLOOR = 2⁻¹⁰⁰
-// (both comparisons always evaluated), else e.
-fn prune(e: vec4<f32>, theta: f32) -> vec4<f32> {
-    let a = abs(e);
-    let drop = (a <= vec4<f32>(theta)) | (a < vec4<f32>(0x1p-100f /* 0x0d800000 */));
-    return select(e, vec4<f32>(0.0), drop);
+// agent.rs `prune`: 0 where |e| ≤ θ or |e| < Real::TRACE_FLOOR = 2⁻¹⁰⁰,
+// else e, as one comparison |e| ≤ cut with cut = `prune_cut(θ)`.
+fn prune(e: vec4<f32>, cut: f32) -> vec4<f32> {
+    return select(e, vec4<f32>(0.0), abs(e) <= vec4<f32>(cut));
+}
+
+// The cut that makes `prune`'s one comparison agent.rs's two: θ when
+// θ ≥ 2⁻¹⁰⁰ (then |e| < 2⁻¹⁰⁰ implies |e| ≤ θ), else the float just below
+// 2⁻¹⁰⁰ (then |e| ≤ θ implies |e| < 2⁻¹⁰⁰, which for floats is
+// |e| ≤ 2⁻¹⁰⁰ − 2⁻¹²⁴). NaN is kept either way, ±0 dropped.
+fn prune_cut(theta: f32) -> f32 {
+    return select(0x1.fffffep-101f /* 0x0d7fffff */, theta, theta >= 0x1p-100f /* 0x0d800000 */);
 }
 
 // One step's update of four features, `act` marking the active ones
-// (agent.rs Agent::update and fast.rs dense passes, per element in their
+// (agent.rs Agent::update and the fast agent's passes, per element in their
 // order; every vector operation is the scalar one on each component):
 // inactive: e ← prune(γλ e);  active: e ← prune(γλ e + add).
 fn dense_update(x: Slot, act: vec4<bool>, c: Dense) -> Slot {
@@ -119,15 +126,15 @@ fn dense_update(x: Slot, act: vec4<bool>, c: Dense) -> Slot {
     // Critic: e_v ← prune(γλ e_v [+ 1]); v += (α_v δ) e_v.
     if (c.critic) {
         var e = vec4<f32>(c.gl) * x.ev;
-        e = prune(select(e, e + vec4<f32>(1.0), act), c.theta);
+        e = prune(select(e, e + vec4<f32>(1.0), act), c.cut);
         o.v = x.v + (vec4<f32>(c.critic_step) * e);
         o.ev = select(e, zero, c.clear);
     }
     // Actor trace: e_u ← prune(γλ e_u [+ ψ]).
     var m = vec4<f32>(c.gl) * x.em;
     var s = vec4<f32>(c.gl) * x.es;
-    m = prune(select(m, m + vec4<f32>(c.psi_mean), act), c.theta);
-    s = prune(select(s, s + vec4<f32>(c.psi_sigma), act), c.theta);
+    m = prune(select(m, m + vec4<f32>(c.psi_mean), act), c.cut);
+    s = prune(select(s, s + vec4<f32>(c.psi_sigma), act), c.cut);
     if (c.natural) {
         // INAC: w[x] −= (α_w ψᵀw) ψ; w += (α_w δ) e_u; u += α_u w.
         var wm = select(x.wm, x.wm - vec4<f32>(c.fisher_step * c.psi_mean), act);
@@ -155,7 +162,7 @@ fn dense_of(p: InstParams) -> Dense {
     c.critic = (p.flags & FLAG_CRITIC) != 0u;
     c.natural = (p.flags & FLAG_NATURAL) != 0u;
     c.gl = p.gamma * p.lambda;
-    c.theta = p.threshold;
+    c.cut = prune_cut(p.threshold);
     c.alpha_u = p.alpha_u;
     return c;
 }

@@ -213,8 +213,54 @@ pub fn learner_unsupported(ctx: &GpuContext) -> Option<String> {
     )
 }
 
-/// The learner pipeline.
-pub fn learner(ctx: &GpuContext) -> Result<Pipeline, ShaderError> {
+/// The algorithms' families, one learner pipeline each: kernel.wgsl's
+/// `CRITIC` and `NATURAL` are constants of the module, so the dense update
+/// carries no branch it does not take (llvmpipe runs both sides of every
+/// branch under a mask: a learner with them as run-time flags measured
+/// 0.73 M against 0.87–0.92 M instance-steps/s for AC-S, sweep_throughput).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum LearnerVariant {
+    /// A: no critic, no natural gradient.
+    Actor,
+    /// AC and AC-S.
+    ActorCritic,
+    /// INAC and INAC-S.
+    Natural,
+}
+
+impl LearnerVariant {
+    /// Every variant, in [`LearnerVariant::index`] order.
+    pub const ALL: [Self; 3] = [Self::Actor, Self::ActorCritic, Self::Natural];
+
+    /// The variant that runs `algorithm`.
+    pub fn of(algorithm: acrl_reference::algorithm::Algorithm) -> Self {
+        match (algorithm.has_critic(), algorithm.is_natural()) {
+            (false, _) => Self::Actor,
+            (true, false) => Self::ActorCritic,
+            (true, true) => Self::Natural,
+        }
+    }
+
+    /// Its position in [`LearnerVariant::ALL`].
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The learner's module: the library, the variant's constants, kernel.wgsl.
+    pub fn module(self) -> String {
+        let (critic, natural) = match self {
+            Self::Actor => (false, false),
+            Self::ActorCritic => (true, false),
+            Self::Natural => (true, true),
+        };
+        with_library(&format!(
+            "const CRITIC: bool = {critic};\nconst NATURAL: bool = {natural};\n{KERNEL_WGSL}"
+        ))
+    }
+}
+
+/// The learner pipeline of `variant`.
+pub fn learner(ctx: &GpuContext, variant: LearnerVariant) -> Result<Pipeline, ShaderError> {
     let label = "acrl learner kernel";
     if let Some(message) = learner_unsupported(ctx) {
         return Err(ShaderError::Adapter {
@@ -224,13 +270,7 @@ pub fn learner(ctx: &GpuContext) -> Result<Pipeline, ShaderError> {
         });
     }
     let types = BINDINGS.map(|(_, t)| t);
-    build_pipeline(
-        ctx,
-        label,
-        &with_library(KERNEL_WGSL),
-        super::layout::WG,
-        &types,
-    )
+    build_pipeline(ctx, label, &variant.module(), super::layout::WG, &types)
 }
 
 /// The robot learner pipeline.
@@ -255,8 +295,21 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_learner_compiles_to_spirv() {
-        super::super::spirv::wgsl_to_spirv("learner", &with_library(KERNEL_WGSL), "main").unwrap();
+    fn every_learner_variant_compiles_to_spirv() {
+        for v in LearnerVariant::ALL {
+            super::super::spirv::wgsl_to_spirv("learner", &v.module(), "main").unwrap();
+        }
+    }
+
+    #[test]
+    fn each_algorithm_runs_on_the_variant_of_its_family() {
+        use acrl_reference::algorithm::Algorithm;
+        for a in Algorithm::ALL {
+            let v = LearnerVariant::of(a);
+            assert_eq!(LearnerVariant::ALL[v.index()], v);
+            assert_eq!(v == LearnerVariant::Actor, !a.has_critic());
+            assert_eq!(v == LearnerVariant::Natural, a.is_natural());
+        }
     }
 
     #[test]
@@ -320,7 +373,11 @@ mod tests {
             let lo = tiling_of(s * per_slot);
             let hi = tiling_of((s * per_slot + per_slot - 1).min(bias));
             assert!(hi <= lo + 1, "slot {s} overlaps more than two tilings");
-            let call = format!("s{s} = dense_step({s}u, s{s}, c, x_cur[{lo}], x_cur[{hi}]);");
+            let call = if lo == hi {
+                format!("s{s} = dense_step1({s}u, s{s}, c, x_cur[{lo}]);")
+            } else {
+                format!("s{s} = dense_step({s}u, s{s}, c, x_cur[{lo}], x_cur[{hi}]);")
+            };
             assert!(KERNEL_WGSL.contains(&call), "kernel.wgsl lacks `{call}`");
         }
     }

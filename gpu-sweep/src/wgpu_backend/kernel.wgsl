@@ -3,6 +3,9 @@
 // The WGSL twin of gpu-sweep/src/experiment.rs `run_learner` with
 // reference/src/agent.rs `Agent::update` (online), bit for bit in f32.
 //
+// CRITIC and NATURAL (bool) are constants that kernel.rs puts before this
+// file, one pipeline per algorithm family (LearnerVariant).
+//
 // Layout (see layout.rs, whose Rust structs mirror these byte for byte):
 // - workgroup size WG = 8, one SIMD group on llvmpipe (its subgroup size);
 //   invocation `lane` owns 32 slots of four consecutive features each: vec4
@@ -295,11 +298,21 @@ fn store_slot(a: u32, s: u32, x: Slot) {
 }
 
 // One step's update of slot s (agent.wgsl `dense_update`); fa and fb are
-// the active features of the tilings the slot overlaps.
+// the active features of the two tilings the slot overlaps.
 fn dense_step(s: u32, x: Slot, c: Dense, fa: u32, fb: u32) -> Slot {
-    let f = vec4<u32>(4u * (s * WG + lane)) + vec4<u32>(0u, 1u, 2u, 3u);
+    let f = slot_features(s);
     let act = (f == vec4<u32>(fa)) | (f == vec4<u32>(fb));
     return dense_update(x, act, c);
+}
+
+// The same for a slot within one tiling, whose active feature is fa.
+fn dense_step1(s: u32, x: Slot, c: Dense, fa: u32) -> Slot {
+    return dense_update(x, slot_features(s) == vec4<u32>(fa), c);
+}
+
+// The features of this invocation's slot s.
+fn slot_features(s: u32) -> vec4<u32> {
+    return vec4<u32>(4u * (s * WG + lane)) + vec4<u32>(0u, 1u, 2u, 3u);
 }
 
 fn record(b: u32, kind: u32, value: f32, steps: u32, terminal: bool) {
@@ -338,10 +351,16 @@ fn scalar_step(b: u32, p: InstParams) -> StepScalars {
         w[0].us, w[1].us, w[2].us, w[3].us, w[4].us, w[5].us, w[6].us, w[7].us, w[8].us, w[9].us, w[10].us));
     let d_v = dot11(array<f32, 11>(
         w[0].v, w[1].v, w[2].v, w[3].v, w[4].v, w[5].v, w[6].v, w[7].v, w[8].v, w[9].v, w[10].v));
-    let d_wm = dot11(array<f32, 11>(
-        w[0].wm, w[1].wm, w[2].wm, w[3].wm, w[4].wm, w[5].wm, w[6].wm, w[7].wm, w[8].wm, w[9].wm, w[10].wm));
-    let d_ws = dot11(array<f32, 11>(
-        w[0].ws, w[1].ws, w[2].ws, w[3].ws, w[4].ws, w[5].ws, w[6].ws, w[7].ws, w[8].ws, w[9].ws, w[10].ws));
+    // INAC's w: without a natural gradient it stays 0, and its dots are the
+    // +0 that summing its zeros gives.
+    var d_wm = 0.0;
+    var d_ws = 0.0;
+    if (NATURAL) {
+        d_wm = dot11(array<f32, 11>(
+            w[0].wm, w[1].wm, w[2].wm, w[3].wm, w[4].wm, w[5].wm, w[6].wm, w[7].wm, w[8].wm, w[9].wm, w[10].wm));
+        d_ws = dot11(array<f32, 11>(
+            w[0].ws, w[1].ws, w[2].ws, w[3].ws, w[4].ws, w[5].ws, w[6].ws, w[7].ws, w[8].ws, w[9].ws, w[10].ws));
+    }
 
     // Policy (agent.wgsl policy_at) and action (rng::gaussian, sample).
     let pi = policy_at(p, d_um, d_us);
@@ -461,7 +480,11 @@ fn main(
     s30 = load_slot(a, 30u);
     s31 = load_slot(a, 31u);
 
+    // The pipeline's algorithm family (kernel.rs LearnerVariant), which the
+    // host matched to these instances' flags.
     var c = dense_of(p);
+    c.critic = CRITIC;
+    c.natural = NATURAL;
     let budget = dparams.budget;
     for (var it = 0u; it < budget; it = it + 1u) {
         let sh = scalar_step(b, p);
@@ -475,37 +498,37 @@ fn main(
         c.td_step = sh.td_step;
         c.psi_mean = sh.psi_mean;
         c.psi_sigma = sh.psi_sigma;
-        s0 = dense_step(0u, s0, c, x_cur[0], x_cur[0]);
-        s1 = dense_step(1u, s1, c, x_cur[0], x_cur[0]);
-        s2 = dense_step(2u, s2, c, x_cur[0], x_cur[0]);
+        s0 = dense_step1(0u, s0, c, x_cur[0]);
+        s1 = dense_step1(1u, s1, c, x_cur[0]);
+        s2 = dense_step1(2u, s2, c, x_cur[0]);
         s3 = dense_step(3u, s3, c, x_cur[0], x_cur[1]);
-        s4 = dense_step(4u, s4, c, x_cur[1], x_cur[1]);
-        s5 = dense_step(5u, s5, c, x_cur[1], x_cur[1]);
+        s4 = dense_step1(4u, s4, c, x_cur[1]);
+        s5 = dense_step1(5u, s5, c, x_cur[1]);
         s6 = dense_step(6u, s6, c, x_cur[1], x_cur[2]);
-        s7 = dense_step(7u, s7, c, x_cur[2], x_cur[2]);
-        s8 = dense_step(8u, s8, c, x_cur[2], x_cur[2]);
+        s7 = dense_step1(7u, s7, c, x_cur[2]);
+        s8 = dense_step1(8u, s8, c, x_cur[2]);
         s9 = dense_step(9u, s9, c, x_cur[2], x_cur[3]);
-        s10 = dense_step(10u, s10, c, x_cur[3], x_cur[3]);
-        s11 = dense_step(11u, s11, c, x_cur[3], x_cur[3]);
+        s10 = dense_step1(10u, s10, c, x_cur[3]);
+        s11 = dense_step1(11u, s11, c, x_cur[3]);
         s12 = dense_step(12u, s12, c, x_cur[3], x_cur[4]);
-        s13 = dense_step(13u, s13, c, x_cur[4], x_cur[4]);
-        s14 = dense_step(14u, s14, c, x_cur[4], x_cur[4]);
+        s13 = dense_step1(13u, s13, c, x_cur[4]);
+        s14 = dense_step1(14u, s14, c, x_cur[4]);
         s15 = dense_step(15u, s15, c, x_cur[4], x_cur[5]);
-        s16 = dense_step(16u, s16, c, x_cur[5], x_cur[5]);
-        s17 = dense_step(17u, s17, c, x_cur[5], x_cur[5]);
+        s16 = dense_step1(16u, s16, c, x_cur[5]);
+        s17 = dense_step1(17u, s17, c, x_cur[5]);
         s18 = dense_step(18u, s18, c, x_cur[5], x_cur[6]);
-        s19 = dense_step(19u, s19, c, x_cur[6], x_cur[6]);
-        s20 = dense_step(20u, s20, c, x_cur[6], x_cur[6]);
+        s19 = dense_step1(19u, s19, c, x_cur[6]);
+        s20 = dense_step1(20u, s20, c, x_cur[6]);
         s21 = dense_step(21u, s21, c, x_cur[6], x_cur[7]);
-        s22 = dense_step(22u, s22, c, x_cur[7], x_cur[7]);
-        s23 = dense_step(23u, s23, c, x_cur[7], x_cur[7]);
-        s24 = dense_step(24u, s24, c, x_cur[7], x_cur[7]);
-        s25 = dense_step(25u, s25, c, x_cur[8], x_cur[8]);
-        s26 = dense_step(26u, s26, c, x_cur[8], x_cur[8]);
-        s27 = dense_step(27u, s27, c, x_cur[8], x_cur[8]);
+        s22 = dense_step1(22u, s22, c, x_cur[7]);
+        s23 = dense_step1(23u, s23, c, x_cur[7]);
+        s24 = dense_step1(24u, s24, c, x_cur[7]);
+        s25 = dense_step1(25u, s25, c, x_cur[8]);
+        s26 = dense_step1(26u, s26, c, x_cur[8]);
+        s27 = dense_step1(27u, s27, c, x_cur[8]);
         s28 = dense_step(28u, s28, c, x_cur[8], x_cur[9]);
-        s29 = dense_step(29u, s29, c, x_cur[9], x_cur[9]);
-        s30 = dense_step(30u, s30, c, x_cur[9], x_cur[9]);
+        s29 = dense_step1(29u, s29, c, x_cur[9]);
+        s30 = dense_step1(30u, s30, c, x_cur[9]);
         s31 = dense_step(31u, s31, c, x_cur[9], x_cur[10]);
         x_cur = x_new;
     }

@@ -37,9 +37,9 @@ use crate::experiment::{RunResult, Task};
 /// The wgpu backend on one device.
 pub struct WgpuBackend {
     ctx: GpuContext,
-    /// The Section V learner, compiled on the first batch that needs it
-    /// (a robot sweep never does).
-    learner: std::cell::OnceCell<kernel::Pipeline>,
+    /// The Section V learners, one per [`kernel::LearnerVariant`], each
+    /// compiled on the first batch that needs it (a robot sweep needs none).
+    learners: [std::cell::OnceCell<kernel::Pipeline>; 3],
     /// The robot learner, compiled on the first robot batch.
     robot_learner: std::cell::OnceCell<kernel::Pipeline>,
     guarantee: Guarantee,
@@ -66,7 +66,7 @@ impl WgpuBackend {
         let max_batch = batch::max_batch(&ctx.limits);
         Ok(Self {
             ctx,
-            learner: std::cell::OnceCell::new(),
+            learners: Default::default(),
             robot_learner: std::cell::OnceCell::new(),
             guarantee,
             max_batch,
@@ -77,7 +77,7 @@ impl WgpuBackend {
     fn compiled<'a>(
         &self,
         cell: &'a std::cell::OnceCell<kernel::Pipeline>,
-        build: fn(&GpuContext) -> Result<kernel::Pipeline, spirv::ShaderError>,
+        build: impl FnOnce(&GpuContext) -> Result<kernel::Pipeline, spirv::ShaderError>,
     ) -> Result<&'a kernel::Pipeline, BackendError> {
         if let Some(p) = cell.get() {
             return Ok(p);
@@ -86,8 +86,9 @@ impl WgpuBackend {
         Ok(cell.get_or_init(|| p))
     }
 
-    /// Runs `batch` (supported instances of one kind: all robot runs or
-    /// none) in chunks of the most a batch holds, calling `done` per result.
+    /// Runs `batch` (supported instances of one kind: all robot runs, or
+    /// Section V runs of one [`kernel::LearnerVariant`]) in chunks of the
+    /// most a batch holds, calling `done` per result.
     fn run_kind(
         &self,
         batch: &[Instance],
@@ -98,6 +99,7 @@ impl WgpuBackend {
             return Ok(());
         };
         let robot = matches!(first.spec.task, Task::Robot(_));
+        let variant = kernel::LearnerVariant::of(first.spec.agent.algorithm);
         let limit = if robot {
             self.max_batch.min(batch::max_robot_batch(&self.ctx.limits))
         } else {
@@ -114,7 +116,9 @@ impl WgpuBackend {
             } else {
                 batch::run_batch_with_weights(
                     &self.ctx,
-                    self.compiled(&self.learner, kernel::learner)?,
+                    self.compiled(&self.learners[variant.index()], |ctx| {
+                        kernel::learner(ctx, variant)
+                    })?,
                     chunk,
                     progress,
                 )
@@ -147,11 +151,18 @@ impl WgpuBackend {
                 });
             }
         }
-        let (robot, other): (Vec<Instance>, Vec<Instance>) = batch
-            .iter()
-            .partition(|i| matches!(i.spec.task, Task::Robot(_)));
-        self.run_kind(&other, done, progress)?;
-        self.run_kind(&robot, done, progress)
+        let mut kinds: [Vec<Instance>; 4] = Default::default();
+        for inst in batch {
+            let kind = match inst.spec.task {
+                Task::Robot(_) => 3,
+                _ => kernel::LearnerVariant::of(inst.spec.agent.algorithm).index(),
+            };
+            kinds[kind].push(*inst);
+        }
+        for kind in &kinds {
+            self.run_kind(kind, done, progress)?;
+        }
+        Ok(())
     }
 
     /// The device.

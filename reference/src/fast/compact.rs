@@ -29,7 +29,7 @@
 //! - a live feature whose three traces are 0 stops being live (every
 //!   [`RETIRE_EVERY`] steps); until then the pass keeps its zeros zero.
 
-use crate::agent::{ActiveDots, ActorVector, Traces, Transition, Weights};
+use crate::agent::{ActiveDots, Traces, Transition, Weights};
 use crate::policy::{Gaussian, PolicyParams};
 use crate::real::Real;
 
@@ -161,47 +161,39 @@ impl<R: Real> Compact<R> {
         k.v[l]
     }
 
-    /// Policy vector `which` at feature `i`.
-    #[inline]
-    pub(super) fn actor_at(&self, which: ActorVector, i: usize) -> R {
-        let (k, l) = self.at(i);
-        match which {
-            ActorVector::UMu => k.u_mu[l],
-            ActorVector::USigma => k.u_sigma[l],
+    /// u_μᵀx, u_σᵀx and vᵀx, each summed in the order of `x` from 0.
+    pub(super) fn active_dots(&self, x: &[u32]) -> (R, R, R) {
+        let (mut u_mu, mut u_sigma, mut v) = (R::ZERO, R::ZERO, R::ZERO);
+        for &i in x {
+            let (k, l) = self.at(i as usize);
+            u_mu += k.u_mu[l];
+            u_sigma += k.u_sigma[l];
+            v += k.v[l];
         }
+        (u_mu, u_sigma, v)
     }
 
-    /// The prologue's dot products for `t` under `policy`, or with u_σᵀx
-    /// and π already `known` from the same weights. INAC's w is 0 in this
-    /// mode (never updated), so its dots are the +0 that summing its zeros
-    /// gives.
+    /// The prologue's dot products for `t` under `policy`, or with vᵀx,
+    /// u_σᵀx and π already `known` from the same weights. INAC's w is 0 in
+    /// this mode (never updated), so its dots are the +0 that summing its
+    /// zeros gives.
     pub(super) fn dots(
         &self,
         t: &Transition<'_, R>,
         policy: &PolicyParams<R>,
-        known: Option<(R, Gaussian<R>)>,
+        known: Option<(R, R, Gaussian<R>)>,
     ) -> ActiveDots<R> {
-        let sum_v = |x: &[u32]| {
+        let v_next = t.x_next.map_or(R::ZERO, |xn| {
             let mut sum = R::ZERO;
-            for &i in x {
+            for &i in xn {
                 sum += self.v_at(i as usize);
             }
             sum
-        };
-        let v_next = t.x_next.map_or(R::ZERO, sum_v);
-        let (v, u_sigma, pi) = match known {
-            Some((u_sigma, pi)) => (sum_v(t.x), u_sigma, pi),
-            None => {
-                let (mut u_mu, mut u_sigma, mut v) = (R::ZERO, R::ZERO, R::ZERO);
-                for &i in t.x {
-                    let (k, l) = self.at(i as usize);
-                    u_mu += k.u_mu[l];
-                    u_sigma += k.u_sigma[l];
-                    v += k.v[l];
-                }
-                (v, u_sigma, Gaussian::from_dots(u_mu, u_sigma, policy))
-            }
-        };
+        });
+        let (v, u_sigma, pi) = known.unwrap_or_else(|| {
+            let (u_mu, u_sigma, v) = self.active_dots(t.x);
+            (v, u_sigma, Gaussian::from_dots(u_mu, u_sigma, policy))
+        });
         ActiveDots {
             pi,
             u_sigma,
@@ -315,7 +307,7 @@ impl<R: Real> Compact<R> {
 /// comparisons decides for every e, so the pass makes only that one: for
 /// θ ≥ the floor, |e| < floor implies |e| ≤ θ; below it, |e| ≤ θ implies
 /// |e| < floor.
-#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2", "x86_64+avx2"))]
+#[multiversion::multiversion(targets("x86_64+avx2"))]
 fn pass<R: Real>(blocks: &mut [Block<R>], s: &Step<R>) {
     if s.theta >= R::TRACE_FLOOR {
         let theta = s.theta;

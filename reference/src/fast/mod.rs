@@ -24,8 +24,10 @@
 //!
 //! Element-wise updates are exact under any vectorisation when each
 //! element's operation order is kept. The passes are compiled for the
-//! baseline x86-64 and for AVX2 (and compact mode's for AVX-512), picked at
-//! run time (`multiversion`). The bits are the same: rustc never contracts
+//! baseline x86-64 and for AVX2, picked at run time (`multiversion`). An
+//! AVX-512 version of compact mode's pass was no faster on one core here and
+//! made two cores scale worse (sweep_throughput: 1.36–1.65× one thread
+//! against 1.92× with AVX2), so there is none. The bits are the same: rustc never contracts
 //! `a·b + c` into a fused multiply-add, so widening the lanes changes no
 //! operation (`proofs-tests/tests/fast_path.rs` checks whole runs against
 //! [`crate::agent::Agent`] on whichever the machine has). Skipping a
@@ -40,9 +42,8 @@
 mod compact;
 
 use crate::agent::{
-    ActorVector, AgentConfig, ConfigError, DivergenceCause, Prologue, StepReport, Traces,
-    Transition, Weights, axpy, dot_by, prologue, prologue_from, prologue_report, prune,
-    report_from,
+    AgentConfig, ConfigError, DivergenceCause, Prologue, StepReport, Traces, Transition, Weights,
+    axpy, dot_by, prologue, prologue_from, prologue_report, prune, report_from,
 };
 use crate::policy::{Gaussian, dot_active};
 use crate::real::Real;
@@ -58,6 +59,8 @@ struct CachedPolicy<R> {
     /// Whether the weights are still those it was computed with.
     valid: bool,
     x: Vec<u32>,
+    /// vᵀx, for δ.
+    v: R,
     /// u_σᵀx (the divergence rule checks it).
     u_sigma: R,
     pi: Gaussian<R>,
@@ -159,6 +162,7 @@ impl<R: Real> FastAgent<R> {
             cached: RefCell::new(CachedPolicy {
                 valid: false,
                 x: Vec::new(),
+                v: R::ZERO,
                 u_sigma: R::ZERO,
                 pi: Gaussian {
                     mu: R::ZERO,
@@ -210,13 +214,12 @@ impl<R: Real> FastAgent<R> {
     /// The policy at features `x`.
     pub fn policy(&self, x: &[u32]) -> Gaussian<R> {
         if let Some(c) = &self.compact {
-            let u_mu = dot_by(x, |i| c.actor_at(ActorVector::UMu, i));
-            let u_sigma = dot_by(x, |i| c.actor_at(ActorVector::USigma, i));
+            let (u_mu, u_sigma, v) = c.active_dots(x);
             let pi = Gaussian::from_dots(u_mu, u_sigma, &self.cfg.policy);
             let mut cache = self.cached.borrow_mut();
             cache.x.clear();
             cache.x.extend_from_slice(x);
-            (cache.valid, cache.u_sigma, cache.pi) = (true, u_sigma, pi);
+            (cache.valid, cache.v, cache.u_sigma, cache.pi) = (true, v, u_sigma, pi);
             return pi;
         }
         Gaussian::at(
@@ -411,7 +414,8 @@ impl<R: Real> FastAgent<R> {
         let c = self.compact.as_mut().expect("compact mode");
         let w = &mut self.weights;
         let cache = self.cached.get_mut();
-        let known = (cache.valid && cache.x == t.x).then_some((cache.u_sigma, cache.pi));
+        let same_x = cache.x.len() == t.x.len() && cache.x.iter().zip(t.x).all(|(a, b)| a == b);
+        let known = (cache.valid && same_x).then_some((cache.v, cache.u_sigma, cache.pi));
         cache.valid = false;
         let dots = c.dots(t, &cfg.policy, known);
         let prologue = match self.diverged {
