@@ -1,9 +1,10 @@
-//! Compact traces: [`super::FastAgent`]'s sparse mode for the algorithms
-//! without a natural gradient (A, AC, AC-S) when traces are pruned.
+//! Compact traces: [`super::FastAgent`]'s mode for the algorithms without a
+//! natural gradient (A, AC, AC-S), with or without a trace threshold.
 //!
-//! With a trace threshold only the features seen in the last few dozen
-//! steps have non-zero traces (156 on average on the learning pendulum at
-//! λ = 0.5, θ = 1e-8: `benches/examples/support_size.rs`). This mode stores
+//! Only the features seen in the last few dozen steps have non-zero traces
+//! (156 on average on the learning pendulum at λ = 0.5, θ = 1e-8, 232
+//! without a threshold, where `Real::TRACE_FLOOR` = 2⁻¹⁰⁰ still zeroes the
+//! oldest: `benches/examples/support_size.rs`). This mode stores
 //! every feature's three weights (v, u_μ, u_σ) and three traces in
 //! *permuted* order, the *live* features (those whose traces may be
 //! non-zero) first: positions 0..len. A step is then one branch-free pass
