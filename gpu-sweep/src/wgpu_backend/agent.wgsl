@@ -35,6 +35,24 @@ const STATUS_DIVERGED: u32 = 2u;
 const REC_BIN: u32 = 1u;
 const REC_EPISODE: u32 = 2u;
 
+// The learning loop's state (experiment.rs `run_loop`: step and episode
+// counters, the curve's sums, the status, r̄), the first eleven words of
+// each learner's per-instance state (layout.rs `LoopState`).
+struct LoopState {
+    t: u32,
+    episodes: u32,
+    episode_steps: u32,
+    episode_reward: f32,
+    bin_count: u32,
+    bin_reward: f32,
+    // The Section V environments' step counter (unused by the robot).
+    env_counter: u32,
+    status: u32,
+    diverged_step: u32,
+    diverged_cause: u32,
+    r_bar: f32,
+}
+
 // Per dispatch (uniform).
 struct DispatchParams {
     // Steps each instance may take in this dispatch (≤ the loop budget).
@@ -94,12 +112,30 @@ struct Dense {
     // `prune_cut` of the trace threshold θ.
     cut: f32,
     alpha_u: f32,
+    // This step's scalars.
+    u: StepUpdate,
+}
+
+// The scalars of one step's update that every feature's update uses
+// (agent.rs Agent::update): α_v δ, α_u δ, α_w ψᵀw, α_w δ and ψ.
+struct StepUpdate {
     critic_step: f32,
     actor_step: f32,
     fisher_step: f32,
     td_step: f32,
     psi_mean: f32,
     psi_sigma: f32,
+}
+
+fn step_update(p: InstParams, pr: Prologue) -> StepUpdate {
+    return StepUpdate(
+        p.alpha_v * pr.delta,
+        p.alpha_u * pr.delta,
+        p.alpha_w * pr.psi_w,
+        p.alpha_w * pr.delta,
+        pr.psi_mean,
+        pr.psi_sigma,
+    );
 }
 
 // agent.rs `prune`: 0 where |e| ≤ θ or |e| < Real::TRACE_FLOOR = 2⁻¹⁰⁰,
@@ -127,28 +163,28 @@ fn dense_update(x: Slot, act: vec4<bool>, c: Dense) -> Slot {
     if (c.critic) {
         var e = vec4<f32>(c.gl) * x.ev;
         e = prune(select(e, e + vec4<f32>(1.0), act), c.cut);
-        o.v = x.v + (vec4<f32>(c.critic_step) * e);
+        o.v = x.v + (vec4<f32>(c.u.critic_step) * e);
         o.ev = select(e, zero, c.clear);
     }
     // Actor trace: e_u ← prune(γλ e_u [+ ψ]).
     var m = vec4<f32>(c.gl) * x.em;
     var s = vec4<f32>(c.gl) * x.es;
-    m = prune(select(m, m + vec4<f32>(c.psi_mean), act), c.cut);
-    s = prune(select(s, s + vec4<f32>(c.psi_sigma), act), c.cut);
+    m = prune(select(m, m + vec4<f32>(c.u.psi_mean), act), c.cut);
+    s = prune(select(s, s + vec4<f32>(c.u.psi_sigma), act), c.cut);
     if (c.natural) {
         // INAC: w[x] −= (α_w ψᵀw) ψ; w += (α_w δ) e_u; u += α_u w.
-        var wm = select(x.wm, x.wm - vec4<f32>(c.fisher_step * c.psi_mean), act);
-        var ws = select(x.ws, x.ws - vec4<f32>(c.fisher_step * c.psi_sigma), act);
-        wm = wm + (vec4<f32>(c.td_step) * m);
-        ws = ws + (vec4<f32>(c.td_step) * s);
+        var wm = select(x.wm, x.wm - vec4<f32>(c.u.fisher_step * c.u.psi_mean), act);
+        var ws = select(x.ws, x.ws - vec4<f32>(c.u.fisher_step * c.u.psi_sigma), act);
+        wm = wm + (vec4<f32>(c.u.td_step) * m);
+        ws = ws + (vec4<f32>(c.u.td_step) * s);
         o.wm = wm;
         o.ws = ws;
         o.um = x.um + (vec4<f32>(c.alpha_u) * wm);
         o.us = x.us + (vec4<f32>(c.alpha_u) * ws);
     } else {
         // AC: u += (α_u δ) e_u.
-        o.um = x.um + (vec4<f32>(c.actor_step) * m);
-        o.us = x.us + (vec4<f32>(c.actor_step) * s);
+        o.um = x.um + (vec4<f32>(c.u.actor_step) * m);
+        o.us = x.us + (vec4<f32>(c.u.actor_step) * s);
     }
     // Starting-state setting: the traces restart with the episode.
     o.em = select(m, zero, c.clear);

@@ -62,17 +62,7 @@ struct TaskConsts {
 
 // Per instance, carried across dispatches: the loop's scalar state.
 struct InstState {
-    t: u32,
-    episodes: u32,
-    episode_steps: u32,
-    episode_reward: f32,
-    bin_count: u32,
-    bin_reward: f32,
-    env_counter: u32,
-    status: u32,
-    diverged_step: u32,
-    diverged_cause: u32,
-    r_bar: f32,
+    lp: LoopState,
     env0: f32,
     env1: f32,
     x: array<u32, 11>,
@@ -134,12 +124,7 @@ var<private> s31: Slot;
 struct StepScalars {
     go: bool,
     clear: bool,
-    critic_step: f32,
-    actor_step: f32,
-    fisher_step: f32,
-    td_step: f32,
-    psi_mean: f32,
-    psi_sigma: f32,
+    u: StepUpdate,
 }
 
 // The instance's scalar state (the same in every invocation).
@@ -327,15 +312,15 @@ fn record(b: u32, kind: u32, value: f32, steps: u32, terminal: bool) {
 fn scalar_step(b: u32, p: InstParams) -> StepScalars {
     var sh: StepScalars;
     sh.go = false;
-    if (st.status != STATUS_RUNNING) {
+    if (st.lp.status != STATUS_RUNNING) {
         return sh;
     }
-    var done = st.t >= p.length;
+    var done = st.lp.t >= p.length;
     if ((p.flags & FLAG_LENGTH_EPISODES) != 0u) {
-        done = st.episodes >= p.length;
+        done = st.lp.episodes >= p.length;
     }
     if (done) {
-        st.status = STATUS_FINISHED;
+        st.lp.status = STATUS_FINISHED;
         return sh;
     }
     // A step writes at most two records; pause until the host drains them.
@@ -364,11 +349,11 @@ fn scalar_step(b: u32, p: InstParams) -> StepScalars {
 
     // Policy (agent.wgsl policy_at) and action (rng::gaussian, sample).
     let pi = policy_at(p, d_um, d_us);
-    let z = gaussian(p.seed, p.run, st.t, 0u);
+    let z = gaussian(p.seed, p.run, st.lp.t, 0u);
     let a = (z * pi.sigma) + pi.mu;
 
     // Environment, then the tiles of s′ and v(s′) unless s′ is terminal.
-    let e = env_step(p.task, st.env0, st.env1, a, st.env_counter);
+    let e = env_step(p.task, st.env0, st.env1, a, st.lp.env_counter);
     var v_next = 0.0;
     if (!e.terminal) {
         x_new = tiles_of(p.task, e.s0, e.s1);
@@ -376,47 +361,42 @@ fn scalar_step(b: u32, p: InstParams) -> StepScalars {
     }
 
     // agent.rs prologue: δ, ψ, ψᵀw, the divergence rule.
-    let pr = prologue(p, e.reward, st.r_bar, v_next, d_v, d_us, d_wm, d_ws, pi, a);
+    let pr = prologue(p, e.reward, st.lp.r_bar, v_next, d_v, d_us, d_wm, d_ws, pi, a);
     if (pr.cause != 0u) {
-        st.status = STATUS_DIVERGED;
-        st.diverged_step = st.t;
-        st.diverged_cause = pr.cause;
+        st.lp.status = STATUS_DIVERGED;
+        st.lp.diverged_step = st.lp.t;
+        st.lp.diverged_cause = pr.cause;
         return sh;
     }
 
     // The update's scalars (agent.rs Agent::update).
-    st.r_bar = st.r_bar + (p.alpha_r * pr.delta);
-    sh.critic_step = p.alpha_v * pr.delta;
-    sh.actor_step = p.alpha_u * pr.delta;
-    sh.fisher_step = p.alpha_w * pr.psi_w;
-    sh.td_step = p.alpha_w * pr.delta;
-    sh.psi_mean = pr.psi_mean;
-    sh.psi_sigma = pr.psi_sigma;
+    st.lp.r_bar = st.lp.r_bar + (p.alpha_r * pr.delta);
+    sh.u = step_update(p, pr);
 
     // The loop's bookkeeping (experiment.rs run_learner).
-    st.t = st.t + 1u;
-    st.episode_reward = st.episode_reward + e.reward;
-    st.episode_steps = st.episode_steps + 1u;
-    st.bin_reward = st.bin_reward + e.reward;
-    st.bin_count = st.bin_count + 1u;
-    if (st.bin_count == p.bin_steps) {
-        record(b, REC_BIN, st.bin_reward / p.bin_f, 0u, false);
-        st.bin_reward = 0.0;
-        st.bin_count = 0u;
+    st.lp.t = st.lp.t + 1u;
+    st.lp.episode_reward = st.lp.episode_reward + e.reward;
+    st.lp.episode_steps = st.lp.episode_steps + 1u;
+    st.lp.bin_reward = st.lp.bin_reward + e.reward;
+    st.lp.bin_count = st.lp.bin_count + 1u;
+    if (st.lp.bin_count == p.bin_steps) {
+        record(b, REC_BIN, st.lp.bin_reward / p.bin_f, 0u, false);
+        st.lp.bin_reward = 0.0;
+        st.lp.bin_count = 0u;
     }
     st.env0 = e.s0;
     st.env1 = e.s1;
-    st.env_counter = e.counter;
+    st.lp.env_counter = e.counter;
     sh.clear = false;
     if (e.terminal || e.truncated) {
-        record(b, REC_EPISODE, st.episode_reward, st.episode_steps, e.terminal);
-        st.episode_reward = 0.0;
-        st.episode_steps = 0u;
-        st.episodes = st.episodes + 1u;
+        record(b, REC_EPISODE, st.lp.episode_reward, st.lp.episode_steps, e.terminal);
+        st.lp.episode_reward = 0.0;
+        st.lp.episode_steps = 0u;
+        st.lp.episodes = st.lp.episodes + 1u;
         st.env0 = start0;
         st.env1 = start1;
         if (p.task == TASK_MOUNTAIN_CAR) {
-            st.env_counter = 0u;
+            st.lp.env_counter = 0u;
         }
         sh.clear = (p.flags & FLAG_STARTING_STATE) != 0u;
         x_new = start_x;
@@ -435,7 +415,7 @@ fn main(
     st = states[b];
     rec_count = record_counts[b];
     record_cap = dparams.record_cap;
-    if (st.status != STATUS_RUNNING || rec_count + 2u > record_cap) {
+    if (st.lp.status != STATUS_RUNNING || rec_count + 2u > record_cap) {
         return;
     }
     let p = params[b];
@@ -492,12 +472,7 @@ fn main(
             break;
         }
         c.clear = sh.clear;
-        c.critic_step = sh.critic_step;
-        c.actor_step = sh.actor_step;
-        c.fisher_step = sh.fisher_step;
-        c.td_step = sh.td_step;
-        c.psi_mean = sh.psi_mean;
-        c.psi_sigma = sh.psi_sigma;
+        c.u = sh.u;
         s0 = dense_step1(0u, s0, c, x_cur[0]);
         s1 = dense_step1(1u, s1, c, x_cur[0]);
         s2 = dense_step1(2u, s2, c, x_cur[0]);

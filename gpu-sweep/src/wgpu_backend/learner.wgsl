@@ -1,28 +1,10 @@
 // learner.wgsl: the robot learner's (robot_kernel.wgsl) loop around
 // agent.wgsl: the dispatch parameters and records (bindings 0, 5 and 6), the
-// loop's own state (experiment.rs `run_loop`: step and episode counters, the
-// curve's sums, the status, r̄), and the scalar part's opening checks and
+// loop's own state (agent.wgsl `LoopState`), and the scalar part's opening checks and
 // closing bookkeeping, run by invocation 0. kernel.wgsl has the same loop
 // written inline: built on this file it ran 17% slower on lavapipe (see
 // kernel.rs `LEARNER_WGSL`), so the copy stays, and wgpu_runs.rs and
 // wgpu_robot.rs check both against the same CPU loop.
-
-// The loop's state, the first eleven words of each kernel's per-instance
-// state (batch.rs `StateHead` reads them).
-struct LoopState {
-    t: u32,
-    episodes: u32,
-    episode_steps: u32,
-    episode_reward: f32,
-    bin_count: u32,
-    bin_reward: f32,
-    // The Section V environments' step counter (unused by the robot).
-    env_counter: u32,
-    status: u32,
-    diverged_step: u32,
-    diverged_cause: u32,
-    r_bar: f32,
-}
 
 // Binding 0: this dispatch's step budget and record capacity.
 @group(0) @binding(0) var<uniform> dparams: DispatchParams;
@@ -37,12 +19,7 @@ struct StepScalars {
     live: u32,
     clear: u32,
     stamp: u32,
-    critic_step: f32,
-    actor_step: f32,
-    fisher_step: f32,
-    td_step: f32,
-    psi_mean: f32,
-    psi_sigma: f32,
+    u: StepUpdate,
 }
 var<workgroup> sh: StepScalars;
 
@@ -103,12 +80,7 @@ fn diverge(cause: u32) {
 // environment, then sets `sh.clear` and `sh.go`.
 fn end_step(b: u32, p: InstParams, pr: Prologue, reward: f32, terminal: bool, truncated: bool) -> bool {
     lp.r_bar = lp.r_bar + (p.alpha_r * pr.delta);
-    sh.critic_step = p.alpha_v * pr.delta;
-    sh.actor_step = p.alpha_u * pr.delta;
-    sh.fisher_step = p.alpha_w * pr.psi_w;
-    sh.td_step = p.alpha_w * pr.delta;
-    sh.psi_mean = pr.psi_mean;
-    sh.psi_sigma = pr.psi_sigma;
+    sh.u = step_update(p, pr);
 
     lp.t = lp.t + 1u;
     lp.episode_reward = lp.episode_reward + reward;

@@ -315,12 +315,7 @@ fn main(
         if (sh.go == 1u) {
             let stamp = vec4<u32>(sh.stamp);
             c.clear = sh.clear == 1u;
-            c.critic_step = sh.critic_step;
-            c.actor_step = sh.actor_step;
-            c.fisher_step = sh.fisher_step;
-            c.td_step = sh.td_step;
-            c.psi_mean = sh.psi_mean;
-            c.psi_sigma = sh.psi_sigma;
+            c.u = sh.u;
             for (var q = lid; q < NQR; q = q + WG) {
                 let act = tags[tb + q] == stamp;
                 let ev = vecs[a + VEC_E_V * NQR + q];
