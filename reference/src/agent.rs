@@ -629,17 +629,6 @@ impl<R: Real> ActiveDots<R> {
     }
 }
 
-/// Σ_k w(x[k]) from 0 in the order of `x` ([`dot_active`] with the weights
-/// behind a function).
-#[inline]
-pub(crate) fn dot_by<R: Real>(x: &[u32], w: impl Fn(usize) -> R) -> R {
-    let mut sum = R::ZERO;
-    for &i in x {
-        sum += w(i as usize);
-    }
-    sum
-}
-
 /// μ, σ, v(s), v(s′) and δ with the weights before this step.
 pub(crate) fn prologue_report<R: Real>(
     cfg: &AgentConfig<R>,

@@ -155,11 +155,14 @@ impl<R: Real> Compact<R> {
         (&self.blocks[p / LANES], p % LANES)
     }
 
-    /// v at feature `i`.
-    #[inline]
-    pub(super) fn v_at(&self, i: usize) -> R {
-        let (k, l) = self.at(i);
-        k.v[l]
+    /// vᵀx, summed in the order of `x` from 0.
+    pub(super) fn value(&self, x: &[u32]) -> R {
+        let mut sum = R::ZERO;
+        for &i in x {
+            let (k, l) = self.at(i as usize);
+            sum += k.v[l];
+        }
+        sum
     }
 
     /// u_μᵀx, u_σᵀx and vᵀx, each summed in the order of `x` from 0.
@@ -184,13 +187,7 @@ impl<R: Real> Compact<R> {
         policy: &PolicyParams<R>,
         known: Option<(R, R, Gaussian<R>)>,
     ) -> ActiveDots<R> {
-        let v_next = t.x_next.map_or(R::ZERO, |xn| {
-            let mut sum = R::ZERO;
-            for &i in xn {
-                sum += self.v_at(i as usize);
-            }
-            sum
-        });
+        let v_next = t.x_next.map_or(R::ZERO, |xn| self.value(xn));
         let (v, u_sigma, pi) = known.unwrap_or_else(|| {
             let (u_mu, u_sigma, v) = self.active_dots(t.x);
             (v, u_sigma, Gaussian::from_dots(u_mu, u_sigma, policy))

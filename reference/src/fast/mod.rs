@@ -43,7 +43,7 @@ mod compact;
 
 use crate::agent::{
     AgentConfig, ConfigError, DivergenceCause, Prologue, StepReport, Traces, Transition, Weights,
-    axpy, dot_by, prologue, prologue_from, prologue_report, prune, report_from,
+    axpy, prologue, prologue_from, prologue_report, prune, report_from,
 };
 use crate::policy::{Gaussian, dot_active};
 use crate::real::Real;
@@ -114,7 +114,7 @@ pub struct FastAgent<R> {
     /// The weights; in compact mode only r̄ and INAC's w (zero) are current
     /// here, v, u_μ and u_σ being in `compact`.
     weights: Weights<R>,
-    /// The traces (unused in compact mode).
+    /// The traces (empty in compact mode).
     traces: Traces<R>,
     /// Sparse mode: the non-zero entries of e_v and of (e_μ, e_σ) jointly.
     support: Option<[Support; 2]>,
@@ -151,10 +151,19 @@ impl<R: Real> FastAgent<R> {
         Ok(Self {
             compact: compact.then(|| Compact::new(&weights)),
             weights,
-            traces: Traces {
-                e_v: zeros(),
-                e_mu: zeros(),
-                e_sigma: zeros(),
+            // Compact mode keeps the traces in `compact`.
+            traces: if compact {
+                Traces {
+                    e_v: Vec::new(),
+                    e_mu: Vec::new(),
+                    e_sigma: Vec::new(),
+                }
+            } else {
+                Traces {
+                    e_v: zeros(),
+                    e_mu: zeros(),
+                    e_sigma: zeros(),
+                }
             },
             support: (cfg.trace_threshold > R::ZERO && n >= SPARSE_MIN_FEATURES && !compact)
                 .then(|| [Support::new(n), Support::new(n)]),
@@ -233,7 +242,7 @@ impl<R: Real> FastAgent<R> {
     /// v·x.
     pub fn value(&self, x: &[u32]) -> R {
         match &self.compact {
-            Some(c) => dot_by(x, |i| c.v_at(i)),
+            Some(c) => c.value(x),
             None => dot_active(&self.weights.v, x),
         }
     }
