@@ -66,21 +66,33 @@ fn without_passthrough_the_gap_is_measured_and_reported() {
     assert!(summary.contains("\"bit_exact\": false"), "{summary}");
 }
 
+/// The shipped robot transition spec with `runs`, `ground_after` and
+/// `episodes` replaced.
+fn robot_spec(runs: u32, ground_after: u64, episodes: u32) -> String {
+    let text = include_str!("../../specs/robot-transition.toml")
+        .replace("runs = 20", &format!("runs = {runs}"))
+        .replace(
+            "ground_after = 200",
+            &format!("ground_after = {ground_after}"),
+        )
+        .replace("episodes = 800", &format!("episodes = {episodes}"));
+    for key in [
+        format!("runs = {runs}"),
+        format!("ground_after = {ground_after}"),
+        format!("episodes = {episodes}"),
+    ] {
+        assert!(text.contains(&key), "the spec no longer has `{key}`");
+    }
+    text
+}
+
 #[test]
 fn lavapipe_robot_sweep_files_equal_the_cpu_sweep_files() {
     if wgpu_support::fallback_device().is_none() {
         return;
     }
     let dir = temp();
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../specs/robot-transition.toml"
-    ))
-    .unwrap()
-    .replace("runs = 20", "runs = 3")
-    .replace("ground_after = 200", "ground_after = 10")
-    .replace("episodes = 800", "episodes = 25");
-    assert!(text.contains("runs = 3") && text.contains("ground_after = 10"));
+    let text = robot_spec(3, 10, 25);
     let spec = write_spec(dir.path(), "robot.toml", &text);
     lavapipe_equals_cpu(dir.path(), &spec);
 }
@@ -91,14 +103,7 @@ fn a_robot_switch_beyond_the_kernels_counters_is_refused_naming_the_instance() {
         return;
     }
     let dir = temp();
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../specs/robot-transition.toml"
-    ))
-    .unwrap()
-    .replace("runs = 20", "runs = 1")
-    .replace("ground_after = 200", "ground_after = 5000000000")
-    .replace("episodes = 800", "episodes = 3");
+    let text = robot_spec(1, 5_000_000_000, 3);
     let spec = write_spec(dir.path(), "robot.toml", &text);
     let gpu = dir.path().join("gpu");
     let out = acrl(&wgpu_args(spec.to_str().unwrap(), gpu.to_str().unwrap()));
