@@ -151,10 +151,12 @@ impl WgpuBackend {
                 });
             }
         }
-        let mut kinds: [Vec<Instance>; 4] = Default::default();
+        // One group per Section V learner variant, then the robot runs.
+        const ROBOT: usize = kernel::LearnerVariant::ALL.len();
+        let mut kinds: [Vec<Instance>; ROBOT + 1] = Default::default();
         for inst in batch {
             let kind = match inst.spec.task {
-                Task::Robot(_) => 3,
+                Task::Robot(_) => ROBOT,
                 _ => kernel::LearnerVariant::of(inst.spec.agent.algorithm).index(),
             };
             kinds[kind].push(*inst);
