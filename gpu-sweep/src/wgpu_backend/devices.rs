@@ -90,12 +90,12 @@ pub fn render(reports: &[AdapterReport]) -> String {
 
 /// The subgroups line: the sizes, and whether the Section V learner runs.
 fn subgroup_text(subgroups: Option<(u32, u32)>) -> String {
-    let (min, max) = subgroups.unwrap_or((0, 0));
     let sizes = match subgroups {
         None => "none".to_string(),
-        Some(_) if min == max => format!("{min} invocations"),
-        Some(_) => format!("{min}–{max} invocations"),
+        Some((min, max)) if min == max => format!("{min} invocations"),
+        Some((min, max)) => format!("{min}–{max} invocations"),
     };
+    let min = subgroups.map_or(0, |(min, _)| min);
     match super::kernel::subgroup_shortfall(subgroups.is_some(), min) {
         None => format!("{sizes} (the pendulum and mountain-car learner runs)"),
         Some(why) => format!("{sizes}: pendulum and mountain car cannot run here ({why})"),
