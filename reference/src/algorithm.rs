@@ -30,16 +30,14 @@ impl Algorithm {
         }
     }
 
-    /// Parses [`Algorithm::name`]'s spelling (case-insensitive; `ACS`, `INACS` accepted).
+    /// The accepted spellings, in the paper's order: [`Algorithm::name`] of
+    /// each of [`Algorithm::ALL`], for messages that list them.
+    pub const NAMES: [&'static str; 5] = ["A", "AC", "AC-S", "INAC", "INAC-S"];
+
+    /// Parses [`Algorithm::name`]'s spelling, exactly: `AC-S`, not `ACS` or
+    /// `ac-s` (one spelling everywhere: specs, flags, traces, CSV files).
     pub fn from_name(s: &str) -> Option<Self> {
-        match s.to_ascii_uppercase().as_str() {
-            "A" => Some(Self::A),
-            "AC" => Some(Self::AC),
-            "AC-S" | "ACS" => Some(Self::ACS),
-            "INAC" => Some(Self::INAC),
-            "INAC-S" | "INACS" => Some(Self::INACS),
-            _ => None,
-        }
+        Self::ALL.into_iter().find(|a| a.name() == s)
     }
 
     /// Whether the actor follows the natural gradient estimate w (INAC, INAC-S).
@@ -101,5 +99,21 @@ impl Setting {
 impl std::fmt::Display for Setting {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_parse_exactly_and_only_so() {
+        for (a, name) in Algorithm::ALL.into_iter().zip(Algorithm::NAMES) {
+            assert_eq!(a.name(), name);
+            assert_eq!(Algorithm::from_name(name), Some(a));
+        }
+        for other in ["ACS", "INACS", "ac", "inac-s", "Ac-S", " AC", "AC "] {
+            assert_eq!(Algorithm::from_name(other), None, "{other}");
+        }
     }
 }

@@ -15,7 +15,7 @@ use acrl_reference::policy::{PolicyParams, SigmaScaling};
 use acrl_reference::tiles::{TileCoder, TilingGroup};
 use serde_json::{Map, Value};
 
-use super::reader::{Fields, TraceError};
+use super::reader::{Fields, TraceError, describe_str};
 
 /// The most features a replayed agent or tile coder may have (2²⁰ =
 /// 1,048,576; the robot's 50,001 fit twenty times): the replay holds eight
@@ -200,7 +200,10 @@ pub fn parse(map: &Map<String, Value>, file: &str) -> Result<Header, TraceError>
     let f = Fields::new(map, file, 1);
     let format = f.str("format")?;
     if format != "acrl-trace" {
-        return Err(f.err("format", format!("expected \"acrl-trace\", got {format:?}")));
+        return Err(f.err(
+            "format",
+            format!("expected \"acrl-trace\", got {}", describe_str(format)),
+        ));
     }
     let version = f.u64("version")?;
     if version != 1 {
@@ -216,7 +219,7 @@ pub fn parse(map: &Map<String, Value>, file: &str) -> Result<Header, TraceError>
         other => {
             return Err(f.err(
                 "precision",
-                format!("expected \"f64\" or \"f32\", got {other:?}"),
+                format!("expected \"f64\" or \"f32\", got {}", describe_str(other)),
             ));
         }
     };
@@ -228,7 +231,10 @@ pub fn parse(map: &Map<String, Value>, file: &str) -> Result<Header, TraceError>
         other => {
             return Err(f.err(
                 "kind",
-                format!("expected \"env\", \"tiles\" or \"agent\", got {other:?}"),
+                format!(
+                    "expected \"env\", \"tiles\" or \"agent\", got {}",
+                    describe_str(other)
+                ),
             ));
         }
     };
@@ -248,7 +254,8 @@ fn env(f: &Fields<'_>) -> Result<EnvHeader, TraceError> {
             return Err(f.err(
                 "env",
                 format!(
-                    "unsupported environment {other:?} (supported: \"pendulum\", \"mountain-car\")"
+                    "unsupported environment {} (supported: \"pendulum\", \"mountain-car\")",
+                    describe_str(other)
                 ),
             ));
         }
@@ -273,7 +280,10 @@ fn tiles(f: &Fields<'_>) -> Result<TilesHeader, TraceError> {
     if layout != "rlpark" {
         return Err(f.err(
             "layout",
-            format!("unsupported layout {layout:?} (supported: \"rlpark\")"),
+            format!(
+                "unsupported layout {} (supported: \"rlpark\")",
+                describe_str(layout)
+            ),
         ));
     }
     let tilings = f.u64("tilings")?;
@@ -370,20 +380,22 @@ fn tiles(f: &Fields<'_>) -> Result<TilesHeader, TraceError> {
 
 fn agent(f: &Fields<'_>, warnings: &mut Vec<String>) -> Result<AgentHeader, TraceError> {
     let name = f.str("algorithm")?;
-    let algorithm = Algorithm::from_name(name)
-        .filter(|a| a.name() == name)
-        .ok_or_else(|| {
-            f.err(
-                "algorithm",
-                format!("expected \"A\", \"AC\", \"AC-S\", \"INAC\" or \"INAC-S\", got {name:?}"),
-            )
-        })?;
+    let algorithm = Algorithm::from_name(name).ok_or_else(|| {
+        let names = Algorithm::NAMES.map(|n| format!("{n:?}")).join(", ");
+        f.err(
+            "algorithm",
+            format!("expected one of {names}, got {}", describe_str(name)),
+        )
+    })?;
     let sigma_scaling = match f.str_opt("sigma_scaling")? {
         None => algorithm.default_sigma_scaling(),
         Some(s) => SigmaScaling::from_name(s).ok_or_else(|| {
             f.err(
                 "sigma_scaling",
-                format!("expected \"none\", \"both\" or \"mean\", got {s:?}"),
+                format!(
+                    "expected \"none\", \"both\" or \"mean\", got {}",
+                    describe_str(s)
+                ),
             )
         })?,
     };
@@ -391,7 +403,10 @@ fn agent(f: &Fields<'_>, warnings: &mut Vec<String>) -> Result<AgentHeader, Trac
     let setting = Setting::from_name(setting_name).ok_or_else(|| {
         f.err(
             "setting",
-            format!("expected \"average-reward\" or \"starting-state\", got {setting_name:?}"),
+            format!(
+                "expected \"average-reward\" or \"starting-state\", got {}",
+                describe_str(setting_name)
+            ),
         )
     })?;
     let gamma = f.f64("gamma")?;

@@ -211,16 +211,19 @@ pub fn describe(v: &Value) -> String {
         Value::Null => "null".into(),
         Value::Bool(b) => b.to_string(),
         Value::Number(n) => n.to_string(),
-        Value::String(s) => {
-            let short: String = s.chars().take(40).collect();
-            if short.len() < s.len() {
-                format!("{short:?}…")
-            } else {
-                format!("{short:?}")
-            }
-        }
+        Value::String(s) => describe_str(s),
         Value::Array(a) => format!("an array of {}", a.len()),
         Value::Object(_) => "an object".into(),
+    }
+}
+
+/// A string value for a message: quoted, cut to 40 characters (`"abc"…`).
+pub fn describe_str(s: &str) -> String {
+    let short: String = s.chars().take(40).collect();
+    if short.len() < s.len() {
+        format!("{short:?}…")
+    } else {
+        format!("{short:?}")
     }
 }
 
