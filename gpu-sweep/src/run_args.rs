@@ -96,13 +96,13 @@ pub enum AlgorithmArg {
     #[value(name = "AC")]
     Ac,
     /// AC with σ²-scaled compatible features.
-    #[value(name = "AC-S", alias = "ACS")]
+    #[value(name = "AC-S")]
     AcS,
     /// Incremental natural actor–critic.
     #[value(name = "INAC")]
     Inac,
     /// INAC with σ²-scaled compatible features.
-    #[value(name = "INAC-S", alias = "INACS")]
+    #[value(name = "INAC-S")]
     InacS,
 }
 
@@ -213,7 +213,9 @@ impl From<ImplementationArg> for Implementation {
         receives curve.csv, curve.png, curve.svg and run.json.\n\n\
         Step sizes are given as factors and divided by the tile coder's number of \
         active features (ten tilings + the constant feature = 11), as the paper does: \
-        --alpha-v 0.1 applies α_v = 0.1/11.\n\n\
+        --alpha-v 0.1 applies α_v = 0.1/11. A step size the run has no use for is \
+        refused, not ignored: --alpha-v with A (no critic), --alpha-w outside INAC \
+        and INAC-S, a nonzero --alpha-r outside the average-reward setting.\n\n\
         Files are written under temporary names (*.partial.*) and renamed when \
         complete, run.json last: a directory with run.json holds a complete run, \
         one without it does not.\n\n\
@@ -225,11 +227,12 @@ pub struct RunArgs {
     #[arg(long, value_enum, default_value_t = TaskArg::Pendulum)]
     pub task: TaskArg,
 
-    /// The algorithm (case-insensitive).
-    #[arg(long, value_enum, default_value_t = AlgorithmArg::AcS, ignore_case = true)]
+    /// The algorithm, spelled exactly so.
+    #[arg(long, value_enum, default_value_t = AlgorithmArg::AcS)]
     pub algorithm: AlgorithmArg,
 
-    /// Critic step-size factor: α_v = FACTOR/11 [default: 0.1]
+    /// Critic step-size factor: α_v = FACTOR/11; not for A, which has no
+    /// critic [default: 0.1]
     #[arg(long, value_name = "FACTOR", allow_negative_numbers = true)]
     pub alpha_v: Option<f64>,
 
@@ -238,11 +241,13 @@ pub struct RunArgs {
     pub alpha_u: Option<f64>,
 
     /// Average-reward step-size factor: α_r = FACTOR/11; only the
-    /// average-reward setting uses r̄ [default: pendulum 0.001, mountain car 0]
+    /// average-reward setting has r̄ (elsewhere only 0 is accepted)
+    /// [default: pendulum 0.001, mountain car 0]
     #[arg(long, value_name = "FACTOR", allow_negative_numbers = true)]
     pub alpha_r: Option<f64>,
 
-    /// INAC's natural-gradient step-size factor: α_w = FACTOR/11 [default: the α_v factor]
+    /// INAC's natural-gradient step-size factor: α_w = FACTOR/11; INAC and
+    /// INAC-S only [default: the α_v factor]
     #[arg(long, value_name = "FACTOR", allow_negative_numbers = true)]
     pub alpha_w: Option<f64>,
 
@@ -299,25 +304,30 @@ pub struct RunArgs {
     pub rlpark: bool,
 
     /// Run this many time steps [default: pendulum 200000].
-    #[arg(long, conflicts_with = "episodes", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        conflicts_with = "episodes",
+        allow_negative_numbers = true,
+        value_parser = whole_number::<u64>
+    )]
     pub steps: Option<u64>,
 
     /// Run this many episodes (mountain car only; the pendulum is continuing)
     /// [default: mountain car 100].
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, value_parser = whole_number::<u64>)]
     pub episodes: Option<u64>,
 
     /// Pendulum only: steps per point of the learning curve (mean reward per
     /// bin); must divide --steps [default: 10000, the paper's smoothing].
-    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = whole_number::<u64>)]
     pub bin: Option<u64>,
 
     /// The seed (first key word of the random-number generator).
-    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = whole_number::<u32>)]
     pub seed: u32,
 
     /// The run number (second key word of the generator).
-    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = whole_number::<u32>)]
     pub run: u32,
 
     /// Arithmetic.
@@ -400,6 +410,20 @@ pub struct RunPlan {
     pub out: PathBuf,
     /// Whether to show the progress bar.
     pub progress: bool,
+}
+
+/// clap's parser for a whole-number flag (`u32`, `u64`): a negative number
+/// is a value, refused as such ("must be ≥ 0, got -1") rather than taken for
+/// a flag or called an invalid digit.
+pub fn whole_number<T: TryFrom<i128>>(s: &str) -> Result<T, String> {
+    let n: i128 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("expected a whole number, got `{s}`"))?;
+    if n < 0 {
+        return Err(format!("must be ≥ 0, got {n}"));
+    }
+    T::try_from(n).map_err(|_| format!("too large, got {n}"))
 }
 
 fn nonneg(flag: &str, x: f64) -> Result<f64, CliError> {
@@ -512,6 +536,8 @@ impl RunArgs {
         )?;
 
         let (length, bin_steps) = self.length(task)?;
+        let setting = self.setting.map_or(task.setting(), Setting::from);
+        self.check_applies(task, algorithm, setting)?;
 
         let out = self.out.clone().unwrap_or_else(|| {
             PathBuf::from("runs").join(format!(
@@ -529,7 +555,7 @@ impl RunArgs {
         let plan = RunPlan {
             task,
             algorithm,
-            setting: self.setting.map_or(task.setting(), Setting::from),
+            setting,
             sigma_scaling: self
                 .sigma_scaling
                 .map_or(algorithm.default_sigma_scaling(), SigmaScaling::from),
@@ -561,6 +587,49 @@ impl RunArgs {
             Precision::F64 => plan.agent_config::<f64>().map(drop)?,
         }
         Ok(plan)
+    }
+
+    /// Refuses a step size given for a part the run does not have, rather
+    /// than ignore it: α_v without a critic (A), α_w outside INAC and INAC-S,
+    /// and a nonzero α_r outside the average-reward setting (as a spec's
+    /// `grid.alpha_r` on mountain car).
+    fn check_applies(
+        &self,
+        task: Task,
+        algorithm: Algorithm,
+        setting: Setting,
+    ) -> Result<(), CliError> {
+        if self.alpha_v.is_some() && !algorithm.has_critic() {
+            return Err(CliError::flag(
+                "--alpha-v",
+                "applies to algorithms with a critic (AC, AC-S, INAC, INAC-S); A has none",
+            ));
+        }
+        if self.alpha_w.is_some() && !algorithm.is_natural() {
+            return Err(CliError::flag(
+                "--alpha-w",
+                format!(
+                    "applies to INAC and INAC-S only (the natural gradient's w), not {algorithm}"
+                ),
+            ));
+        }
+        if let Some(r) = self.alpha_r
+            && r != 0.0
+            && setting != Setting::AverageReward
+        {
+            let whose = if self.setting.is_some() {
+                "--setting".to_owned()
+            } else {
+                format!("{}'s", task.name())
+            };
+            return Err(CliError::flag(
+                "--alpha-r",
+                format!(
+                    "applies to the average-reward setting only (r̄); this run is {setting} ({whose}): omit it or give 0, got {r}"
+                ),
+            ));
+        }
+        Ok(())
     }
 
     fn length(&self, task: Task) -> Result<(Length, Option<u64>), CliError> {

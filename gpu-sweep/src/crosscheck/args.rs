@@ -25,11 +25,11 @@ pub struct CrosscheckArgs {
     pub files: Vec<PathBuf>,
 
     /// Relative tolerance [default: 1e-9 for f64 producers, 1e-4 for f32].
-    #[arg(long, value_name = "X")]
+    #[arg(long, value_name = "X", allow_negative_numbers = true)]
     pub rtol: Option<f64>,
 
     /// A fixed absolute tolerance, replacing the scale rule.
-    #[arg(long, value_name = "X")]
+    #[arg(long, value_name = "X", allow_negative_numbers = true)]
     pub atol: Option<f64>,
 
     /// Print one JSON document instead of text.
@@ -55,6 +55,12 @@ pub struct VectorsArgs {
     pub dir: PathBuf,
 
     /// Steps of each agent trace.
-    #[arg(long, value_name = "N", default_value_t = super::vectors::DEFAULT_AGENT_STEPS)]
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = super::vectors::DEFAULT_AGENT_STEPS,
+        allow_negative_numbers = true,
+        value_parser = crate::run_args::whole_number::<u64>
+    )]
     pub agent_steps: u64,
 }

@@ -13,6 +13,7 @@
 //! reports compute time per cycle (p50, p99, max) and missed deadlines.
 
 pub mod learn;
+pub mod limits;
 pub mod plot;
 
 use std::fmt::Write as _;
@@ -27,6 +28,7 @@ use rayon::prelude::*;
 use crate::cli_error::CliError;
 use crate::experiment::Implementation;
 use crate::output_dir::OutputDir;
+use crate::run_args::whole_number;
 use learn::{EpisodeRecord, RobotRunResult, RobotRunSpec, quantile};
 
 /// Per-episode records.
@@ -75,11 +77,11 @@ impl From<ContactArg> for Contact {
 /// Flags every experiment has.
 #[derive(Args, Debug, Clone)]
 pub struct CommonArgs {
-    /// Episodes per run.
-    #[arg(long, default_value_t = 800)]
+    /// Episodes per run (at most 2^32 steps in all: 2,147,483 at 10 ms).
+    #[arg(long, default_value_t = 800, allow_negative_numbers = true, value_parser = whole_number::<u64>)]
     pub episodes: u64,
     /// The seed (the generator's first key word).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = whole_number::<u32>)]
     pub seed: u32,
     /// Pace each control cycle against the wall clock (sleep until each
     /// deadline) and report compute-time percentiles and missed deadlines.
@@ -94,10 +96,10 @@ pub struct CommonArgs {
 #[derive(Args, Debug)]
 pub struct CycleArgs {
     /// Runs per cycle time.
-    #[arg(long, default_value_t = 6)]
-    pub runs: u32,
-    /// Control cycles to compare, ms (positive multiples of 0.1 ms, whole ms here).
-    #[arg(long, value_delimiter = ',', default_values_t = [10u32, 250])]
+    #[arg(long, default_value_t = 6, allow_negative_numbers = true, value_parser = whole_number::<u64>)]
+    pub runs: u64,
+    /// Control cycles to compare, ms (whole ms, 1 to 1000, as a sweep's `robot.cycle_ms`).
+    #[arg(long, value_delimiter = ',', default_values_t = [10u32, 250], allow_negative_numbers = true, value_parser = whole_number::<u32>)]
     pub cycles: Vec<u32>,
     /// The contact mode.
     #[arg(long, value_enum, default_value_t = ContactArg::Ground)]
@@ -114,13 +116,14 @@ pub struct CycleArgs {
 #[derive(Args, Debug)]
 pub struct TransitionArgs {
     /// Runs (the paper averages two).
-    #[arg(long, default_value_t = 2)]
-    pub runs: u32,
-    /// Episodes suspended before the robot is put on the ground.
-    #[arg(long, default_value_t = 200)]
+    #[arg(long, default_value_t = 2, allow_negative_numbers = true, value_parser = whole_number::<u64>)]
+    pub runs: u64,
+    /// Episodes suspended before the robot is put on the ground (at least 1,
+    /// as a sweep's `robot.ground_after`).
+    #[arg(long, default_value_t = 200, allow_negative_numbers = true, value_parser = whole_number::<u64>)]
     pub switch_at: u64,
-    /// The control cycle, ms.
-    #[arg(long, default_value_t = 10)]
+    /// The control cycle, ms (1 to 1000, as a sweep's `robot.cycle_ms`).
+    #[arg(long, default_value_t = 10, allow_negative_numbers = true, value_parser = whole_number::<u32>)]
     pub cycle: u32,
     /// Output directory.
     #[arg(long, default_value = "runs/robot-transition")]
@@ -145,23 +148,18 @@ pub fn main(args: &RobotArgs) -> Result<(), CliError> {
     }
 }
 
-fn check_common(c: &CommonArgs, runs: u32) -> Result<(), CliError> {
-    if c.episodes == 0 {
-        return Err(CliError::flag("--episodes", "must be at least 1"));
+/// Checks `--episodes` at each of `cycles` (valid) and `--runs` against
+/// the [`limits`] a sweep has too; returns the runs.
+fn check_common(c: &CommonArgs, runs: u64, cycles: &[u32]) -> Result<u32, CliError> {
+    for &ms in cycles {
+        limits::episodes(c.episodes.into(), ms).map_err(|r| CliError::flag("--episodes", r))?;
     }
-    if runs == 0 {
-        return Err(CliError::flag("--runs", "must be at least 1"));
-    }
-    Ok(())
+    limits::runs(runs, c.episodes, cycles.len()).map_err(|r| CliError::flag("--runs", r))
 }
 
+/// The robot at `cycle_ms` (checked as a sweep's `robot.cycle_ms`), in `contact`.
 fn robot_config(cycle_ms: u32, contact: Contact, flag: &str) -> Result<RobotConfig, CliError> {
-    if cycle_ms == 0 || cycle_ms > 10_000 {
-        return Err(CliError::flag(
-            flag,
-            format!("cycle must be 1 to 10000 ms, got {cycle_ms}"),
-        ));
-    }
+    limits::cycle_ms(cycle_ms.into()).map_err(|r| CliError::flag(flag, r))?;
     let cfg = RobotConfig::new(cycle_ms, contact);
     cfg.validate().map_err(|e| CliError::flag(flag, e))?;
     Ok(cfg)
@@ -186,17 +184,21 @@ fn specs(
 }
 
 fn cycle(a: &CycleArgs) -> Result<(), CliError> {
-    check_common(&a.common, a.runs)?;
     if a.cycles.is_empty() {
         return Err(CliError::flag("--cycles", "needs at least one cycle time"));
     }
+    let configs = a
+        .cycles
+        .iter()
+        .map(|&ms| robot_config(ms, a.contact.into(), "--cycles"))
+        .collect::<Result<Vec<_>, _>>()?;
+    let runs = check_common(&a.common, a.runs, &a.cycles)?;
     let mut groups = Vec::new();
-    for &ms in &a.cycles {
-        let cfg = robot_config(ms, a.contact.into(), "--cycles")?;
+    for (&ms, cfg) in a.cycles.iter().zip(configs) {
         groups.push(Group {
             label: format!("{ms} ms cycle"),
             cycle_ms: ms,
-            specs: specs(cfg, a.runs, &a.common, None),
+            specs: specs(cfg, runs, &a.common, None),
         });
     }
     let title = format!(
@@ -208,7 +210,14 @@ fn cycle(a: &CycleArgs) -> Result<(), CliError> {
 }
 
 fn transition(a: &TransitionArgs) -> Result<(), CliError> {
-    check_common(&a.common, a.runs)?;
+    let cfg = robot_config(a.cycle, Contact::Suspended, "--cycle")?;
+    let runs = check_common(&a.common, a.runs, &[a.cycle])?;
+    limits::ground_after(a.switch_at.into()).map_err(|r| {
+        CliError::flag(
+            "--switch-at",
+            format!("{r} (`acrl robot cycle --contact ground` starts on the ground)"),
+        )
+    })?;
     if a.switch_at >= a.common.episodes {
         return Err(CliError::flag(
             "--switch-at",
@@ -218,11 +227,10 @@ fn transition(a: &TransitionArgs) -> Result<(), CliError> {
             ),
         ));
     }
-    let cfg = robot_config(a.cycle, Contact::Suspended, "--cycle")?;
     let groups = vec![Group {
         label: format!("{} ms, mean over the runs that finished", a.cycle),
         cycle_ms: a.cycle,
-        specs: specs(cfg, a.runs, &a.common, Some(a.switch_at)),
+        specs: specs(cfg, runs, &a.common, Some(a.switch_at)),
     }];
     let title = format!(
         "AC-S on the simulated robot: suspended, then on the ground after episode {}",
