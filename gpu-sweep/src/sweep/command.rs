@@ -43,8 +43,22 @@ impl SpecSource {
                 text: DEFAULT_SPEC.into(),
             });
         };
-        let text =
-            std::fs::read_to_string(path).map_err(|e| CliError::io("cannot read spec", path, e))?;
+        let bytes = std::fs::read(path).map_err(|e| CliError::io("cannot read spec", path, e))?;
+        // Not UTF-8 is a bad spec (exit 2), located like every other.
+        let text = String::from_utf8(bytes).map_err(|e| {
+            let bad = e.utf8_error().valid_up_to();
+            let before = &e.as_bytes()[..bad];
+            let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+            let line_start = before
+                .iter()
+                .rposition(|&b| b == b'\n')
+                .map_or(0, |i| i + 1);
+            let column = bad - line_start + 1;
+            CliError::Usage(format!(
+                "{}:{line}: not valid UTF-8 (byte {column} of the line); a spec is UTF-8 text",
+                path.display()
+            ))
+        })?;
         let stem = path
             .file_stem()
             .map_or_else(|| "sweep".into(), |s| s.to_string_lossy().into_owned());

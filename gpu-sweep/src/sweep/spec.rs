@@ -10,10 +10,11 @@ use acrl_envs::robot::Contact;
 use acrl_reference::{Algorithm, SigmaScaling};
 use toml::Spanned;
 
-use super::location::{key_at, line_of};
+use super::location::{key_at, line_of, number, quoted, shorten_quoted, written_key_at};
 use super::spec_toml::{Numbers, OptionsToml, RobotToml, SpecToml};
 use crate::cli_error::CliError;
 use crate::experiment::{Length, RobotTask, Task};
+use crate::robot::limits as robot_limits;
 use crate::run_args::Precision;
 
 /// The longest episode (mountain car's 5,000-step limit): bounds `episodes`
@@ -113,8 +114,11 @@ impl SweepSpec {
     }
 }
 
+/// `FILE:LINE: key `KEY`: REASON`, with the key and any quoted text in the
+/// reason cut to a readable length (both may echo the user's text).
 fn located(file: &str, line: usize, key: &str, reason: impl std::fmt::Display) -> CliError {
-    CliError::Usage(format!("{file}:{line}: key `{key}`: {reason}"))
+    let reason = shorten_quoted(&reason.to_string());
+    CliError::Usage(format!("{file}:{line}: key {}: {reason}", quoted(key, '`')))
 }
 
 /// Parses and checks `text`, the contents of the file named `file`.
@@ -157,13 +161,18 @@ fn toml_error(file: &str, text: &str, e: &toml::de::Error) -> CliError {
     if let Some((name, _)) = quoted("missing field `") {
         return located(file, line, &join(&name), "missing (required)");
     }
-    let key = key_at(text, span.start).unwrap_or_else(|| "?".into());
+    // An error in a key itself (`runsé = 10`) is about the text before its
+    // `=`, not about the last well-formed key above it.
+    let key = match written_key_at(text, span.start) {
+        Some(written) => join(&written),
+        None => key_at(text, span.start).unwrap_or_else(|| "?".into()),
+    };
     let mut reason = message.replace('\n', " ");
     if let Some(first) = reason.get(..1) {
         reason = format!("{}{}", first.to_lowercase(), &reason[1..]);
     }
     if span.is_empty() && e.span().is_none() {
-        return CliError::Usage(format!("{file}: {reason}"));
+        return CliError::Usage(format!("{file}: {}", shorten_quoted(&reason)));
     }
     located(file, line, &key, reason)
 }
@@ -290,16 +299,8 @@ impl Checker<'_> {
         let r = raw.get_ref();
         if let Some(c) = &r.cycle_ms {
             self.at("robot.cycle_ms", c);
-            let ms = *c.get_ref();
-            let max = RobotTask::MAX_CYCLE_MS;
-            if !(1..=i64::from(max)).contains(&ms) {
-                return Err(self.err(
-                    "robot.cycle_ms",
-                    c,
-                    format!("must be in 1..={max}, got {ms}"),
-                ));
-            }
-            task.cycle_ms = ms as u32;
+            task.cycle_ms = robot_limits::cycle_ms((*c.get_ref()).into())
+                .map_err(|reason| self.err("robot.cycle_ms", c, reason))?;
         }
         if let Some(c) = &r.contact {
             self.at("robot.contact", c);
@@ -325,14 +326,14 @@ impl Checker<'_> {
                     "the robot starts on the ground; set `contact = \"suspended\"` to switch",
                 ));
             }
-            if n < 1 {
-                return Err(self.err(
+            let n = robot_limits::ground_after(n.into()).map_err(|reason| {
+                self.err(
                     "robot.ground_after",
                     g,
-                    format!("must be at least 1 episode, got {n} (use `contact = \"ground\"` to start there)"),
-                ));
-            }
-            task.ground_after = Some(n as u64);
+                    format!("{reason} (use `contact = \"ground\"` to start there)"),
+                )
+            })?;
+            task.ground_after = Some(n);
         }
         Ok(task)
     }
@@ -352,8 +353,9 @@ impl Checker<'_> {
                     "algorithms",
                     name,
                     format!(
-                        "unknown algorithm `{}`; expected one of A, AC, AC-S, INAC, INAC-S",
-                        name.get_ref()
+                        "unknown algorithm `{}`; expected one of {} (spelled exactly so)",
+                        name.get_ref(),
+                        Algorithm::NAMES.map(|n| format!("`{n}`")).join(", ")
                     ),
                 )
             })?;
@@ -403,11 +405,12 @@ impl Checker<'_> {
                     ));
                 }
                 let n = *e.get_ref();
-                let longest = match task {
-                    Task::Robot(r) => r.config().max_episode_steps,
-                    _ => MAX_EPISODE_STEPS,
-                };
-                let max = max_steps / longest;
+                if let Task::Robot(r) = task {
+                    let n = robot_limits::episodes(n.into(), r.cycle_ms)
+                        .map_err(|reason| self.err("length.episodes", e, reason))?;
+                    return Ok(Length::Episodes(n));
+                }
+                let max = max_steps / MAX_EPISODE_STEPS;
                 if n < 1 || n as u64 > max {
                     return Err(self.err(
                         "length.episodes",
@@ -497,11 +500,14 @@ impl Checker<'_> {
                 return Err(self.err(
                     key,
                     x,
-                    format!("step-size factors must be finite and ≥ 0, got {v}"),
+                    format!(
+                        "step-size factors must be finite and ≥ 0, got {}",
+                        number(v)
+                    ),
                 ));
             }
             if out.contains(&v) {
-                return Err(self.err(key, x, format!("{v} is listed twice")));
+                return Err(self.err(key, x, format!("{} is listed twice", number(v))));
             }
             out.push(v);
         }
@@ -535,7 +541,7 @@ impl Checker<'_> {
                         format!(
                             "{} is a starting-state task with no average reward: omit `grid.alpha_r` or give [0], got {}",
                             task.name(),
-                            x.get_ref()
+                            number(*x.get_ref())
                         ),
                     ));
                 }
@@ -588,7 +594,7 @@ impl Checker<'_> {
                         lambda: 1.0 - 1.0 / x,
                         tau: x,
                     })
-                    .ok_or_else(|| format!("τ must be finite and ≥ 1, got {x}"))
+                    .ok_or_else(|| format!("τ must be finite and ≥ 1, got {}", number(x)))
             })?,
             (None, Some(l)) => self.decay("grid.lambda", l, |x| {
                 (x.is_finite() && (0.0..=1.0).contains(&x))
@@ -596,7 +602,7 @@ impl Checker<'_> {
                         lambda: x,
                         tau: 1.0 / (1.0 - x),
                     })
-                    .ok_or_else(|| format!("λ must be in [0, 1], got {x}"))
+                    .ok_or_else(|| format!("λ must be in [0, 1], got {}", number(x)))
             })?,
         };
         Ok(Grid {
@@ -622,7 +628,7 @@ impl Checker<'_> {
         for x in list.get_ref() {
             let d = convert(*x.get_ref()).map_err(|r| self.err(key, x, r))?;
             if out.iter().any(|o| o.lambda == d.lambda) {
-                return Err(self.err(key, x, format!("{} is listed twice", x.get_ref())));
+                return Err(self.err(key, x, format!("{} is listed twice", number(*x.get_ref()))));
             }
             out.push(d);
         }
@@ -675,7 +681,12 @@ impl Checker<'_> {
                 self.lines.insert(key.to_owned(), line);
                 let x = *v.get_ref();
                 if let Some(reason) = check(x) {
-                    return Err(located(self.file, line, key, format!("{reason}, got {x}")));
+                    return Err(located(
+                        self.file,
+                        line,
+                        key,
+                        format!("{reason}, got {}", number(x)),
+                    ));
                 }
                 *slot = x;
             }
