@@ -67,7 +67,9 @@ pub fn replay<R: Real, B: BufRead>(
     while let Some((line, map)) = rd.next_object()? {
         let f = Fields::new(&map, rd.file(), line);
         let t = f.u64_opt("t")?.unwrap_or(out.steps);
-        let episode_start = f.bool_or("episode_start", false)?;
+        // Required: a step that does not say whether traces were reset is
+        // malformed, not "no reset" (shared/trace-format.md, docs/crosscheck.md).
+        let episode_start = f.bool("episode_start")?;
         f.indices_into("x", n, &mut x)?;
         let a: R = real(&f, "a", f.f64("a")?)?;
         let r: R = real(&f, "r", f.f64("r")?)?;
