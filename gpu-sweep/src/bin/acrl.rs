@@ -42,8 +42,24 @@ enum Command {
     Vectors(acrl_gpu_sweep::crosscheck::args::VectorsArgs),
 }
 
+impl Command {
+    /// Whether the command may open a Vulkan instance (and so meet Mesa's
+    /// layers, see [`acrl_gpu_sweep::wgpu_backend::runtime_dir`]).
+    fn may_use_vulkan(&self) -> bool {
+        match self {
+            Command::Devices => true,
+            Command::Sweep(args) => args.backend != sweep::args::BackendChoice::Cpu,
+            _ => false,
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if cli.command.may_use_vulkan() {
+        // Before any thread or Vulkan call; returns when there is nothing to do.
+        acrl_gpu_sweep::wgpu_backend::runtime_dir::reexec_with_private_runtime_dir();
+    }
     let result: Result<(), CliError> = match &cli.command {
         Command::Run(args) => cli_run::main(args),
         Command::Sweep(args) => sweep::command::main(args),

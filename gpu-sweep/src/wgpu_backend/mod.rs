@@ -12,7 +12,9 @@
 //! - [`batch`]: one batch, from buffers to [`RunResult`]s;
 //! - [`probe`]: single library functions on the device, for tests and the
 //!   self-check that decides the [`Guarantee`];
-//! - [`devices`]: `acrl devices`.
+//! - [`devices`]: `acrl devices`;
+//! - [`runtime_dir`]: a private `XDG_RUNTIME_DIR`, so that Mesa's layers
+//!   stay quiet.
 //!
 //! The guarantee: [`Guarantee::BitExact`] when the adapter loads the kernels
 //! through passthrough and the self-check (detmath and the Gaussian on
@@ -27,6 +29,7 @@ pub mod kernel;
 pub mod layout;
 pub mod probe;
 pub mod robot_layout;
+pub mod runtime_dir;
 pub mod spirv;
 
 pub use context::{AdapterChoice, GpuContext};
