@@ -21,15 +21,26 @@ impl OutputDir {
     /// complete-looking directory.
     pub fn create(dir: &Path, marker: &str) -> Result<Self, CliError> {
         fs::create_dir_all(dir).map_err(|e| CliError::io("cannot create directory", dir, e))?;
-        let old = dir.join(marker);
-        match fs::remove_file(&old) {
-            Ok(()) => {}
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-            Err(e) => return Err(CliError::io("cannot remove", &old, e)),
-        }
-        Ok(Self {
+        let out = Self::existing(dir);
+        out.remove(marker)?;
+        Ok(out)
+    }
+
+    /// The directory `dir`, which exists, as it is.
+    pub fn existing(dir: &Path) -> Self {
+        Self {
             dir: dir.to_path_buf(),
-        })
+        }
+    }
+
+    /// Removes `name` from the directory, if it is there.
+    pub fn remove(&self, name: &str) -> Result<(), CliError> {
+        let old = self.dir.join(name);
+        match fs::remove_file(&old) {
+            Ok(()) => Ok(()),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+            Err(e) => Err(CliError::io("cannot remove", &old, e)),
+        }
     }
 
     /// The directory.

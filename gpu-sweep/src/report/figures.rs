@@ -216,6 +216,12 @@ fn draw_curves<DB: DrawingBackend>(
         .draw()
 }
 
+/// Whether a parameter value has a place on a log axis: a value of 0 (an
+/// unused step size) or ∞ (τ for λ = 1) has none and is left out.
+fn on_log_axis(v: f64) -> bool {
+    v > 0.0 && v.is_finite()
+}
+
 fn draw_sensitivity<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     fig: &SensitivityFigure<'_>,
@@ -247,7 +253,7 @@ fn draw_sensitivity<DB: DrawingBackend>(
         let xs = curves
             .iter()
             .flat_map(|c| c.1.iter().map(|p| p.value))
-            .filter(|&v| v > 0.0);
+            .filter(|&v| on_log_axis(v));
         let (x_lo, x_hi) = xs.fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
             (lo.min(v), hi.max(v))
         });
@@ -280,12 +286,12 @@ fn draw_sensitivity<DB: DrawingBackend>(
             let c = colour(*alg);
             let pts: Vec<(f64, f64)> = points
                 .iter()
-                .filter(|p| p.value > 0.0)
+                .filter(|p| on_log_axis(p.value))
                 .map(|p| (p.value, p.perf.mean))
                 .collect();
             chart.draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))?;
             // Error bars: a vertical segment of ± one SE and a dot at the mean.
-            chart.draw_series(points.iter().filter(|p| p.value > 0.0).map(|p| {
+            chart.draw_series(points.iter().filter(|p| on_log_axis(p.value)).map(|p| {
                 PathElement::new(
                     vec![
                         (p.value, p.perf.mean - p.perf.se),
@@ -297,7 +303,7 @@ fn draw_sensitivity<DB: DrawingBackend>(
             chart.draw_series(
                 points
                     .iter()
-                    .filter(|p| p.value > 0.0)
+                    .filter(|p| on_log_axis(p.value))
                     .map(|p| Circle::new((p.value, p.perf.mean), 4, c.filled())),
             )?;
         }

@@ -174,6 +174,8 @@ pub fn read(dir: &Path) -> Result<SweepResults, CliError> {
             dir.display()
         )));
     }
+    // Never read a directory a sweep is writing.
+    let _lock = crate::sweep::dir_lock::DirLock::shared(dir)?;
     let summary_path = dir.join(SUMMARY_JSON);
     if !summary_path.is_file() {
         return Err(usage(format!(

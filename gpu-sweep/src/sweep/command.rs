@@ -7,9 +7,11 @@ use std::path::{Path, PathBuf};
 
 use acrl_reference::Real;
 
+use super::admit::Rules;
 use super::args::SweepArgs;
 use super::configs::{self, SweepConfig, config_and_run};
-use super::journal::Journal;
+use super::journal::{self, Journal};
+use super::limits;
 use super::progress::Progress;
 use super::record::InstanceRecord;
 use super::results::{self, Finished, Summary, TIMING_JSON};
@@ -75,6 +77,7 @@ pub fn main(args: &SweepArgs) -> Result<(), CliError> {
     // Every check before anything is written.
     let source = SpecSource::read(args.spec.as_deref())?;
     let spec = spec::parse(&source.file, &source.text)?;
+    limits::check(&spec)?;
     let configs = configs::enumerate(&spec)?;
     let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
     let out = args
@@ -95,21 +98,23 @@ pub fn main(args: &SweepArgs) -> Result<(), CliError> {
         spec.precision,
     )?;
 
-    let dir = SweepDir::open(&dir_path, &source.text)?;
-    let (mut journal, recovered) = Journal::open(&dir.journal_path())?;
+    // One process at a time; the journal checked record by record before
+    // the directory is touched.
+    let dir = SweepDir::lock(&dir_path, &source.text)?;
     let total = configs.len() as u64 * u64::from(spec.runs);
-    let mine = |i: u64| shard.is_none_or(|s| s.contains(i));
-    let mut done = BTreeMap::new();
-    for record in recovered.records {
-        accept(&dir_path, total, &mine, &mut done, record)?;
-    }
+    let rules = Rules::new(&spec, &source.text, total, shard);
+    let mut recovered = journal::read(&dir.journal_path())?;
+    let dropped_torn_line = recovered.dropped_torn_line;
+    let mut done = rules.admit(&dir.journal_path(), std::mem::take(&mut recovered.records))?;
+    dir.begin()?;
+    let mut journal = Journal::open(&dir.journal_path(), &recovered)?;
     let expected = shard.map_or(total, |s| s.size(total));
     let todo: Vec<u64> = (0..total)
-        .filter(|&i| mine(i) && !done.contains_key(&i))
+        .filter(|&i| rules.holds(i) && !done.contains_key(&i))
         .collect();
     let resumed = done.len() as u64;
     if resumed > 0 {
-        let torn = if recovered.dropped_torn_line {
+        let torn = if dropped_torn_line {
             " (a torn last journal line was dropped)"
         } else {
             ""
@@ -121,6 +126,7 @@ pub fn main(args: &SweepArgs) -> Result<(), CliError> {
     let backend_name = backend.name();
     let ran = {
         let mut sink = Sink {
+            sweep: rules.fingerprint(),
             journal: &mut journal,
             done: &mut done,
             progress: &mut progress,
@@ -199,41 +205,9 @@ pub fn main(args: &SweepArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Checks a journal record against the sweep and adds it to `done`.
-fn accept(
-    dir: &Path,
-    total: u64,
-    mine: &dyn Fn(u64) -> bool,
-    done: &mut BTreeMap<u64, InstanceRecord>,
-    record: InstanceRecord,
-) -> Result<(), CliError> {
-    let bad = |why: String| CliError::Io(format!("`{}`: journal {why}", dir.display()));
-    if record.index >= total || !mine(record.index) {
-        return Err(bad(format!(
-            "holds instance {}, which is not in this sweep",
-            record.index
-        )));
-    }
-    if record.result().is_none() {
-        return Err(bad(format!(
-            "instance {}: unknown divergence cause",
-            record.index
-        )));
-    }
-    match done.get(&record.index) {
-        Some(old) if *old != record => Err(bad(format!(
-            "holds two different results for instance {}",
-            record.index
-        ))),
-        _ => {
-            done.insert(record.index, record);
-            Ok(())
-        }
-    }
-}
-
 /// Where finished instances go: the journal first, then memory.
 struct Sink<'a> {
+    sweep: &'a str,
     journal: &'a mut Journal,
     done: &'a mut BTreeMap<u64, InstanceRecord>,
     progress: &'a mut Progress,
@@ -246,7 +220,7 @@ impl Sink<'_> {
         if self.error.is_some() {
             return;
         }
-        let record = InstanceRecord::new(index, self.bit_exact, result);
+        let record = InstanceRecord::new(self.sweep, index, self.bit_exact, result);
         match self.journal.append(&record) {
             Ok(()) => {
                 self.done.insert(index, record);

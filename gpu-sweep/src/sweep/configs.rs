@@ -44,6 +44,34 @@ pub fn active_features(spec: &SweepSpec) -> usize {
     spec.task.tile_coder::<f64>().n_active()
 }
 
+/// The number of configurations [`enumerate`] gives for `spec`, computed
+/// without building them (saturating at `u64::MAX`).
+pub fn count(spec: &SweepSpec) -> u64 {
+    let g = &spec.grid;
+    let len = |n: usize| n as u64;
+    spec.algorithms
+        .iter()
+        .map(|a| {
+            let v = if a.has_critic() {
+                len(g.alpha_v.len())
+            } else {
+                1
+            };
+            let r = match spec.task.setting() {
+                Setting::AverageReward => len(g.alpha_r.len()),
+                Setting::StartingState => 1,
+            };
+            let w = match (&g.alpha_w, a.is_natural()) {
+                (AlphaW::Factors(w), true) => len(w.len()),
+                _ => 1,
+            };
+            [len(g.decay.len()), v, len(g.alpha_u.len()), r, w]
+                .into_iter()
+                .fold(1u64, u64::saturating_mul)
+        })
+        .fold(0u64, u64::saturating_add)
+}
+
 /// Every configuration of `spec`, in canonical order, each checked by
 /// [`AgentConfig::validate`] in the spec's arithmetic.
 pub fn enumerate(spec: &SweepSpec) -> Result<Vec<SweepConfig>, CliError> {

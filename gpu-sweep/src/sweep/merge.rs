@@ -5,9 +5,12 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
+use super::admit::Rules;
 use super::args::MergeArgs;
 use super::configs;
+use super::dir_lock::DirLock;
 use super::journal::{self, JOURNAL};
+use super::limits;
 use super::record::InstanceRecord;
 use super::results::{self, Finished, SPEC_TOML, SUMMARY_JSON, Summary};
 use super::shard::Shard;
@@ -15,12 +18,13 @@ use super::spec;
 use super::sweep_dir::SweepDir;
 use crate::cli_error::CliError;
 
-/// One shard's directory, read.
+/// One shard's directory, read (and locked against writers while merging).
 struct ShardDir {
     path: PathBuf,
     shard: Shard,
     spec_text: String,
-    records: Vec<InstanceRecord>,
+    records: Vec<(usize, InstanceRecord)>,
+    _lock: DirLock,
 }
 
 /// Runs `acrl merge` with `args`.
@@ -78,28 +82,28 @@ pub fn main(args: &MergeArgs) -> Result<(), CliError> {
 
     let spec_name = first_path.join(SPEC_TOML).display().to_string();
     let spec = spec::parse(&spec_name, &first_spec)?;
+    limits::check(&spec)?;
     let configs = configs::enumerate(&spec)?;
     let total = configs.len() as u64 * u64::from(spec.runs);
-    let mut records: Vec<InstanceRecord> = Vec::with_capacity(total as usize);
+    let dir = SweepDir::lock(&out, &first_spec)?;
+    let mut records: Vec<InstanceRecord> = Vec::new();
     for s in shards {
-        let mut indices: Vec<u64> = s.records.iter().map(|r| r.index).collect();
-        indices.sort_unstable();
-        indices.dedup();
-        let complete = indices.len() as u64 == s.shard.size(total)
-            && indices.iter().all(|&i| i < total && s.shard.contains(i));
-        if !complete {
+        let rules = Rules::new(&spec, &first_spec, total, Some(s.shard));
+        let admitted = rules.admit(&s.path.join(JOURNAL), s.records)?;
+        if admitted.len() as u64 != s.shard.size(total) {
             return Err(CliError::Usage(format!(
-                "`{}`: the journal does not hold exactly the instances of shard {}; run the shard again",
+                "`{}`: the journal holds {} of the {} instances of shard {}; run the shard again",
                 s.path.display(),
+                admitted.len(),
+                s.shard.size(total),
                 s.shard
             )));
         }
-        records.extend(s.records);
+        records.extend(admitted.into_values());
     }
     records.sort_by_key(|r| r.index);
-    records.dedup_by_key(|r| r.index);
 
-    let dir = SweepDir::open(&out, &first_spec)?;
+    dir.begin()?;
     let journal_text: String = records.iter().map(journal::line).collect();
     dir.output().stage(JOURNAL, journal_text.as_bytes())?;
     dir.output().commit(JOURNAL)?;
@@ -162,6 +166,7 @@ fn locate(args: &MergeArgs) -> Result<(Vec<PathBuf>, PathBuf), CliError> {
 }
 
 fn read_shard(dir: &Path) -> Result<ShardDir, CliError> {
+    let lock = DirLock::shared(dir)?;
     let spec_path = dir.join(SPEC_TOML);
     let spec_text =
         fs::read_to_string(&spec_path).map_err(|e| CliError::io("cannot read", &spec_path, e))?;
@@ -187,7 +192,7 @@ fn read_shard(dir: &Path) -> Result<ShardDir, CliError> {
             dir.display()
         )));
     }
-    let (recovered, _) = journal::read(&dir.join(JOURNAL))?;
+    let recovered = journal::read(&dir.join(JOURNAL))?;
     if recovered.dropped_torn_line {
         return Err(CliError::Usage(format!(
             "`{}`: the journal ends in a torn line: run its shard again",
@@ -199,5 +204,6 @@ fn read_shard(dir: &Path) -> Result<ShardDir, CliError> {
         shard,
         spec_text,
         records: recovered.records,
+        _lock: lock,
     })
 }

@@ -5,20 +5,25 @@
 //! - [`configs`] enumerates its configurations in canonical order;
 //! - [`cpu_backend`] runs instances on CPU threads; [`make_backend`] picks a
 //!   backend from `--backend`;
-//! - [`journal`] and [`record`] keep finished instances across a kill;
-//!   [`sweep_dir`] ties a results directory to one spec;
+//! - [`limits`] refuses specs too big to hold;
+//! - [`journal`] and [`record`] keep finished instances across a kill,
+//!   [`admit`] checks each against the sweep; [`sweep_dir`] ties a results
+//!   directory to one spec and [`dir_lock`] to one process;
 //! - [`results`] writes the final files; [`shard`] and [`merge`] split and
 //!   join sweeps; [`command`] is `acrl sweep`; [`progress`] its bar;
 //! - [`gap`] measures a backend without the bit-exact promise against the CPU.
 
+pub mod admit;
 pub mod args;
 pub mod best;
 pub mod checksum;
 pub mod command;
 pub mod configs;
 pub mod cpu_backend;
+pub mod dir_lock;
 pub mod gap;
 pub mod journal;
+pub mod limits;
 pub mod location;
 pub mod merge;
 pub mod progress;
@@ -56,6 +61,15 @@ pub fn open_wgpu(adapter: Option<&str>) -> Result<Box<dyn Backend>, BackendError
     Ok(Box::new(WgpuBackend::new(&choice)?))
 }
 
+/// The flag a wgpu error is about: `--adapter` when one was named.
+fn wgpu_flag(adapter: Option<&str>) -> &'static str {
+    if adapter.is_some() {
+        "--adapter"
+    } else {
+        "--backend"
+    }
+}
+
 /// Whether wgpu's default adapter is a hardware one (not a CPU-type adapter
 /// such as lavapipe, which runs sweeps slower than the CPU backend does).
 fn hardware_adapter() -> bool {
@@ -76,6 +90,16 @@ pub fn make_backend(
     let cpu = || -> Result<Box<dyn Backend>, CliError> {
         let backend = match threads {
             Some(0) => return Err(CliError::flag("--threads", "must be at least 1, got 0")),
+            Some(n) if n > limits::max_threads() => {
+                return Err(CliError::flag(
+                    "--threads",
+                    format!(
+                        "at most {} (four per core this process may use; each instance is \
+                         compute-bound, so more threads only slow the sweep), got {n}",
+                        limits::max_threads()
+                    ),
+                ));
+            }
             Some(n) => CpuBackend::with_threads(n),
             None => CpuBackend::all_cores(),
         };
@@ -106,7 +130,7 @@ pub fn make_backend(
                     "applies to the CPU backend only",
                 ));
             }
-            open_wgpu(adapter).map_err(|e| CliError::flag("--backend", e))
+            open_wgpu(adapter).map_err(|e| CliError::flag(wgpu_flag(adapter), e))
         }
         BackendChoice::Auto => {
             if precision == Precision::F64 {

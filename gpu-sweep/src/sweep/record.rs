@@ -63,6 +63,11 @@ pub fn cause_from_name(name: &str) -> Option<DivergenceCause> {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InstanceRecord {
+    /// The sweep it belongs to: the spec's fingerprint
+    /// ([`super::results::spec_fingerprint`], 16 hex digits), so that a line
+    /// of another sweep's journal, or a journal under an edited `spec.toml`,
+    /// is refused instead of being taken for this sweep's result.
+    pub sweep: String,
     /// The instance index.
     pub index: u64,
     /// Whether the backend that ran it promised bit-exact results.
@@ -82,9 +87,11 @@ pub struct InstanceRecord {
 }
 
 impl InstanceRecord {
-    /// The record of `result`.
-    pub fn new(index: u64, bit_exact: bool, result: &RunResult) -> Self {
+    /// The record of `result`, instance `index` of the sweep whose spec
+    /// fingerprint is `sweep`.
+    pub fn new(sweep: &str, index: u64, bit_exact: bool, result: &RunResult) -> Self {
         Self {
+            sweep: sweep.to_owned(),
             index,
             bit_exact,
             steps: result.steps,

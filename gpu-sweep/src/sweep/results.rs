@@ -3,7 +3,8 @@
 //! order instances finished in, on the thread count or on interruptions.
 //!
 //! Floats use Rust's shortest round-trip form (`{}`; `{:e}` below 1e-5 or
-//! from 1e16 on); a non-finite value is an empty cell, never `NaN`.
+//! from 1e16 on); a non-finite value is an empty cell, never `NaN`, except
+//! τ = ∞ (λ = 1), written `inf`.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -182,6 +183,16 @@ fn step_cells(s: Option<StepSize>) -> String {
     }
 }
 
+/// τ's cell: `inf` for λ = 1 (τ = ∞), where the rule for other non-finite
+/// values (an empty cell, for "none") would read as a missing τ.
+fn tau_cell(tau: f64) -> String {
+    if tau == f64::INFINITY {
+        "inf".into()
+    } else {
+        num(tau)
+    }
+}
+
 /// `configs.csv`.
 pub fn write_configs(w: &mut dyn Write, configs: &[SweepConfig]) -> std::io::Result<()> {
     writeln!(
@@ -196,7 +207,7 @@ pub fn write_configs(w: &mut dyn Write, configs: &[SweepConfig]) -> std::io::Res
             c.id,
             c.algorithm.name(),
             c.sigma_scaling.name(),
-            num(c.decay.tau),
+            tau_cell(c.decay.tau),
             num(c.decay.lambda),
             step_cells(c.alpha_v),
             step_cells(Some(c.alpha_u)),

@@ -1,27 +1,30 @@
 //! A sweep's results directory: it belongs to one spec, checked by its
 //! `spec.toml` (the spec as run, verbatim), so that a rerun resumes only the
-//! same sweep.
+//! same sweep, and takes one process at a time ([`DirLock`]).
 
 use std::fs;
 use std::path::{Path, PathBuf};
 
+use super::dir_lock::DirLock;
 use super::journal::JOURNAL;
 use super::results::{SPEC_TOML, SUMMARY_JSON};
 use crate::cli_error::CliError;
 use crate::output_dir::OutputDir;
 
-/// An open results directory.
+/// A results directory, locked for this process ([`DirLock`]).
 #[derive(Debug)]
 pub struct SweepDir {
     out: OutputDir,
+    spec_text: String,
+    _lock: DirLock,
 }
 
 impl SweepDir {
-    /// Opens `dir` for the spec whose text is `spec_text`: creates it and
-    /// writes `spec.toml` if new; refuses if it holds another spec's results.
-    /// Removes `summary.json`, the completion marker, until the sweep is
-    /// complete again.
-    pub fn open(dir: &Path, spec_text: &str) -> Result<Self, CliError> {
+    /// Locks `dir` (creating it if needed) for the spec whose text is
+    /// `spec_text`, and checks that it holds no other spec's results.
+    /// Nothing else is written until [`SweepDir::begin`].
+    pub fn lock(dir: &Path, spec_text: &str) -> Result<Self, CliError> {
+        let lock = DirLock::exclusive(dir)?;
         let spec_path = dir.join(SPEC_TOML);
         match fs::read(&spec_path) {
             Ok(existing) if existing == spec_text.as_bytes() => {}
@@ -43,12 +46,22 @@ impl SweepDir {
             }
             Err(e) => return Err(CliError::io("cannot read", &spec_path, e)),
         }
-        let out = OutputDir::create(dir, SUMMARY_JSON)?;
-        if !spec_path.exists() {
-            out.stage(SPEC_TOML, spec_text.as_bytes())?;
-            out.commit(SPEC_TOML)?;
+        Ok(Self {
+            out: OutputDir::existing(dir),
+            spec_text: spec_text.to_owned(),
+            _lock: lock,
+        })
+    }
+
+    /// Starts writing: removes `summary.json`, the completion marker, until
+    /// the sweep is complete again, and writes `spec.toml` if absent.
+    pub fn begin(&self) -> Result<(), CliError> {
+        self.out.remove(SUMMARY_JSON)?;
+        if !self.out.path().join(SPEC_TOML).exists() {
+            self.out.stage(SPEC_TOML, self.spec_text.as_bytes())?;
+            self.out.commit(SPEC_TOML)?;
         }
-        Ok(Self { out })
+        Ok(())
     }
 
     /// The directory, for staging and committing files.

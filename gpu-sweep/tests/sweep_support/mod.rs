@@ -113,3 +113,59 @@ pub fn assert_same_results(a: &Path, b: &Path) {
 pub fn line_count(path: &Path) -> usize {
     std::fs::read(path).map_or(0, |b| b.iter().filter(|&&c| c == b'\n').count())
 }
+
+/// FNV-1a 64, written out here (not taken from the crate) for forging
+/// journal lines whose checksum holds.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// A journal line holding `record` with a checksum that holds.
+pub fn journal_line(record: &serde_json::Value) -> String {
+    let json = record.to_string();
+    format!("{:016x} {json}\n", fnv1a64(json.as_bytes()))
+}
+
+/// The records of the journal at `path`, parsed (every line whole).
+pub fn journal_records(path: &Path) -> Vec<serde_json::Value> {
+    std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .lines()
+        .map(|l| serde_json::from_str(l.split_once(' ').expect("checksum, space, JSON").1).unwrap())
+        .collect()
+}
+
+/// Writes `records` as the journal at `path`, every checksum holding.
+pub fn write_journal(path: &Path, records: &[serde_json::Value]) {
+    let text: String = records.iter().map(journal_line).collect();
+    std::fs::write(path, text).unwrap();
+}
+
+/// Copies the directory tree `from` to `to`.
+pub fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let target = to.join(entry.file_name());
+        if entry.file_type().unwrap().is_dir() {
+            copy_dir(&entry.path(), &target);
+        } else {
+            std::fs::copy(entry.path(), target).unwrap();
+        }
+    }
+}
+
+/// Asserts that `out` failed cleanly: a non-zero exit that is not a panic,
+/// with `needle` in its message; returns the message.
+pub fn assert_refused(out: &Output, needle: &str) -> String {
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(
+        !out.status.success() && out.status.code() != Some(101) && !stderr.contains("panicked"),
+        "expected a clean refusal, got {}: {stderr}",
+        out.status
+    );
+    assert!(stderr.contains(needle), "no `{needle}` in: {stderr}");
+    stderr
+}
