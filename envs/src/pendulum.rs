@@ -123,7 +123,9 @@ impl<R: Real> Environment<R> for Pendulum<R> {
         self.state = Self::start();
     }
     fn step(&mut self, a: R, _ctx: StepContext) -> StepOutcome<R> {
-        let reinit = self.reset_period.is_some_and(|p| self.steps % p == 0);
+        let reinit = self
+            .reset_period
+            .is_some_and(|p| self.steps.is_multiple_of(p));
         self.steps += 1;
         self.state = if reinit {
             Self::start()

@@ -405,7 +405,7 @@ fn run_loop<R: Real, E: Environment<R> + ?Sized>(
         episode_reward += outcome.reward;
         episode_steps += 1;
         bin_reward += outcome.reward;
-        if t % bin == 0 {
+        if t.is_multiple_of(bin) {
             out.reward_bins
                 .push((bin_reward / R::from_f64(bin as f64)).to_f64());
             bin_reward = R::ZERO;
@@ -426,7 +426,7 @@ fn run_loop<R: Real, E: Environment<R> + ?Sized>(
         } else {
             std::mem::swap(&mut x, &mut x_next);
         }
-        if t % 4096 == 0 {
+        if t.is_multiple_of(4096) {
             progress(t);
         }
     }

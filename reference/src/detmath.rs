@@ -646,7 +646,7 @@ mod tests {
             for b in (first..=last).step_by(step) {
                 self.check(f, r, f32::from_bits(b));
             }
-            if (last - first) as usize % step != 0 {
+            if !((last - first) as usize).is_multiple_of(step) {
                 self.check(f, r, f32::from_bits(last));
             }
         }

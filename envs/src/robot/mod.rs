@@ -125,7 +125,7 @@ impl RobotConfig {
     /// Checks the cycle, the target, the episode cut and the physical
     /// constants (finite; positive where a division or a range needs it).
     pub fn validate(&self) -> Result<(), RobotConfigError> {
-        if self.cycle_us == 0 || self.cycle_us % FINE_STEP_US != 0 {
+        if self.cycle_us == 0 || !self.cycle_us.is_multiple_of(FINE_STEP_US) {
             return Err(RobotConfigError(format!(
                 "robot cycle: must be a positive multiple of {FINE_STEP_US} µs, got {} µs",
                 self.cycle_us

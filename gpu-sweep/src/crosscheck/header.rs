@@ -260,17 +260,17 @@ fn env(f: &Fields<'_>) -> Result<EnvHeader, TraceError> {
             ));
         }
     };
-    if let Some(params) = f.object_opt("params")? {
-        if let Some(key) = params.keys().find(|k| !known.contains(&k.as_str())) {
-            return Err(f.err(
-                "params",
-                format!(
-                    "`{key}` is not a parameter the checker can apply (known: {}); a replay \
+    if let Some(params) = f.object_opt("params")?
+        && let Some(key) = params.keys().find(|k| !known.contains(&k.as_str()))
+    {
+        return Err(f.err(
+            "params",
+            format!(
+                "`{key}` is not a parameter the checker can apply (known: {}); a replay \
                      with the defaults would report a false mismatch",
-                    known.join(", ")
-                ),
-            ));
-        }
+                known.join(", ")
+            ),
+        ));
     }
     Ok(EnvHeader { env })
 }
@@ -361,13 +361,13 @@ fn tiles(f: &Fields<'_>) -> Result<TilesHeader, TraceError> {
         )));
     }
     let n_features = n as u64;
-    if let Some(stated) = f.u64_opt("n_features")? {
-        if stated != n_features {
-            return Err(f.err(
+    if let Some(stated) = f.u64_opt("n_features")?
+        && stated != n_features
+    {
+        return Err(f.err(
                 "n_features",
                 format!("{stated}, but {tilings} tilings of {resolution}^{} tiles{} give {n_features}: the header contradicts itself", ranges.len(), if bias { " plus the bias" } else { "" }),
             ));
-        }
     }
     Ok(TilesHeader {
         tilings: tilings as u32,

@@ -241,11 +241,11 @@ pub fn check_reader<B: BufRead>(
 /// one mismatches, 2 when one is malformed or unreadable (or a flag is bad).
 pub fn main(args: &args::CrosscheckArgs) -> ExitCode {
     for (flag, v) in [("--rtol", args.rtol), ("--atol", args.atol)] {
-        if let Some(v) = v {
-            if !(v.is_finite() && v >= 0.0) {
-                eprintln!("error: {flag}: must be finite and ≥ 0, got {v}");
-                return ExitCode::from(2);
-            }
+        if let Some(v) = v
+            && !(v.is_finite() && v >= 0.0)
+        {
+            eprintln!("error: {flag}: must be finite and ≥ 0, got {v}");
+            return ExitCode::from(2);
         }
     }
     let opts = Options {

@@ -95,13 +95,14 @@ pub fn replay<R: Real, B: BufRead>(
         }
         out.last_line = line;
         out.steps += 1;
-        if let Some(ended) = previous_ended.take() {
-            if !episode_start && cfg.setting == Setting::StartingState {
-                out.warn(
+        if let Some(ended) = previous_ended.take()
+            && !episode_start
+            && cfg.setting == Setting::StartingState
+        {
+            out.warn(
                     "a step after a terminal or truncated step is not marked episode_start: its traces were not reset",
                     ended + 1,
                 );
-            }
         }
         if terminal || truncated {
             previous_ended = Some(line);

@@ -138,20 +138,19 @@ fn neighbours(s: &mut String, f: &FieldStats, agent: bool) {
                 row.theirs,
                 width = label.len() + 8
             );
-            if let (Val::Indices(ours), Val::Indices(theirs)) = (&row.ours, &row.theirs) {
-                if let Some(k) =
+            if let (Val::Indices(ours), Val::Indices(theirs)) = (&row.ours, &row.theirs)
+                && let Some(k) =
                     (0..ours.len().max(theirs.len())).find(|&k| ours.get(k) != theirs.get(k))
-                {
-                    let at = |v: &[u32]| v.get(k).map_or("none".to_owned(), u32::to_string);
-                    let _ = writeln!(
-                        s,
-                        "     {:<width$}               first difference: entry {k}: ours {}, theirs {}",
-                        "",
-                        at(ours),
-                        at(theirs),
-                        width = label.len() + 8
-                    );
-                }
+            {
+                let at = |v: &[u32]| v.get(k).map_or("none".to_owned(), u32::to_string);
+                let _ = writeln!(
+                    s,
+                    "     {:<width$}               first difference: entry {k}: ours {}, theirs {}",
+                    "",
+                    at(ours),
+                    at(theirs),
+                    width = label.len() + 8
+                );
             }
         }
     } else {

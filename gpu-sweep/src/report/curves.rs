@@ -33,7 +33,7 @@ pub fn smooth_run(curve: &[f64], scoring: &Scoring) -> (Vec<f64>, Vec<f64>) {
             (x, y)
         }
         Some(bin) => {
-            let k = if bin > 0 && PENDULUM_SMOOTHING_STEPS % bin == 0 {
+            let k = if bin > 0 && PENDULUM_SMOOTHING_STEPS.is_multiple_of(bin) {
                 (PENDULUM_SMOOTHING_STEPS / bin) as usize
             } else {
                 1
