@@ -5,8 +5,9 @@
 //! (relative 1e-9 of the value's scale; `crosscheck::compare`); its float32
 //! traces hold at the f32 default (1e-4).
 //!
-//! Needs `python3` with NumPy (`python3 -m pip install numpy`, or Debian's
-//! `python3-numpy`); `ACRL_PYTHON` names another interpreter. Without them
+//! Needs `python3` with NumPy (`scripts/test.sh` installs Debian's
+//! `python3-numpy` when no python3 on PATH has it, and points `ACRL_PYTHON`
+//! at the interpreter that does); `ACRL_PYTHON` names another interpreter. Without them
 //! the test FAILS, unless `ACRL_ALLOW_NO_NUMPY=1`, which makes it pass with a
 //! message instead.
 
