@@ -298,3 +298,35 @@ fn no_xdg_runtime_dir_message_without_a_runtime_dir() {
     }
     assert!(!e.contains("XDG_RUNTIME_DIR"), "{e}");
 }
+
+#[test]
+fn sweep_flags_are_named_in_their_own_errors() {
+    let dir = temp();
+    let out = dir.path().join("out");
+    let out = out.to_str().unwrap();
+    // An adapter's error was attributed to --backend.
+    for adapter in ["name:no-such-adapter-anywhere", "bogus"] {
+        let e = usage_error(&[
+            "sweep",
+            "--backend",
+            "wgpu",
+            "--adapter",
+            adapter,
+            "--out",
+            out,
+        ]);
+        assert!(e.starts_with("error: --adapter: "), "{e}");
+    }
+    // Negative numbers reach the sweep's own checks.
+    let e = usage_error(&["sweep", "--backend", "cpu", "--threads", "-1", "--out", out]);
+    assert!(
+        e.contains("--threads") && e.contains("must be ≥ 0, got -1"),
+        "{e}"
+    );
+    let e = usage_error(&["sweep", "--backend", "cpu", "--shard", "-1/2", "--out", out]);
+    assert!(
+        e.contains("--shard: K must be a whole number, got `-1/2`"),
+        "{e}"
+    );
+    assert!(!dir.path().join("out").exists());
+}

@@ -55,8 +55,13 @@ pub struct SweepArgs {
     #[arg(long, value_name = "ADAPTER")]
     pub adapter: Option<String>,
 
-    /// CPU backend: worker threads [default: every core].
-    #[arg(long, value_name = "N")]
+    /// CPU backend: worker threads [default: every core; at most four per core].
+    #[arg(
+        long,
+        value_name = "N",
+        allow_negative_numbers = true,
+        value_parser = crate::run_args::whole_number::<usize>
+    )]
     pub threads: Option<usize>,
 
     /// Results directory [default: `sweeps/SPEC_STEM`, the spec file's name without `.toml`].
@@ -65,7 +70,7 @@ pub struct SweepArgs {
 
     /// Run only shard K of N (K in 0..N): instances with index mod N = K,
     /// into DIR/shard-K-of-N/; join the shards with `acrl merge DIR`.
-    #[arg(long, value_name = "K/N")]
+    #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
 
     /// Do not show the progress bar.
