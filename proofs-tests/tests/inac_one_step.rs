@@ -138,7 +138,6 @@ fn compare(
     for t in 0..states.len() - 1 {
         let (x, z, r) = (&states[t].0, states[t].1, states[t].2);
         let x_next = &states[t + 1].0;
-        let before = hand.clone();
         let a = hand.step(&k, scaling, x, z, r, x_next);
         let report = agent.update(&Transition {
             x,
@@ -147,8 +146,8 @@ fn compare(
             x_next: Some(x_next),
         });
         if report.diverged.is_some() {
-            // σ collapsed or ψ blew up; the hand learner has no such rule.
-            hand = before;
+            // σ collapsed or ψ blew up; the hand learner has no such rule,
+            // so compare up to here (the agent changed nothing this step).
             break;
         }
         compared += 1;
@@ -243,7 +242,11 @@ fn inac_and_inac_s_one_step_with_their_default_scaling() {
     let states: Vec<(Vec<u32>, f64, f64)> = (0..8u32)
         .map(|t| {
             let x = vec![t % 5, 5 + t % 7, 12 + t % 3, 23];
-            (x, (t as f64 * 0.77 + 0.5).sin() * 1.5, (t as f64 * 0.31).cos())
+            (
+                x,
+                (t as f64 * 0.77 + 0.5).sin() * 1.5,
+                (t as f64 * 0.31).cos(),
+            )
         })
         .collect();
     let mut finals = Vec::new();
