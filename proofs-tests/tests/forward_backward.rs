@@ -3,6 +3,11 @@
 //! reference agent equal the summed forward-view (λ-return) increments, for
 //! the critic and the actor, in both settings, for every algorithm.
 //!
+//! Offline mode applied: [`Agent::apply_pending`] adds the sums to the
+//! weights (the weights after it equal the starting weights plus the forward
+//! view's sums) and r̄ moves by Σ_t α_r·δ_t, the TD errors of Section III-A
+//! written out here with the fixed weights; the pending sums are then zero.
+//!
 //! A failure means the agent's traces, TD error or update order disagree with
 //! the λ-return algebra: print the failing case and compare
 //! `acrl_reference::forward::forward_view` with the agent's pending sums.
@@ -146,8 +151,110 @@ fn check(case: &Case) -> Result<(), TestCaseError> {
     Ok(())
 }
 
+/// Offline mode, applied: weights = w0 + forward-view sums (up to rounding:
+/// the backward and forward views sum the same terms in different orders),
+/// and bit for bit w0 + the pending sums; r̄ = r̄0 + Σ_t α_r·δ_t with δ_t by
+/// hand; afterwards nothing is pending, so a second apply changes nothing.
+fn check_applied(case: &Case) -> Result<(), TestCaseError> {
+    let mut agent = Agent::with_mode(case.cfg, UpdateMode::Offline).unwrap();
+    agent.set_weights(case.weights.clone());
+    agent.begin_episode();
+    for s in &case.steps {
+        let report = agent.update(&Transition {
+            x: &s.x,
+            a: s.a,
+            r: s.r,
+            x_next: s.x_next.as_deref(),
+        });
+        prop_assert!(report.diverged.is_none());
+    }
+    // Offline, nothing moves until the apply.
+    prop_assert_eq!(agent.weights(), &case.weights);
+    let pending = agent.pending().unwrap().clone();
+    agent.apply_pending();
+    let w0 = &case.weights;
+    let applied = agent.weights().clone();
+    let forward = forward_view(&case.cfg, w0, &case.steps);
+    let triples = [
+        ("v", &applied.v, &w0.v, &pending.v, &forward.v),
+        (
+            "u_mu",
+            &applied.u_mu,
+            &w0.u_mu,
+            &pending.u_mu,
+            &forward.u_mu,
+        ),
+        (
+            "u_sigma",
+            &applied.u_sigma,
+            &w0.u_sigma,
+            &pending.u_sigma,
+            &forward.u_sigma,
+        ),
+        (
+            "w_mu",
+            &applied.w_mu,
+            &w0.w_mu,
+            &pending.w_mu,
+            &forward.w_mu,
+        ),
+        (
+            "w_sigma",
+            &applied.w_sigma,
+            &w0.w_sigma,
+            &pending.w_sigma,
+            &forward.w_sigma,
+        ),
+    ];
+    for (name, got, start, p, f) in triples {
+        for i in 0..N_FEATURES {
+            prop_assert_eq!(
+                got[i].to_bits(),
+                (start[i] + p[i]).to_bits(),
+                "{}[{}]",
+                name,
+                i
+            );
+            prop_assert!(
+                relative_eq!(got[i], start[i] + f[i], epsilon = ABS, max_relative = REL),
+                "{name}[{i}]: applied {:e}, w0 + forward view {:e}",
+                got[i],
+                start[i] + f[i]
+            );
+        }
+    }
+    // δ_t = ((r − r̄) + γ·v(s′)) − v(s), every weight and r̄ fixed at w0's.
+    let dot = |x: &[u32]| x.iter().fold(0.0, |s, &i| s + w0.v[i as usize]);
+    let mut r_bar_sum = 0.0;
+    for s in &case.steps {
+        let v_next = s.x_next.as_deref().map_or(0.0, dot);
+        let delta = ((s.r - w0.r_bar) + case.cfg.gamma * v_next) - dot(&s.x);
+        r_bar_sum += case.cfg.alpha_r * delta;
+    }
+    prop_assert_eq!(applied.r_bar.to_bits(), (w0.r_bar + r_bar_sum).to_bits());
+    // Cleared: a second apply is a no-op.
+    let cleared = agent.pending().unwrap();
+    for v in cleared.vectors() {
+        prop_assert!(v.iter().all(|&x| x == 0.0));
+    }
+    prop_assert_eq!(cleared.r_bar, 0.0);
+    agent.apply_pending();
+    prop_assert_eq!(agent.weights(), &applied);
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    #[test]
+    fn prop_offline_apply_adds_the_forward_view_and_moves_r_bar_average_reward(c in case(Setting::AverageReward)) {
+        check_applied(&c)?;
+    }
+
+    #[test]
+    fn prop_offline_apply_adds_the_forward_view_starting_state(c in case(Setting::StartingState)) {
+        check_applied(&c)?;
+    }
 
     #[test]
     fn prop_backward_view_sums_to_forward_view_average_reward(c in case(Setting::AverageReward)) {
