@@ -1,11 +1,17 @@
 //! Identities between the algorithms (Section III-B):
-//! - AC with α_v = 0 is A, bit for bit, on whole learning runs of both tasks;
+//! - AC with α_v = 0 is A, bit for bit, on whole learning runs of both tasks,
+//!   with the fast agent (`experiment::run`) and with the reference
+//!   [`Agent`] itself (`Implementation::Reference`), so that the identity is
+//!   shown for the definition and not only for the implementation checked
+//!   against it;
 //! - λ = 0 is one-step actor–critic, checked against an independent
 //!   one-step implementation written here from the paper's listing;
 //! - in the starting-state setting, traces reset: an episode's updates do not
 //!   depend on the episodes before it, given the same weights.
 
-use acrl_gpu_sweep::experiment::{Length, Recording, RunSpec, Task, run};
+use acrl_gpu_sweep::experiment::{
+    Implementation, Length, Recording, RunSpec, Task, run_with_progress,
+};
 use acrl_proofs_tests::{N_FEATURES, active_features};
 use acrl_reference::agent::{Agent, AgentConfig, Transition};
 use acrl_reference::algorithm::{Algorithm, Setting};
@@ -45,14 +51,15 @@ fn spec<R: Real>(task: Task, algorithm: Algorithm, alpha_v: f64) -> RunSpec<R> {
     }
 }
 
-fn a_equals_ac_without_critic<R: Real>() {
+fn a_equals_ac_without_critic<R: Real>(implementation: Implementation) {
+    let run = |spec: &RunSpec<R>| run_with_progress(spec, implementation, &mut |_| {});
     for task in Task::ALL {
         let a = run(&spec::<R>(task, Algorithm::A, 0.0)).unwrap();
         let ac = run(&spec::<R>(task, Algorithm::AC, 0.0)).unwrap();
         assert_eq!(
             a,
             ac,
-            "{} in {}: A differs from AC with α_v = 0",
+            "{} in {} ({implementation:?}): A differs from AC with α_v = 0",
             task.name(),
             R::NAME
         );
@@ -65,12 +72,25 @@ fn a_equals_ac_without_critic<R: Real>() {
 
 #[test]
 fn ac_with_zero_critic_step_is_a_bit_for_bit_f32() {
-    a_equals_ac_without_critic::<f32>();
+    a_equals_ac_without_critic::<f32>(Implementation::Fast);
 }
 
 #[test]
 fn ac_with_zero_critic_step_is_a_bit_for_bit_f64() {
-    a_equals_ac_without_critic::<f64>();
+    a_equals_ac_without_critic::<f64>(Implementation::Fast);
+}
+
+/// The same identity on the reference [`Agent`], the definition: a mistake
+/// in its critic (say, stepping v with α_u) would pass the fast-agent test
+/// above.
+#[test]
+fn reference_ac_with_zero_critic_step_is_a_bit_for_bit_f32() {
+    a_equals_ac_without_critic::<f32>(Implementation::Reference);
+}
+
+#[test]
+fn reference_ac_with_zero_critic_step_is_a_bit_for_bit_f64() {
+    a_equals_ac_without_critic::<f64>(Implementation::Reference);
 }
 
 /// One-step actor–critic from the paper's listing with λ = 0, sparse:
