@@ -1,6 +1,21 @@
 //! The tile coder's claims (Section V): exactly 11 of 1001 features active,
 //! indices in range and one per tiling, constant norm, nearby points sharing
 //! tiles in proportion to their distance, and clamping outside the ranges.
+//! On ranges entirely below zero and entirely above zero, every index is
+//! checked against the module's formula evaluated here in integer arithmetic
+//! (ranges chosen so that the offset, the tiling shifts and the tile widths are
+//! integers): the per-tiling clamp's bounds change sign with the range, and a
+//! mutated clamp that is harmless on ranges straddling zero is not here.
+//! On ranges so far from zero that the margin rounds away, the integer clamp
+//! of the coordinate to [0, r) is what keeps indices in their tiling.
+//!
+//! Seen to fail (reference/src/tiles.rs mutated by hand, then reverted):
+//! `max − margin` → `max / margin` (only the all-negative tests catch it),
+//! `min + margin` → `min / margin` (only the all-positive test), `r − 1` →
+//! `r + 1` or `r / 1` in the integer clamp (only the absurd-range test).
+//! Equivalent, and so surviving: `max + margin`, `min − margin` and a lower
+//! integer bound of −1 (truncation toward zero and the integer clamp give the
+//! same edge tiles).
 
 use acrl_reference::tiles::{TileCoder, TilingGroup};
 use proptest::prelude::*;
@@ -128,4 +143,133 @@ fn robot_layout_has_50001_features_51_active() {
         );
     }
     assert_eq!(x[50], 50_000);
+}
+
+/// The paper's layout (ten 10×10 tilings, constant last) over `ranges`,
+/// whose offsets (hi − lo)/(10·10 − 10 + 1) are integers.
+fn integer_coder(ranges: [(f64, f64); 2]) -> TileCoder<f64> {
+    TileCoder::paper_2d(ranges)
+}
+
+/// The active indices of (n0 + ½, n1 + ½), from the module's formula in
+/// integer arithmetic, doubled so that the half-integers are integers:
+/// min_k = lo − k·offset, width = 10·offset, c = clamp(⌊(x − min_k)/width⌋, 0, 9),
+/// index = 100k + c₀ + 10·c₁, constant 1000. (x is a half-integer and every
+/// tile boundary an integer, so no point lies within the margin of a
+/// boundary, and the margin clamp gives the edge tile exactly when the
+/// unclamped coordinate is out of [0, 9].)
+fn expected(ranges: [(i64, i64); 2], n: [i64; 2]) -> Vec<u32> {
+    let mut out = Vec::new();
+    for k in 0..N_TILINGS as i64 {
+        let mut index = 0;
+        let mut stride = 1;
+        for d in 0..2 {
+            let (lo, hi) = ranges[d];
+            let offset = (hi - lo) / 91;
+            assert_eq!(offset * 91, hi - lo, "an integer offset");
+            let twice_x = 2 * n[d] + 1;
+            let twice_min = 2 * (lo - k * offset);
+            let twice_width = 2 * 10 * offset;
+            let c = (twice_x - twice_min).div_euclid(twice_width).clamp(0, 9);
+            index += stride * c;
+            stride *= 10;
+        }
+        out.push((100 * k + index) as u32);
+    }
+    out.push(1000);
+    out
+}
+
+/// Offsets 1 and 2; every tiling's extent [min_k, max_k] lies below zero
+/// (max_k = lo + 100·offset − k·offset ≤ −91).
+const NEGATIVE: [(i64, i64); 2] = [(-191, -100), (-400, -218)];
+/// The mirror image: every min_k = lo − k·offset ≥ 91 lies above zero.
+const POSITIVE: [(i64, i64); 2] = [(100, 191), (218, 400)];
+
+fn as_f64(r: [(i64, i64); 2]) -> [(f64, f64); 2] {
+    r.map(|(lo, hi)| (lo as f64, hi as f64))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 1024, ..ProptestConfig::default() })]
+
+    /// All-negative ranges: points inside, near every tiling's ends and
+    /// beyond either end (up to ~2.5 ranges outside, and up to 0).
+    #[test]
+    fn prop_indices_on_an_all_negative_range_follow_the_formula(
+        n0 in -420i64..0,
+        n1 in -850i64..0,
+    ) {
+        let tc = integer_coder(as_f64(NEGATIVE));
+        let x = tc.active(&[n0 as f64 + 0.5, n1 as f64 + 0.5]);
+        prop_assert_eq!(x, expected(NEGATIVE, [n0, n1]));
+    }
+
+    /// The mirror image: all-positive ranges.
+    #[test]
+    fn prop_indices_on_an_all_positive_range_follow_the_formula(
+        n0 in 0i64..420,
+        n1 in 0i64..850,
+    ) {
+        let tc = integer_coder(as_f64(POSITIVE));
+        let x = tc.active(&[n0 as f64 + 0.5, n1 as f64 + 0.5]);
+        prop_assert_eq!(x, expected(POSITIVE, [n0, n1]));
+    }
+}
+
+/// Every tile of every tiling is reached on the all-negative range, and the
+/// edge tiles hold beyond the ends (infinities included): the formula's
+/// clamp, not an accident of the sampled points.
+#[test]
+fn all_negative_range_reaches_every_tile_and_clamps_at_both_ends() {
+    let tc = integer_coder(as_f64(NEGATIVE));
+    let mut seen = vec![false; 1000];
+    for n0 in -202..-99 {
+        for n1 in (-420..-217).step_by(2) {
+            let x = tc.active(&[n0 as f64 + 0.5, n1 as f64 + 0.5]);
+            assert_eq!(x, expected(NEGATIVE, [n0, n1]), "({n0}.5, {n1}.5)");
+            for &i in &x[..N_TILINGS] {
+                seen[i as usize] = true;
+            }
+        }
+    }
+    assert!(seen.iter().all(|&s| s), "some tile never active");
+    let low = tc.active(&[f64::NEG_INFINITY, f64::NEG_INFINITY]);
+    let high = tc.active(&[f64::INFINITY, f64::INFINITY]);
+    for k in 0..N_TILINGS as u32 {
+        assert_eq!(low[k as usize], 100 * k, "tiling {k}, −∞");
+        assert_eq!(high[k as usize], 100 * k + 99, "tiling {k}, +∞");
+    }
+}
+
+/// A range so far from zero that the margin is below half an ulp of the
+/// bounds (RLPark's margin is 10⁻⁴ of a tile): the clamp to the tile
+/// coordinates [0, r) is then all that keeps +∞ and huge inputs in their
+/// tiling's block of indices.
+#[test]
+fn absurd_ranges_keep_every_index_in_its_tiling() {
+    for (lo, hi) in [
+        (1e20, 1e20 + 131072.0),
+        (-1e20 - 131072.0, -1e20),
+        (1e300, 1.0000001e300),
+    ] {
+        let tc = TileCoder::<f64>::paper_2d([(lo, hi), (lo, hi)]);
+        for v in [
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            hi,
+            lo,
+            f64::MAX,
+            f64::MIN,
+            hi + (hi - lo) * 10.0,
+        ] {
+            let x = tc.active(&[v, v]);
+            for (k, &i) in x.iter().take(N_TILINGS).enumerate() {
+                assert!(
+                    (100 * k as u32..100 * k as u32 + 100).contains(&i),
+                    "range ({lo:e}, {hi:e}), x = {v:e}, tiling {k}: index {i}"
+                );
+            }
+        }
+    }
 }
