@@ -70,7 +70,11 @@ proptest! {
         lambda in prop_oneof![Just(0.5), 0.0..=1.0f64],
         theta in prop_oneof![Just(0.0), Just(0.125), 0.0..0.5f64],
     ) {
-        let mut agent = Agent::new(config(lambda, theta)).unwrap();
+        // Zero step sizes: the traces do not depend on the weights, and with
+        // λ near 1 a learning critic could diverge over 60 steps.
+        let mut cfg = config(lambda, theta);
+        (cfg.alpha_v, cfg.alpha_u, cfg.alpha_r) = (0.0, 0.0, 0.0);
+        let mut agent = Agent::new(cfg).unwrap();
         let mut e = vec![0.0; N];
         for t in 0..states.len() - 1 {
             let a = agent.policy(&states[t]).mu;
