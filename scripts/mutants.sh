@@ -3,8 +3,14 @@
 # policy, forward, tiles, fast/) against the release test binaries of
 # acrl-reference and acrl-proofs-tests, every mutant compiled in one build
 # behind a run-time switch (scripts/mutants/, scripts/mutants.py), then the
-# exhaustive detmath tests. Works on the committed tree (HEAD) in
+# exhaustive detmath tests. See docs/verification.md. Works on the committed tree (HEAD) in
 # target/mutants/. Flags go to scripts/mutants.py (--list, --only IDS, --jobs N).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 python3 scripts/mutants.py "$@"
+# The exhaustive detmath tests (every f32 input of exp, ln, sin/cos): about
+# 5 minutes on an idle 2-core machine, 11 under load, too long for CI.
+# ACRL_SKIP_EXHAUSTIVE=1 skips them.
+if [ "${ACRL_SKIP_EXHAUSTIVE:-0}" != 1 ]; then
+  cargo test --release -p acrl-reference --lib detmath::tests::exhaustive -- --ignored
+fi
