@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 python3 scripts/mutants.py "$@"
 # The exhaustive detmath tests (every f32 input of exp, ln, sin/cos): about
 # 5 minutes on an idle 2-core machine, 11 under load, too long for CI.
-# ACRL_SKIP_EXHAUSTIVE=1 skips them.
-if [ "${ACRL_SKIP_EXHAUSTIVE:-0}" != 1 ]; then
+# ACRL_SKIP_EXHAUSTIVE=1, or any flag (a partial run), skips them.
+if [ $# -eq 0 ] && [ "${ACRL_SKIP_EXHAUSTIVE:-0}" != 1 ]; then
   cargo test --release -p acrl-reference --lib detmath::tests::exhaustive -- --ignored
 fi
