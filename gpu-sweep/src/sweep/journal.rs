@@ -88,8 +88,7 @@ pub fn read(path: &Path) -> Result<Recovered, CliError> {
     }
     let refuse = |number: usize, why: &str| {
         CliError::Io(format!(
-            "`{}`: line {number} {why} (only a torn last line can be repaired); \
-             remove the directory to start the sweep again",
+            "`{}`: line {number} {why}; remove the directory to start the sweep again",
             path.display()
         ))
     };
@@ -111,7 +110,12 @@ pub fn read(path: &Path) -> Result<Recovered, CliError> {
                 good_len += current.len() + 1;
             }
             Parsed::Record(_) | Parsed::Damaged if is_last => dropped_torn_line = true,
-            Parsed::Record(_) | Parsed::Damaged => return Err(refuse(number, "is corrupt")),
+            Parsed::Record(_) | Parsed::Damaged => {
+                return Err(refuse(
+                    number,
+                    "is corrupt (only a torn last line can be repaired)",
+                ));
+            }
             Parsed::NotARecord(e) => {
                 let e: String = e.chars().take(120).collect();
                 return Err(refuse(
