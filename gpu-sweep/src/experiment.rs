@@ -105,6 +105,17 @@ impl Task {
         }
     }
 
+    /// The most steps an episode of this task takes before it is cut:
+    /// mountain car's 5,000, the robot's cut at its cycle; `None` for the
+    /// pendulum, a continuing task.
+    pub fn longest_episode(self) -> Option<u64> {
+        match self {
+            Self::MountainCar => Some(u64::from(acrl_envs::mountain_car::PAPER_MAX_STEPS)),
+            Self::Pendulum => None,
+            Self::Robot(r) => Some(r.config().max_episode_steps),
+        }
+    }
+
     /// The paper's setting for this task.
     pub fn setting(self) -> Setting {
         match self {

@@ -64,10 +64,6 @@ pub mod defaults {
     pub const MOUNTAIN_CAR_EPISODES: u64 = 100;
 }
 
-/// The longest episode (mountain car's 5,000-step limit), used to bound
-/// `--episodes` so that the generator's 32-bit step counter cannot wrap.
-const MAX_EPISODE_STEPS: u64 = 5_000;
-
 /// `--task`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum TaskArg {
@@ -656,7 +652,9 @@ impl RunArgs {
                         "the pendulum is a continuing task with no episodes; use --steps",
                     ));
                 }
-                let max = max_steps / MAX_EPISODE_STEPS;
+                // The longest episode bounds `--episodes`, so that the
+                // generator's 32-bit step counter cannot wrap.
+                let max = max_steps / task.longest_episode().unwrap_or(1);
                 if n == 0 || n > max {
                     return Err(CliError::flag(
                         "--episodes",

@@ -19,14 +19,13 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use acrl_envs::mountain_car::PAPER_MAX_STEPS;
-
+use super::location::quoted;
 use super::record::InstanceRecord;
 use super::results::spec_fingerprint;
 use super::shard::Shard;
 use super::spec::SweepSpec;
 use crate::cli_error::CliError;
-use crate::experiment::{Length, Recording, Task};
+use crate::experiment::{Length, Recording};
 
 /// The rules a directory's records must follow.
 #[derive(Debug)]
@@ -67,7 +66,7 @@ impl<'a> Rules<'a> {
                 "belongs to another sweep (spec fingerprint {}, but this spec's is {}): \
                  spec.toml was edited after the sweep ran, or the line was copied from \
                  another sweep's journal",
-                clip(&record.sweep),
+                quoted(&record.sweep, '`'),
                 self.fingerprint
             ));
         }
@@ -82,8 +81,8 @@ impl<'a> Rules<'a> {
         if record.result().is_none() {
             let cause = record.diverged.as_ref().map_or("", |d| d.1.as_str());
             return Err(format!(
-                "instance {i}: unknown divergence cause `{}`",
-                clip(cause)
+                "instance {i}: unknown divergence cause {}",
+                quoted(cause, '`')
             ));
         }
         self.shape(record)
@@ -127,7 +126,7 @@ impl<'a> Rules<'a> {
                 r.steps
             ));
         }
-        let Some(longest) = longest_episode(self.spec.task) else {
+        let Some(longest) = self.spec.task.longest_episode() else {
             return match episodes {
                 0 => Ok(()),
                 n => Err(format!("{n} episodes of a continuing task")),
@@ -191,23 +190,5 @@ impl<'a> Rules<'a> {
             }
         }
         Ok(done.into_iter().map(|(i, (_, r))| (i, r)).collect())
-    }
-}
-
-/// The longest episode of `task` in a sweep; `None` for a continuing task.
-fn longest_episode(task: Task) -> Option<u64> {
-    match task {
-        Task::Pendulum => None,
-        Task::MountainCar => Some(u64::from(PAPER_MAX_STEPS)),
-        Task::Robot(r) => Some(r.config().max_episode_steps),
-    }
-}
-
-/// `text` cut to a length a message can show.
-fn clip(text: &str) -> String {
-    const MAX: usize = 40;
-    match text.char_indices().nth(MAX) {
-        Some((end, _)) => format!("{}… ({} bytes)", &text[..end], text.len()),
-        None => text.to_owned(),
     }
 }

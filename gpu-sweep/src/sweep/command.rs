@@ -104,7 +104,6 @@ pub fn main(args: &SweepArgs) -> Result<(), CliError> {
     let total = configs.len() as u64 * u64::from(spec.runs);
     let rules = Rules::new(&spec, &source.text, total, shard);
     let mut recovered = journal::read(&dir.journal_path())?;
-    let dropped_torn_line = recovered.dropped_torn_line;
     let mut done = rules.admit(&dir.journal_path(), std::mem::take(&mut recovered.records))?;
     dir.begin()?;
     let mut journal = Journal::open(&dir.journal_path(), &recovered)?;
@@ -114,7 +113,7 @@ pub fn main(args: &SweepArgs) -> Result<(), CliError> {
         .collect();
     let resumed = done.len() as u64;
     if resumed > 0 {
-        let torn = if dropped_torn_line {
+        let torn = if recovered.dropped_torn_line {
             " (a torn last journal line was dropped)"
         } else {
             ""

@@ -10,8 +10,6 @@
 //! `--threads` is bounded by [`max_threads`]: each CPU instance is
 //! compute-bound, so threads beyond the cores only slow a sweep down.
 
-use acrl_envs::mountain_car::PAPER_MAX_STEPS;
-
 use super::configs;
 use super::spec::SweepSpec;
 use crate::cli_error::CliError;
@@ -43,10 +41,11 @@ pub fn max_threads() -> usize {
 /// `bin_steps` steps, and one point per episode.
 pub fn points_per_run(spec: &SweepSpec) -> u64 {
     let bin = spec.bin_steps.unwrap_or(Recording::default().bin_steps);
-    let (longest, fastest) = match spec.task {
-        Task::Pendulum => (0, 0),
-        Task::MountainCar => (u64::from(PAPER_MAX_STEPS), MOUNTAIN_CAR_FASTEST_EPISODE),
-        Task::Robot(r) => (r.config().max_episode_steps, 1),
+    let longest = spec.task.longest_episode().unwrap_or(0);
+    let fastest = match spec.task {
+        Task::Pendulum => 0,
+        Task::MountainCar => MOUNTAIN_CAR_FASTEST_EPISODE,
+        Task::Robot(_) => 1,
     };
     let (steps, episodes) = match spec.length {
         Length::Steps(n) => (n, n.checked_div(fastest).map_or(0, |e| e + 1)),

@@ -17,10 +17,6 @@ use crate::experiment::{Length, RobotTask, Task};
 use crate::robot::limits as robot_limits;
 use crate::run_args::Precision;
 
-/// The longest episode (mountain car's 5,000-step limit): bounds `episodes`
-/// so that the generator's 32-bit step counter cannot wrap.
-const MAX_EPISODE_STEPS: u64 = 5_000;
-
 /// The default steps per bin of the pendulum's curve (the paper's smoothing).
 pub const DEFAULT_BIN_STEPS: u64 = 10_000;
 
@@ -410,7 +406,9 @@ impl Checker<'_> {
                         .map_err(|reason| self.err("length.episodes", e, reason))?;
                     return Ok(Length::Episodes(n));
                 }
-                let max = max_steps / MAX_EPISODE_STEPS;
+                // The longest episode bounds `episodes`, so that the
+                // generator's 32-bit step counter cannot wrap.
+                let max = max_steps / task.longest_episode().unwrap_or(1);
                 if n < 1 || n as u64 > max {
                     return Err(self.err(
                         "length.episodes",
