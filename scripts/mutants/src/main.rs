@@ -341,9 +341,10 @@ impl Renderer<'_> {
         self.next_id
     }
 
-    /// `if on(id1) { alt1 } else if … else { original }`, each alternative
-    /// made by `alt`, recorded as mutants of site `i`.
-    fn chain(&mut self, i: usize, alts: &[(String, String)], original: &str, out: &mut String) {
+    /// `if on(id) { code } JOINT` for each alternative (`code`, described
+    /// by `what`) of site `i`, recorded as its mutants; skipped ids are left
+    /// out.
+    fn alternatives(&mut self, i: usize, alts: &[(String, String)], joint: &str, out: &mut String) {
         for (what, code) in alts {
             let id = self.take_id();
             if self.skip.contains(&id) {
@@ -353,8 +354,13 @@ impl Renderer<'_> {
             let start = out.len();
             out.push_str(code);
             self.record(i, id, what.clone(), start..out.len());
-            out.push_str(" } else ");
+            out.push_str(joint);
         }
+    }
+
+    /// `if on(id1) { alt1 } else if … else { original }`.
+    fn chain(&mut self, i: usize, alts: &[(String, String)], original: &str, out: &mut String) {
+        self.alternatives(i, alts, " } else ", out);
         let _ = write!(out, "{{ {original} }}");
     }
 
@@ -388,17 +394,7 @@ impl Renderer<'_> {
                     // copy, in the original branch.
                     out.push('(');
                     let alts = bind(&alts, &format!("({})", l.text), &format!("({})", r.text));
-                    for (what, code) in &alts {
-                        let id = self.take_id();
-                        if self.skip.contains(&id) {
-                            continue;
-                        }
-                        let _ = write!(out, "if crate::mutant::on({id}) {{ ");
-                        let start = out.len();
-                        out.push_str(code);
-                        self.record(i, id, what.clone(), start..out.len());
-                        out.push_str(" } else ");
-                    }
+                    self.alternatives(i, &alts, " } else ", out);
                     out.push_str("{ (");
                     self.place(&l, out);
                     let _ = write!(out, ") {op} (");
@@ -455,24 +451,19 @@ impl Renderer<'_> {
                 out.push_str(" })");
             }
             Kind::Body { values } => {
-                let values = values.clone();
+                let alts: Vec<(String, String)> = values
+                    .iter()
+                    .map(|v| {
+                        let what = if v.is_empty() {
+                            "replace body with ()".to_owned()
+                        } else {
+                            format!("replace body with {v}")
+                        };
+                        (what, format!("return {v};"))
+                    })
+                    .collect();
                 out.push_str("{ ");
-                for v in values {
-                    let id = self.take_id();
-                    if self.skip.contains(&id) {
-                        continue;
-                    }
-                    let _ = write!(out, "if crate::mutant::on({id}) {{ ");
-                    let start = out.len();
-                    let _ = write!(out, "return {v};");
-                    let what = if v.is_empty() {
-                        "replace body with ()".to_owned()
-                    } else {
-                        format!("replace body with {v}")
-                    };
-                    self.record(i, id, what, start..out.len());
-                    out.push_str(" } ");
-                }
+                self.alternatives(i, &alts, " } ", out);
                 self.plain(whole, Some(i), out);
                 out.push_str(" }");
             }
