@@ -222,6 +222,43 @@ fn merge_refuses_a_shard_a_sweep_is_writing() {
     assert_refused(&merged, "is in use by another acrl process");
     drop(lock);
     acrl_ok(&["merge", out.to_str().unwrap()]);
+
+    // `acrl report` never reads a directory a sweep is writing either.
+    let lock = std::fs::File::open(out.join(".acrl.lock")).unwrap();
+    lock.try_lock().expect("merge released it");
+    let report = dir.path().join("report");
+    let reported = acrl(&[
+        "report",
+        out.to_str().unwrap(),
+        "--out",
+        report.to_str().unwrap(),
+    ]);
+    assert_refused(&reported, "is in use by another acrl process");
+    assert!(!report.exists());
+}
+
+#[test]
+fn a_journal_of_an_older_acrl_is_refused_as_such() {
+    // Whole, checksummed lines without this version's `sweep` field.
+    let dir = temp();
+    let text = small_spec(1000);
+    let spec = write_spec(dir.path(), "s.toml", &text);
+    let out = finished(dir.path(), "old", &text);
+    let mut records = journal_records(&out.join("journal.jsonl"));
+    for r in &mut records {
+        r.as_object_mut().unwrap().remove("sweep");
+    }
+    write_journal(&out.join("journal.jsonl"), &records);
+    let resumed = acrl(&sweep_args(
+        spec.to_str().unwrap(),
+        out.to_str().unwrap(),
+        &[],
+    ));
+    let stderr = assert_refused(
+        &resumed,
+        "line 1 is not a journal record of this version of acrl",
+    );
+    assert!(stderr.contains("missing field `sweep`"), "{stderr}");
 }
 
 /// Starts `acrl sweep` with `args`, its output captured.
