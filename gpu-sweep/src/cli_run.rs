@@ -48,8 +48,10 @@ fn execute<R: Real>(plan: &RunPlan) -> Result<(), CliError> {
 
     let bar = progress_bar(plan);
     let implementation = plan.implementation.into();
-    let result = experiment::run_with_progress(&spec, implementation, &mut |t| bar.set_position(t))
-        .map_err(|e| CliError::Usage(e.to_string()))?;
+    let result = experiment::run_with_options(&spec, implementation, &plan.options(), &mut |t| {
+        bar.set_position(t)
+    })
+    .map_err(|e| CliError::Usage(e.to_string()))?;
     bar.finish_and_clear();
 
     let curve = Curve::from_result(&result, plan.bin_steps);
@@ -174,6 +176,9 @@ fn caption(plan: &RunPlan, result: &RunResult) -> String {
         plan.gamma,
         plan.sigma_scaling.name()
     );
+    if let Some(n) = plan.episode_steps {
+        let _ = write!(s, ", episodes of {n} steps");
+    }
     if let Some(d) = result.diverged {
         let _ = write!(s, " — diverged at step {} ({})", d.step, d.cause.name());
     }

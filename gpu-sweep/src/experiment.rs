@@ -15,6 +15,12 @@
 //! ```
 //! The run stops after its length (steps or episodes) or at the first step the
 //! agent refuses because of divergence.
+//!
+//! [`RunOptions::pendulum_episode_steps`] makes the pendulum episodic (as
+//! RLPark's pendulum test does, 5,000-step episodes): the run is cut into
+//! episodes of that many steps, each from the start state with its traces
+//! cleared (r̄ and the weights carry on), instead of the paper's
+//! re-initialisation every 1,000 steps inside one continuing run.
 
 use acrl_envs::robot::{self, Contact, Robot, RobotConfig};
 use acrl_envs::{Environment, MountainCar, Pendulum, StepContext, StepOutcome};
@@ -245,6 +251,17 @@ pub enum Implementation {
     Fast,
 }
 
+/// What a run may do beyond its [`RunSpec`], which sweeps and every backend
+/// share (the default: nothing more).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Pendulum only: episodes of this many steps (≥ 1), each from the start
+    /// state with the traces cleared, the last step of each a truncation
+    /// (bootstrapped from the real s′); the paper's re-initialisation every
+    /// 1,000 steps is off. `None`: the paper's continuing pendulum.
+    pub pendulum_episode_steps: Option<u64>,
+}
+
 /// Checks that `spec` can run, then runs it (with the fast implementation).
 pub fn run<R: Real>(spec: &RunSpec<R>) -> Result<RunResult, ConfigError> {
     run_with_progress(spec, Implementation::Fast, &mut |_| {})
@@ -257,9 +274,94 @@ pub fn run_with_progress<R: Real>(
     implementation: Implementation,
     progress: &mut dyn FnMut(u64),
 ) -> Result<RunResult, ConfigError> {
+    run_with_options(spec, implementation, &RunOptions::default(), progress)
+}
+
+/// [`run_with_progress`] with [`RunOptions`]. An option that does not apply
+/// to the task (episodes of the pendulum on another task) or that cannot run
+/// (episodes of 0 steps) is a [`ConfigError`].
+pub fn run_with_options<R: Real>(
+    spec: &RunSpec<R>,
+    implementation: Implementation,
+    options: &RunOptions,
+    progress: &mut dyn FnMut(u64),
+) -> Result<RunResult, ConfigError> {
+    if let Some(n) = options.pendulum_episode_steps {
+        if spec.task != Task::Pendulum {
+            return Err(ConfigError {
+                field: "pendulum_episode_steps",
+                reason: format!(
+                    "applies to the pendulum only, not `{}` (whose episodes end by themselves)",
+                    spec.task.name()
+                ),
+            });
+        }
+        if n == 0 {
+            return Err(ConfigError {
+                field: "pendulum_episode_steps",
+                reason: "must be at least 1, got 0".into(),
+            });
+        }
+    }
     match implementation {
-        Implementation::Reference => run_learner(spec, Agent::new(spec.agent)?, progress),
-        Implementation::Fast => run_learner(spec, FastAgent::new(spec.agent)?, progress),
+        Implementation::Reference => run_learner(spec, Agent::new(spec.agent)?, options, progress),
+        Implementation::Fast => run_learner(spec, FastAgent::new(spec.agent)?, options, progress),
+    }
+}
+
+/// The pendulum cut into episodes of `episode_steps` steps: never
+/// re-initialised inside an episode, the last step of each truncated.
+#[derive(Clone, Debug)]
+pub struct EpisodicPendulum<R> {
+    inner: Pendulum<R>,
+    episode_steps: u64,
+    steps: u64,
+}
+
+impl<R: Real> EpisodicPendulum<R> {
+    /// Episodes of `episode_steps` steps (≥ 1; 0 behaves as 1).
+    pub fn new(episode_steps: u64) -> Self {
+        Self {
+            inner: Pendulum::new(None),
+            episode_steps: episode_steps.max(1),
+            steps: 0,
+        }
+    }
+
+    /// Steps taken in the current episode.
+    pub fn episode_step(&self) -> u64 {
+        self.steps
+    }
+}
+
+impl<R: Real> Environment<R> for EpisodicPendulum<R> {
+    fn name(&self) -> &'static str {
+        self.inner.name()
+    }
+    fn observation(&self) -> &[R] {
+        self.inner.observation()
+    }
+    fn observation_ranges(&self) -> Vec<(R, R)> {
+        self.inner.observation_ranges()
+    }
+    fn action_range(&self) -> (R, R) {
+        self.inner.action_range()
+    }
+    fn setting(&self) -> Setting {
+        self.inner.setting()
+    }
+    fn reset(&mut self) {
+        self.inner.reset();
+        self.steps = 0;
+    }
+    fn step(&mut self, a: R, ctx: StepContext) -> StepOutcome<R> {
+        let mut o = self.inner.step(a, ctx);
+        self.steps += 1;
+        o.truncated = self.steps >= self.episode_steps;
+        o
+    }
+    fn set_observation(&mut self, obs: &[R]) -> Result<(), String> {
+        self.inner.set_observation(obs)
     }
 }
 
@@ -321,6 +423,7 @@ pub fn learning_step<R: Real, E: Environment<R> + ?Sized>(
 fn run_learner<R: Real>(
     spec: &RunSpec<R>,
     agent: impl Learner<R>,
+    options: &RunOptions,
     progress: &mut dyn FnMut(u64),
 ) -> Result<RunResult, ConfigError> {
     let tiles = spec.task.tile_coder::<R>();
@@ -343,7 +446,22 @@ fn run_learner<R: Real>(
                     env.set_contact(Contact::Ground);
                 }
             };
-            Ok(run_loop(spec, agent, &mut env, &tiles, switch, progress))
+            Ok(run_loop(
+                spec, agent, &mut env, &tiles, switch, false, progress,
+            ))
+        }
+        Task::Pendulum if options.pendulum_episode_steps.is_some() => {
+            let n = options.pendulum_episode_steps.unwrap_or(1);
+            let mut env = EpisodicPendulum::<R>::new(n);
+            Ok(run_loop(
+                spec,
+                agent,
+                &mut env,
+                &tiles,
+                |_, _| {},
+                true,
+                progress,
+            ))
         }
         task => {
             let mut env = task.environment::<R>();
@@ -353,6 +471,7 @@ fn run_learner<R: Real>(
                 &mut *env,
                 &tiles,
                 |_, _| {},
+                false,
                 progress,
             ))
         }
@@ -361,15 +480,18 @@ fn run_learner<R: Real>(
 
 /// The loop of the module's description on `env`; `between(env, n)` runs
 /// before the environment is reset for episode n (after n episodes ended).
+/// Traces are cleared at each episode's start in the starting-state setting,
+/// and in any setting when `clear_traces` is set (the episodic pendulum).
 fn run_loop<R: Real, E: Environment<R> + ?Sized>(
     spec: &RunSpec<R>,
     mut agent: impl Learner<R>,
     env: &mut E,
     tiles: &TileCoder<R>,
     mut between: impl FnMut(&mut E, u64),
+    clear_traces: bool,
     progress: &mut dyn FnMut(u64),
 ) -> RunResult {
-    let starting_state = spec.agent.setting == Setting::StartingState;
+    let clear_at_start = spec.agent.setting == Setting::StartingState || clear_traces;
     let bin = spec.recording.bin_steps.max(1);
 
     let mut out = RunResult {
@@ -430,7 +552,7 @@ fn run_loop<R: Real, E: Environment<R> + ?Sized>(
             (episode_reward, episode_steps) = (R::ZERO, 0);
             between(env, out.episodes.len() as u64);
             env.reset();
-            if starting_state {
+            if clear_at_start {
                 agent.begin_episode();
             }
             tiles.active_into(env.observation(), &mut x);

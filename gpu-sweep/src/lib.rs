@@ -2,6 +2,11 @@
 //!
 //! [`experiment`] is the learning loop every backend implements; the `acrl`
 //! command (`src/bin/acrl.rs`) runs it from the command line.
+//!
+//! The wgpu backend (module `wgpu_backend`, `--backend wgpu`, `acrl
+//! devices`) is behind the default cargo feature `wgpu`; without it the crate
+//! builds with no GPU dependency, runs sweeps on the CPU and refuses `--backend
+//! wgpu` with a message.
 
 #![warn(missing_docs)]
 
@@ -18,4 +23,5 @@ pub mod robot;
 pub mod run_args;
 pub mod run_record;
 pub mod sweep;
+#[cfg(feature = "wgpu")]
 pub mod wgpu_backend;

@@ -10,7 +10,7 @@ use acrl_reference::{Algorithm, PolicyParams, Real, Setting, SigmaScaling};
 use clap::{Args, ValueEnum};
 
 use crate::cli_error::CliError;
-use crate::experiment::{Implementation, Length, Recording, Task};
+use crate::experiment::{Implementation, Length, Recording, RunOptions, Task};
 
 /// Default step-size factors (each is divided by the number of active
 /// features, 11), trace decay and lengths, per task.
@@ -313,6 +313,14 @@ pub struct RunArgs {
     #[arg(long, allow_negative_numbers = true, value_parser = whole_number::<u64>)]
     pub episodes: Option<u64>,
 
+    /// Pendulum only: run episodes of N steps, each from the start state with
+    /// the traces cleared (r̄ and the weights carry on; the last step of each
+    /// is a truncation), as RLPark's pendulum test does with N = 5000,
+    /// instead of the paper's re-initialisation every 1,000 steps in one
+    /// continuing run. The run still lasts --steps steps.
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = whole_number::<u64>)]
+    pub episode_steps: Option<u64>,
+
     /// Pendulum only: steps per point of the learning curve (mean reward per
     /// bin); must divide --steps [default: 10000, the paper's smoothing].
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = whole_number::<u64>)]
@@ -394,6 +402,8 @@ pub struct RunPlan {
     pub length: Length,
     /// Steps per bin (pendulum); `None` for mountain car's per-episode curve.
     pub bin_steps: Option<u64>,
+    /// `--episode-steps`: the pendulum in episodes of this many steps.
+    pub episode_steps: Option<u64>,
     /// The seed.
     pub seed: u32,
     /// The run number.
@@ -532,6 +542,25 @@ impl RunArgs {
         )?;
 
         let (length, bin_steps) = self.length(task)?;
+        let episode_steps = match (task, self.episode_steps) {
+            (_, None) => None,
+            (Task::Pendulum, Some(0)) => {
+                return Err(CliError::flag(
+                    "--episode-steps",
+                    "must be at least 1, got 0",
+                ));
+            }
+            (Task::Pendulum, Some(n)) => Some(n),
+            (task, Some(_)) => {
+                return Err(CliError::flag(
+                    "--episode-steps",
+                    format!(
+                        "applies to the pendulum only ({}'s episodes end by themselves)",
+                        task.name()
+                    ),
+                ));
+            }
+        };
         let setting = self.setting.map_or(task.setting(), Setting::from);
         self.check_applies(task, algorithm, setting)?;
 
@@ -570,6 +599,7 @@ impl RunArgs {
             rlpark: self.rlpark,
             length,
             bin_steps,
+            episode_steps,
             seed: self.seed,
             run: self.run,
             precision: self.precision,
@@ -734,6 +764,13 @@ impl RunPlan {
         };
         config.validate().map_err(|e| self.config_error(e))?;
         Ok(config)
+    }
+
+    /// The run's [`RunOptions`] (`--episode-steps`).
+    pub fn options(&self) -> RunOptions {
+        RunOptions {
+            pendulum_episode_steps: self.episode_steps,
+        }
     }
 
     /// What the run records.

@@ -80,6 +80,9 @@ pub struct ConfigRecord {
     pub episodes: Option<u64>,
     /// Steps per curve bin (pendulum), else `None`.
     pub bin_steps: Option<u64>,
+    /// `--episode-steps`: the pendulum's episode length, `None` for the
+    /// paper's continuing pendulum (and mountain car).
+    pub episode_steps: Option<u64>,
     /// The step-size divisor.
     pub active_features: usize,
     /// Length of x(s).
@@ -200,6 +203,7 @@ impl RunRecord {
                 steps,
                 episodes,
                 bin_steps: plan.bin_steps,
+                episode_steps: plan.episode_steps,
                 active_features: plan.active_features,
                 n_features: plan.n_features,
                 step_sizes: StepSizesRecord {

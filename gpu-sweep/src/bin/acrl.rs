@@ -44,7 +44,8 @@ enum Command {
 
 impl Command {
     /// Whether the command may open a Vulkan instance (and so meet Mesa's
-    /// layers, see [`acrl_gpu_sweep::wgpu_backend::runtime_dir`]).
+    /// layers, see `acrl_gpu_sweep::wgpu_backend::runtime_dir`).
+    #[cfg_attr(not(feature = "wgpu"), allow(dead_code))]
     fn may_use_vulkan(&self) -> bool {
         match self {
             Command::Devices => true,
@@ -56,6 +57,7 @@ impl Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    #[cfg(feature = "wgpu")]
     if cli.command.may_use_vulkan() {
         // Before any thread or Vulkan call; returns when there is nothing to do.
         acrl_gpu_sweep::wgpu_backend::runtime_dir::reexec_with_private_runtime_dir();
@@ -66,7 +68,12 @@ fn main() -> ExitCode {
         Command::Merge(args) => sweep::merge::main(args),
         Command::Report(args) => acrl_gpu_sweep::report::main(args),
         Command::Robot(args) => acrl_gpu_sweep::robot::main(args),
+        #[cfg(feature = "wgpu")]
         Command::Devices => acrl_gpu_sweep::wgpu_backend::devices::main().map_err(CliError::Io),
+        #[cfg(not(feature = "wgpu"))]
+        Command::Devices => Err(CliError::Io(
+            "this acrl was built without the wgpu backend (cargo feature \"wgpu\", on by default): there are no adapters to list".into(),
+        )),
         // Exit 0, 1 (mismatch) or 2 (malformed); prints its own errors.
         Command::Crosscheck(args) => return acrl_gpu_sweep::crosscheck::main(args),
         Command::Vectors(args) => acrl_gpu_sweep::crosscheck::vectors::main(args),

@@ -48,6 +48,69 @@ fn abs_sum<R: Real>(w: &[R], x: &[u32]) -> f64 {
     x.iter().map(|&i| w[i as usize].to_f64().abs()).sum()
 }
 
+/// One agent step as read (the features and reported values go to buffers).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AgentStep<R> {
+    /// Its `t` (the step's position among the steps when absent).
+    pub t: u64,
+    /// Whether traces were reset before it.
+    pub episode_start: bool,
+    /// The action, unclipped.
+    pub a: R,
+    /// The reward.
+    pub r: R,
+    /// `x_next` is null: s′ is terminal.
+    pub terminal: bool,
+    /// The episode is cut after it.
+    pub truncated: bool,
+}
+
+/// Reads and checks one step line of an agent trace with `n` features (the
+/// checks of the replay; also [`crate::crosscheck`]'s writers' check before
+/// a line is written): `x` and `x_next` go to their buffers, the reported
+/// [`FIELDS`] to `reported`. `position` is the step's index among the steps.
+pub fn read_step<R: Real>(
+    f: &Fields<'_>,
+    n: u64,
+    position: u64,
+    x: &mut Vec<u32>,
+    x_next: &mut Vec<u32>,
+    reported: &mut [Option<f64>; FIELDS.len()],
+) -> Result<AgentStep<R>, TraceError> {
+    let t = f.u64_opt("t")?.unwrap_or(position);
+    // Required: a step that does not say whether traces were reset is
+    // malformed, not "no reset" (shared/trace-format.md, docs/crosscheck.md).
+    let episode_start = f.bool("episode_start")?;
+    f.indices_into("x", n, x)?;
+    let a: R = real(f, "a", f.f64("a")?)?;
+    let r: R = real(f, "r", f.f64("r")?)?;
+    let terminal = matches!(f.get("x_next"), Some(Value::Null));
+    if !terminal {
+        f.indices_into("x_next", n, x_next)?;
+    }
+    let truncated = f.bool_or("truncated", false)?;
+    if terminal && truncated {
+        return Err(f.err(
+            "truncated",
+            "true, but `x_next` is null (terminal): a step is cut or terminal, not both",
+        ));
+    }
+    for (k, name) in FIELDS.iter().enumerate() {
+        reported[k] = match f.f64_opt(name)? {
+            Some(v) => Some(real::<R>(f, name, v)?.to_f64()),
+            None => None,
+        };
+    }
+    Ok(AgentStep {
+        t,
+        episode_start,
+        a,
+        r,
+        terminal,
+        truncated,
+    })
+}
+
 /// Replays every step after the header into `out`.
 pub fn replay<R: Real, B: BufRead>(
     h: &AgentHeader,
@@ -66,30 +129,14 @@ pub fn replay<R: Real, B: BufRead>(
     let mut reported = [None; FIELDS.len()];
     while let Some((line, map)) = rd.next_object()? {
         let f = Fields::new(&map, rd.file(), line);
-        let t = f.u64_opt("t")?.unwrap_or(out.steps);
-        // Required: a step that does not say whether traces were reset is
-        // malformed, not "no reset" (shared/trace-format.md, docs/crosscheck.md).
-        let episode_start = f.bool("episode_start")?;
-        f.indices_into("x", n, &mut x)?;
-        let a: R = real(&f, "a", f.f64("a")?)?;
-        let r: R = real(&f, "r", f.f64("r")?)?;
-        let terminal = matches!(f.get("x_next"), Some(Value::Null));
-        if !terminal {
-            f.indices_into("x_next", n, &mut x_next)?;
-        }
-        let truncated = f.bool_or("truncated", false)?;
-        if terminal && truncated {
-            return Err(f.err(
-                "truncated",
-                "true, but `x_next` is null (terminal): a step is cut or terminal, not both",
-            ));
-        }
-        for (k, name) in FIELDS.iter().enumerate() {
-            reported[k] = match f.f64_opt(name)? {
-                Some(v) => Some(real::<R>(&f, name, v)?.to_f64()),
-                None => None,
-            };
-        }
+        let AgentStep {
+            t,
+            episode_start,
+            a,
+            r,
+            terminal,
+            truncated,
+        } = read_step::<R>(&f, n, out.steps, &mut x, &mut x_next, &mut reported)?;
         if out.first_line == 0 {
             out.first_line = line;
         }

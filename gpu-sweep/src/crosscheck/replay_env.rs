@@ -27,6 +27,66 @@ use super::replay_agent::real;
 /// The compared fields, in report order.
 pub const FIELDS: [&str; 4] = ["r", "obs_next[0]", "obs_next[1]", "terminal"];
 
+/// One env step as read (the observations go to buffers).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnvStep<R> {
+    /// The action, unclipped.
+    pub a: R,
+    /// The recorded reward.
+    pub r: R,
+    /// The recorded `terminal`.
+    pub terminal: bool,
+    /// `truncated` (an extension; default false).
+    pub truncated: bool,
+    /// The pendulum's `reset` (an extension; default false).
+    pub reset: bool,
+}
+
+/// Reads and checks one step line of an env trace (the checks of the
+/// replay; also the trace writers' check before a line is written): `obs`
+/// and `obs_next` go to their buffers, as read (f64) and in `R`.
+pub fn read_step<R: Real>(
+    h: &EnvHeader,
+    f: &Fields<'_>,
+    (obs, obs_r): (&mut Vec<f64>, &mut Vec<R>),
+    (next, next_r): (&mut Vec<f64>, &mut Vec<R>),
+) -> Result<EnvStep<R>, TraceError> {
+    f.floats_into("obs", obs)?;
+    f.floats_into("obs_next", next)?;
+    obs_r.clear();
+    for &o in obs.iter() {
+        obs_r.push(real(f, "obs", o)?);
+    }
+    next_r.clear();
+    for &o in next.iter() {
+        next_r.push(real(f, "obs_next", o)?);
+    }
+    let a: R = real(f, "a", f.f64("a")?)?;
+    let r: R = real(f, "r", f.f64("r")?)?;
+    let terminal = f.bool("terminal")?;
+    let truncated = f.bool_or("truncated", false)?;
+    let reset = h.env == EnvName::Pendulum && f.bool_or("reset", false)?;
+    // The observation's length, as the environment checks it.
+    let mut env: Box<dyn Environment<R>> = match h.env {
+        EnvName::Pendulum => Box::new(Pendulum::new(None)),
+        EnvName::MountainCar => Box::new(MountainCar::new(u32::MAX, TimeLimit::Truncate)),
+    };
+    env.set_observation(obs_r).map_err(|e| f.err("obs", e))?;
+    if next.len() != obs.len() {
+        return Err(f.err(
+            "obs_next",
+            format!("{} entries, but `obs` has {}", next.len(), obs.len()),
+        ));
+    }
+    Ok(EnvStep {
+        a,
+        r,
+        terminal,
+        truncated,
+        reset,
+    })
+}
+
 /// Replays every step after the header into `out`.
 pub fn replay<R: Real, B: BufRead>(
     h: &EnvHeader,
@@ -50,28 +110,14 @@ pub fn replay<R: Real, B: BufRead>(
     while let Some((line, map)) = rd.next_object()? {
         let f = Fields::new(&map, rd.file(), line);
         let step = out.steps;
-        f.floats_into("obs", &mut obs)?;
-        f.floats_into("obs_next", &mut next)?;
-        obs_r.clear();
-        for &o in &obs {
-            obs_r.push(real(&f, "obs", o)?);
-        }
-        next_r.clear();
-        for &o in &next {
-            next_r.push(real(&f, "obs_next", o)?);
-        }
-        let a: R = real(&f, "a", f.f64("a")?)?;
-        let r: R = real(&f, "r", f.f64("r")?)?;
-        let terminal = f.bool("terminal")?;
-        let truncated = f.bool_or("truncated", false)?;
-        let reset = h.env == EnvName::Pendulum && f.bool_or("reset", false)?;
+        let EnvStep {
+            a,
+            r,
+            terminal,
+            truncated,
+            reset,
+        } = read_step::<R>(h, &f, (&mut obs, &mut obs_r), (&mut next, &mut next_r))?;
         env.set_observation(&obs_r).map_err(|e| f.err("obs", e))?;
-        if next.len() != obs.len() {
-            return Err(f.err(
-                "obs_next",
-                format!("{} entries, but `obs` has {}", next.len(), obs.len()),
-            ));
-        }
         if out.first_line == 0 {
             out.first_line = line;
         }

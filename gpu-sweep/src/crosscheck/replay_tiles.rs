@@ -12,6 +12,34 @@ use super::header::TilesHeader;
 use super::reader::{Fields, LineReader, TraceError};
 use super::replay_agent::real;
 
+/// Reads and checks one step line of a tiles trace (the checks of the
+/// replay; also the trace writers' check before a line is written): `obs`
+/// as read and in `R`, and the recorded indices `x`.
+pub fn read_step<R: Real>(
+    h: &TilesHeader,
+    f: &Fields<'_>,
+    obs: &mut Vec<f64>,
+    obs_r: &mut Vec<R>,
+    x: &mut Vec<u32>,
+) -> Result<(), TraceError> {
+    f.floats_into("obs", obs)?;
+    if obs.len() != h.ranges.len() {
+        return Err(f.err(
+            "obs",
+            format!(
+                "{} entries, but the header has {} inputs",
+                obs.len(),
+                h.ranges.len()
+            ),
+        ));
+    }
+    obs_r.clear();
+    for &o in obs.iter() {
+        obs_r.push(real(f, "obs", o)?);
+    }
+    f.indices_into("x", h.n_features, x)
+}
+
 /// Replays every step after the header into `out`.
 pub fn replay<R: Real, B: BufRead>(
     h: &TilesHeader,
@@ -26,22 +54,7 @@ pub fn replay<R: Real, B: BufRead>(
         (Vec::new(), Vec::<R>::new(), Vec::new(), Vec::new());
     while let Some((line, map)) = rd.next_object()? {
         let f = Fields::new(&map, rd.file(), line);
-        f.floats_into("obs", &mut obs)?;
-        if obs.len() != h.ranges.len() {
-            return Err(f.err(
-                "obs",
-                format!(
-                    "{} entries, but the header has {} inputs",
-                    obs.len(),
-                    h.ranges.len()
-                ),
-            ));
-        }
-        obs_r.clear();
-        for &o in &obs {
-            obs_r.push(real(&f, "obs", o)?);
-        }
-        f.indices_into("x", h.n_features, &mut theirs)?;
+        read_step(h, &f, &mut obs, &mut obs_r, &mut theirs)?;
         if out.first_line == 0 {
             out.first_line = line;
         }

@@ -11,8 +11,7 @@ use super::configs::{SweepConfig, config_and_run};
 use super::record::InstanceRecord;
 use super::spec::SweepSpec;
 use crate::cli_error::CliError;
-use crate::experiment::{self, RunSpec};
-use crate::wgpu_backend::max_ulp;
+use crate::experiment::{self, RunResult, RunSpec};
 
 /// Instances rerun on the CPU to measure the gap.
 pub const SAMPLE: usize = 16;
@@ -88,4 +87,52 @@ pub fn measure(
         }
     }
     Ok(gap)
+}
+
+/// Distance in ULP between two f64-widened f32 values (their ordered bit
+/// patterns as f32); NaN against NaN is 0, NaN against a number `u64::MAX`.
+pub fn ulp_f32(a: f64, b: f64) -> u64 {
+    let ord = |x: f32| {
+        let bits = x.to_bits();
+        if bits & 0x8000_0000 != 0 {
+            -((bits & 0x7fff_ffff) as i64)
+        } else {
+            bits as i64
+        }
+    };
+    let (a, b) = (a as f32, b as f32);
+    match (a.is_nan(), b.is_nan()) {
+        (true, true) => 0,
+        (false, false) => (ord(a) - ord(b)).unsigned_abs(),
+        _ => u64::MAX,
+    }
+}
+
+/// The largest ULP difference between two results' curves (episode rewards,
+/// reward bins) and weight sums, or `None` when they differ in shape
+/// (episode or bin counts, steps, divergence), which no ULP count measures.
+pub fn max_ulp(a: &RunResult, b: &RunResult) -> Option<u64> {
+    if a.episodes.len() != b.episodes.len()
+        || a.reward_bins.len() != b.reward_bins.len()
+        || a.steps != b.steps
+        || a.diverged != b.diverged
+    {
+        return None;
+    }
+    let episodes = a
+        .episodes
+        .iter()
+        .zip(&b.episodes)
+        .map(|(x, y)| ulp_f32(x.total_reward, y.total_reward));
+    let bins = a
+        .reward_bins
+        .iter()
+        .zip(&b.reward_bins)
+        .map(|(x, y)| ulp_f32(*x, *y));
+    let sums = a
+        .weight_sums
+        .iter()
+        .zip(&b.weight_sums)
+        .map(|(x, y)| ulp_f32(*x, *y));
+    Some(episodes.chain(bins).chain(sums).max().unwrap_or(0))
 }

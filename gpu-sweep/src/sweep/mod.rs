@@ -49,6 +49,7 @@ pub const DEFAULT_SPEC_NAME: &str = "default.toml";
 /// Opens the wgpu backend on `adapter` (`None`: the default adapter;
 /// `Some("fallback")`: wgpu's software fallback adapter; `name:TEXT`: the
 /// first adapter whose name contains TEXT, see `acrl devices`).
+#[cfg(feature = "wgpu")]
 pub fn open_wgpu(adapter: Option<&str>) -> Result<Box<dyn Backend>, BackendError> {
     use crate::wgpu_backend::{AdapterChoice, WgpuBackend};
     let choice = match adapter {
@@ -61,6 +62,22 @@ pub fn open_wgpu(adapter: Option<&str>) -> Result<Box<dyn Backend>, BackendError
     Ok(Box::new(WgpuBackend::new(&choice)?))
 }
 
+/// Without the `wgpu` feature there is no wgpu backend: refused, saying how
+/// to get one.
+#[cfg(not(feature = "wgpu"))]
+pub fn open_wgpu(adapter: Option<&str>) -> Result<Box<dyn Backend>, BackendError> {
+    let _ = adapter;
+    Err(BackendError::Failed {
+        backend: "wgpu".into(),
+        reason: NO_WGPU.into(),
+    })
+}
+
+/// Why `--backend wgpu` is refused by a build without the `wgpu` feature.
+#[cfg(not(feature = "wgpu"))]
+const NO_WGPU: &str = "this acrl was built without the wgpu backend (cargo feature \"wgpu\" of \
+     acrl-gpu-sweep, on by default); use --backend cpu, or rebuild with default features";
+
 /// The flag a wgpu error is about: `--adapter` when one was named.
 fn wgpu_flag(adapter: Option<&str>) -> &'static str {
     if adapter.is_some() {
@@ -72,10 +89,17 @@ fn wgpu_flag(adapter: Option<&str>) -> &'static str {
 
 /// Whether wgpu's default adapter is a hardware one (not a CPU-type adapter
 /// such as lavapipe, which runs sweeps slower than the CPU backend does).
+#[cfg(feature = "wgpu")]
 fn hardware_adapter() -> bool {
     use crate::wgpu_backend::{AdapterChoice, context};
     context::pick_adapter(&AdapterChoice::Default)
         .is_some_and(|a| a.get_info().device_type != wgpu::DeviceType::Cpu)
+}
+
+/// Without the `wgpu` feature there is no adapter to use.
+#[cfg(not(feature = "wgpu"))]
+fn hardware_adapter() -> bool {
+    false
 }
 
 /// The backend `--backend choice` asks for. `auto` takes wgpu when it opens
