@@ -1,0 +1,141 @@
+"""acrl.crosscheck: a trace replayed through the reference, as a structured result."""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+from . import _acrl
+
+
+@dataclass(frozen=True)
+class Failure:
+    """The first step where a field leaves the tolerance.
+
+    ``t`` is the step's label (its ``t``, or its position), ``line`` its line in
+    the file, ``rows`` the comparisons of the two steps either side and of this
+    one (each a dict: ``t``, ``line``, ``ours``, ``theirs``, ``abs_err``, ``ok``),
+    and ``inputs`` the failing step's line as recorded (its ``x``, ``a``, ``r``,
+    ``x_next``, … for an agent trace).
+    """
+
+    t: int
+    line: int
+    rows: list
+    inputs: Optional[dict]
+
+
+@dataclass(frozen=True)
+class FieldResult:
+    """One compared field: how often it was compared, its largest absolute and
+    relative errors, the largest error over its allowance (≤ 1 everywhere means
+    it holds), how many steps failed, and the first of them."""
+
+    name: str
+    compared: int
+    max_abs: float
+    max_rel: Optional[float]
+    max_err_over_tol: Optional[float]
+    failures: int
+    first_failure: Optional[Failure]
+
+    @property
+    def holds(self) -> bool:
+        """Whether every comparison passed."""
+        return self.failures == 0
+
+
+@dataclass(frozen=True)
+class CrosscheckResult:
+    """What ``acrl crosscheck FILE`` reports, as data.
+
+    ``status`` is the command's exit status for the file (0: every field holds,
+    1: a mismatch; a malformed file raises :class:`acrl.TraceFormatError`, the
+    command's 2). ``fields`` lists every field the format defines for the kind,
+    those never reported with ``compared == 0``.
+    """
+
+    file: str
+    kind: str
+    summary: str
+    producer: str
+    precision: str
+    rtol: float
+    atol: Optional[float]
+    rule: str
+    steps: int
+    fields: list
+    warnings: list
+    notes: list
+    stopped: Optional[str]
+    holds: bool
+    status: int
+    raw: dict = field(repr=False)
+
+    def field(self, name: str) -> FieldResult:
+        """The field called ``name`` (``"delta"``, ``"obs_next[1]"``, …)."""
+        for f in self.fields:
+            if f.name == name:
+                return f
+        raise KeyError(f"no field {name!r} in this {self.kind} trace")
+
+    @property
+    def first_failure(self) -> Optional[Failure]:
+        """The earliest failure over all fields (by line), or None."""
+        fails = [f.first_failure for f in self.fields if f.first_failure is not None]
+        return min(fails, key=lambda x: x.line) if fails else None
+
+    @property
+    def max_errors(self) -> dict:
+        """``{field: max_abs}`` over the fields that were compared."""
+        return {f.name: f.max_abs for f in self.fields if f.compared}
+
+
+def _failure(d: Optional[dict]) -> Optional[Failure]:
+    if d is None:
+        return None
+    return Failure(t=d["t"], line=d["line"], rows=d["rows"], inputs=d.get("inputs"))
+
+
+def crosscheck(path: "os.PathLike[str] | str", *, rtol: Optional[float] = None,
+               atol: Optional[float] = None) -> CrosscheckResult:
+    """Replays the acrl-trace at ``path`` through the reference (in the trace's
+    precision, its actions injected) and returns a :class:`CrosscheckResult`.
+
+    ``rtol`` and ``atol`` are ``acrl crosscheck``'s ``--rtol`` and ``--atol``.
+    Raises :class:`acrl.TraceFormatError` for a malformed trace (the command's
+    ``FILE:LINE: reason``), ``OSError`` for one that cannot be read.
+    """
+    raw: dict[str, Any] = json.loads(_acrl.crosscheck(os.fspath(path), rtol=rtol, atol=atol))
+    fields = [
+        FieldResult(
+            name=f["name"],
+            compared=f["compared"],
+            max_abs=f["max_abs"],
+            max_rel=f["max_rel"],
+            max_err_over_tol=f["max_err_over_tol"],
+            failures=f["failures"],
+            first_failure=_failure(f.get("first_failure")),
+        )
+        for f in raw["fields"]
+    ]
+    return CrosscheckResult(
+        file=raw["file"],
+        kind=raw["kind"],
+        summary=raw["summary"],
+        producer=raw["producer"],
+        precision=raw["precision"],
+        rtol=raw["tolerance"]["rtol"],
+        atol=raw["tolerance"]["atol"],
+        rule=raw["rule"],
+        steps=raw["steps"],
+        fields=fields,
+        warnings=raw["warnings"],
+        notes=raw["notes"],
+        stopped=raw["stopped"],
+        holds=raw["holds"],
+        status=raw["status"],
+        raw=raw,
+    )

@@ -1,0 +1,147 @@
+"""The paper's tasks as Gymnasium environments, registered on ``import acrl``.
+
+| id | task |
+|---|---|
+| ``acrl/Pendulum-v0`` (``-f32-v0``) | the pendulum swing-up (RLPark's ``SwingPendulum``), episodes of ``episode_steps`` steps (default 1,000, the paper's re-initialisation period; RLPark's pendulum test uses 5,000), each cut by truncation |
+| ``acrl/MountainCar-v0`` (``-f32-v0``) | continuous mountain car (RLPark's ``MountainCar``), the goal a termination, the 5,000-step cut a truncation |
+| ``acrl/Robot-v0`` (``-f32-v0``) | the simulated omni-wheel robot of Section VI (``cycle_ms``, ``contact``), reaching the target speed a termination, the 20 s cut a truncation |
+
+The dynamics are the Rust reference's (``acrl-envs``), in f64 (std math, RLPark's
+arithmetic) or f32 (the deterministic detmath the GPU backend matches). Actions
+are accepted unclipped and clipped by the environment, as the reference does.
+``features=True`` adds ``info["features"]``: the active tile-coder indices of the
+returned observation (the paper's ten 10×10 tilings plus the constant feature;
+the robot's 51 of 50,001), for :class:`acrl.Agent`.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Optional
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from . import _acrl
+
+#: The registered ids and the task and precision each makes.
+IDS = {
+    "acrl/Pendulum-v0": ("pendulum", "f64"),
+    "acrl/Pendulum-f32-v0": ("pendulum", "f32"),
+    "acrl/MountainCar-v0": ("mountain-car", "f64"),
+    "acrl/MountainCar-f32-v0": ("mountain-car", "f32"),
+    "acrl/Robot-v0": ("robot", "f64"),
+    "acrl/Robot-f32-v0": ("robot", "f32"),
+}
+
+
+class AcrlEnv(gym.Env):
+    """One of acrl's tasks with Gymnasium's API.
+
+    ``task``: ``"pendulum"``, ``"mountain-car"`` or ``"robot"``; ``precision``:
+    ``"f64"`` or ``"f32"`` (observations are float64 or float32 arrays);
+    ``features``: add ``info["features"]``. Pendulum: ``episode_steps`` (default
+    1000). Mountain car: ``max_steps`` (default 5000, the paper's), ``time_limit``
+    (``"truncate"``, RLPark's, or ``"terminate"``). Robot: ``cycle_ms`` (1..1000,
+    default 10), ``contact`` (``"ground"`` or ``"suspended"``). ``run`` is the
+    random-number generator's second key word (the robot's sensor noise; the
+    first is the ``seed`` given to :meth:`reset`).
+
+    The observation space is the tile coder's ranges (the robot's: unbounded,
+    as its measured speed and current may pass the ranges the coder clamps to).
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, task: str = "pendulum", precision: str = "f64", *, features: bool = False,
+                 episode_steps: Optional[int] = None, max_steps: int = 5000,
+                 time_limit: str = "truncate", cycle_ms: int = 10, contact: str = "ground",
+                 run: int = 0, render_mode: Optional[str] = None):
+        if task == "pendulum" and episode_steps is None:
+            episode_steps = 1000
+        kwargs: dict[str, Any] = dict(max_steps=max_steps, time_limit=time_limit,
+                                      cycle_ms=cycle_ms, contact=contact)
+        if episode_steps is not None:
+            kwargs["episode_steps"] = episode_steps
+        self._env = _acrl.Env(task, precision, **kwargs)
+        self.task = task
+        self.precision = precision
+        self.features = bool(features)
+        self.render_mode = render_mode
+        self._run = int(run)
+        self._dtype = np.float32 if precision == "f32" else np.float64
+        lo, hi = zip(*self._env.observation_ranges())
+        if task == "robot":
+            lo = [-np.inf] * len(lo)
+            hi = [np.inf] * len(hi)
+        self.observation_space = spaces.Box(np.array(lo, self._dtype), np.array(hi, self._dtype),
+                                            dtype=self._dtype)
+        alo, ahi = self._env.action_range()
+        self.action_space = spaces.Box(np.array([alo], self._dtype), np.array([ahi], self._dtype),
+                                       dtype=self._dtype)
+
+    @property
+    def n_features(self) -> int:
+        """Length of the feature vector x(s)."""
+        return self._env.n_features
+
+    @property
+    def n_active(self) -> int:
+        """Active features per state (the paper's step-size divisor)."""
+        return self._env.n_active
+
+    @property
+    def core(self) -> "_acrl.Env":
+        """The wrapped :class:`acrl.Env`."""
+        return self._env
+
+    def _obs(self, obs) -> np.ndarray:
+        return np.array(obs, dtype=self._dtype)
+
+    def _info(self) -> dict:
+        info: dict[str, Any] = {"t": self._env.t}
+        if self.features:
+            info["features"] = self._env.features()
+        return info
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        """Starts an episode from the task's start state. With ``seed``, the
+        generator's key is reset to (seed, run, step 0)."""
+        super().reset(seed=seed)
+        if seed is not None:
+            self._env.set_key(int(seed) & 0xFFFFFFFF, self._run, 0)
+        obs = self._env.reset()
+        return self._obs(obs), self._info()
+
+    def step(self, action):
+        """Applies ``action`` (unclipped); returns (obs, reward, terminated,
+        truncated, info)."""
+        obs, reward, terminated, truncated = self._env.step(action)
+        return self._obs(obs), float(reward), bool(terminated), bool(truncated), self._info()
+
+    def set_contact(self, contact: str) -> None:
+        """The robot only: ``"ground"`` or ``"suspended"`` from the next step on."""
+        self._env.set_contact(contact)
+
+
+def make_env(env_id: str, **kwargs) -> AcrlEnv:
+    """The environment registered as ``env_id`` (without Gymnasium's wrappers)."""
+    if env_id not in IDS:
+        raise ValueError(f"unknown id {env_id!r} (known: {', '.join(IDS)})")
+    task, precision = IDS[env_id]
+    kwargs.setdefault("precision", precision)
+    return AcrlEnv(task, **kwargs)
+
+
+def register_all() -> None:
+    """Registers every id of :data:`IDS` with Gymnasium (done on import)."""
+    for env_id, (task, precision) in IDS.items():
+        if env_id in gym.registry:
+            continue
+        gym.register(
+            id=env_id,
+            entry_point="acrl.envs:AcrlEnv",
+            kwargs={"task": task, "precision": precision},
+            # The environments cut their own episodes (truncated=True).
+            max_episode_steps=None,
+        )

@@ -1,0 +1,59 @@
+"""acrl.read_sweep: a finished sweep's results as pandas DataFrames."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A finished sweep, analysed as ``acrl report`` analyses it.
+
+    Every frame carries its configuration's columns (``config``, ``algorithm``,
+    ``tau``, and the step-size factors ``alpha_v``, ``alpha_u``, ``alpha_r``,
+    ``alpha_w``, NaN on an axis the algorithm does not use).
+
+    - ``configs``: one row per configuration: ``score_mean`` and ``score_se``
+      (mean and standard error over its runs of the run's score), ``runs``,
+      ``diverged_runs``, and ``best`` (its algorithm's best configuration).
+    - ``runs``: one row per run: ``run``, ``score``, ``diverged``,
+      ``completed_points``.
+    - ``curves``: one row per run and curve point: ``run``, ``point``,
+      ``value``, and ``padded`` (a point after the run diverged, set to the
+      task's worst value by the report's divergence rule).
+    - ``best``: the report's table of best configurations.
+    - ``meta``: the task, what a point and a score measure, the planned
+      points per run, the worst value, the spec's text.
+    """
+
+    configs: "object"
+    runs: "object"
+    curves: "object"
+    best: "object"
+    meta: dict = field(default_factory=dict)
+
+
+def read_sweep(dir: "os.PathLike[str] | str") -> Sweep:
+    """Reads the finished sweep in ``dir`` (``acrl sweep``'s results directory)
+    and returns a :class:`Sweep` of pandas DataFrames holding the numbers
+    ``acrl report`` computes: each run's score with the divergence rule's
+    padding applied, each configuration's mean and standard error, each
+    algorithm's best configuration.
+
+    Errors are the report's (a directory that is not a finished sweep, a
+    damaged file): :class:`acrl.SpecError` or ``OSError``, with its message.
+    """
+    import pandas as pd
+
+    from . import _acrl
+
+    t = _acrl.sweep_tables(os.fspath(dir))
+    frame = lambda cols: pd.DataFrame(cols)  # noqa: E731
+    return Sweep(
+        configs=frame(t["configs"]),
+        runs=frame(t["runs"]),
+        curves=frame(t["curves"]),
+        best=frame(t["best"]),
+        meta=dict(t["meta"]),
+    )

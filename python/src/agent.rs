@@ -1,0 +1,418 @@
+//! `acrl._acrl.Agent`: the reference agent (`acrl_reference::agent::Agent`),
+//! the readable definition of the paper's update, in f32 or f64.
+
+use acrl_reference::agent::{
+    Agent as RefAgent, AgentConfig, DivergenceRule, StepReport, Transition,
+};
+use acrl_reference::rng::{DrawKey, Stream, gaussian};
+use acrl_reference::{Algorithm, PolicyParams, Real, Setting, SigmaScaling};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyMapping, PyTuple};
+
+use crate::convert::{describe, finite, indices, numpy};
+use crate::{guard, value_err};
+
+enum Inner {
+    F32(RefAgent<f32>),
+    F64(RefAgent<f64>),
+}
+
+macro_rules! with_agent {
+    ($inner:expr, $a:ident => $body:expr) => {
+        match $inner {
+            Inner::F32($a) => $body,
+            Inner::F64($a) => $body,
+        }
+    };
+}
+
+/// The reference agent of the paper (A, AC, AC-S, INAC, INAC-S, with
+/// eligibility traces, a Gaussian policy over binary features), the same
+/// bits as the Rust reference and `acrl run`.
+///
+/// Step sizes are as applied (`acrl run`'s factor divided by the number of
+/// active features: `alpha_v=0.1/11`). `lambda_` (or `tau`, λ = 1 − 1/τ;
+/// default λ = 0.75, τ = 4) is the trace decay. `sigma_scaling`
+/// (`"none"`, `"both"`, `"mean"`) defaults to the algorithm's; `alpha_w`
+/// to `alpha_v`. `precision="f32"` uses the deterministic f32 path that the
+/// CLI's default `--precision f32` runs.
+///
+/// Features are lists (or NumPy arrays) of active indices in `0..n_features`.
+/// `weights` and `traces` return copies (NumPy arrays), never views.
+#[pyclass(module = "acrl._acrl")]
+pub struct Agent {
+    inner: Inner,
+    n: usize,
+}
+
+fn report_dict<'py, R: Real>(py: Python<'py>, r: &StepReport<R>) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("v", r.v.to_f64())?;
+    d.set_item("v_next", r.v_next.to_f64())?;
+    d.set_item("mu", r.mu.to_f64())?;
+    d.set_item("sigma", r.sigma.to_f64())?;
+    d.set_item("delta", r.delta.to_f64())?;
+    d.set_item("r_bar", r.r_bar.to_f64())?;
+    d.set_item("diverged", r.diverged.map(|c| c.name()))?;
+    Ok(d)
+}
+
+/// The transition's four parts from a 4-tuple `(x, a, r, x_next)`, a
+/// mapping with those keys, or an object with those attributes.
+fn parts<'py>(t: &Bound<'py, PyAny>) -> PyResult<[Bound<'py, PyAny>; 4]> {
+    const KEYS: [&str; 4] = ["x", "a", "r", "x_next"];
+    if let Ok(tuple) = t.cast::<PyTuple>() {
+        if tuple.len() != 4 {
+            return Err(value_err(format!(
+                "transition: expected (x, a, r, x_next), got a tuple of {} entries",
+                tuple.len()
+            )));
+        }
+        return Ok([
+            tuple.get_item(0)?,
+            tuple.get_item(1)?,
+            tuple.get_item(2)?,
+            tuple.get_item(3)?,
+        ]);
+    }
+    let get = |k: &str| -> PyResult<Bound<'py, PyAny>> {
+        if let Ok(m) = t.cast::<PyMapping>() {
+            m.get_item(k)
+                .map_err(|_| value_err(format!("transition: missing `{k}`")))
+        } else if let Ok(l) = t.cast::<PyList>() {
+            Err(value_err(format!(
+                "transition: expected (x, a, r, x_next), a mapping or an object, got a list of {} entries",
+                l.len()
+            )))
+        } else {
+            t.getattr(k).map_err(|_| {
+                value_err(format!(
+                    "transition: {} has no attribute `{k}`",
+                    describe(t)
+                ))
+            })
+        }
+    };
+    Ok([get(KEYS[0])?, get(KEYS[1])?, get(KEYS[2])?, get(KEYS[3])?])
+}
+
+#[allow(clippy::too_many_arguments)]
+fn config<R: Real>(
+    algorithm: Algorithm,
+    sigma_scaling: SigmaScaling,
+    setting: Setting,
+    n_features: usize,
+    values: [f64; 11],
+) -> PyResult<AgentConfig<R>> {
+    let r = R::from_f64;
+    let [
+        gamma,
+        lambda,
+        alpha_v,
+        alpha_u,
+        alpha_r,
+        alpha_w,
+        mu0,
+        sigma0,
+        eps,
+        sigma_min,
+        theta,
+    ] = values;
+    let cfg = AgentConfig {
+        algorithm,
+        sigma_scaling,
+        setting,
+        gamma: r(gamma),
+        lambda: r(lambda),
+        alpha_v: r(alpha_v),
+        alpha_u: r(alpha_u),
+        alpha_r: r(alpha_r),
+        alpha_w: r(alpha_w),
+        policy: PolicyParams {
+            mean_offset: r(mu0),
+            sigma_scale: r(sigma0),
+            sigma_epsilon: r(eps),
+            sigma_min: r(sigma_min),
+        },
+        trace_threshold: r(theta),
+        n_features,
+        divergence: DivergenceRule::default(),
+        r_bar0: R::ZERO,
+    };
+    cfg.validate()
+        .map_err(|e| value_err(format!("{e} (in {} arithmetic)", R::NAME)))?;
+    Ok(cfg)
+}
+
+#[pymethods]
+impl Agent {
+    /// See the class's documentation.
+    #[new]
+    #[pyo3(signature = (algorithm, *, alpha_u, alpha_v = 0.0, alpha_r = 0.0, alpha_w = None, lambda_ = None, tau = None, gamma = 1.0, setting = "average-reward", n_features = 1001, sigma_scaling = None, precision = "f64", mean_offset = 0.0, sigma_scale = 1.0, sigma_epsilon = 0.0, sigma_min = 0.0, trace_threshold = 0.0))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        algorithm: &str,
+        alpha_u: f64,
+        alpha_v: f64,
+        alpha_r: f64,
+        alpha_w: Option<f64>,
+        lambda_: Option<f64>,
+        tau: Option<f64>,
+        gamma: f64,
+        setting: &str,
+        n_features: i64,
+        sigma_scaling: Option<&str>,
+        precision: &str,
+        mean_offset: f64,
+        sigma_scale: f64,
+        sigma_epsilon: f64,
+        sigma_min: f64,
+        trace_threshold: f64,
+    ) -> PyResult<Self> {
+        guard(|| {
+            let alg = Algorithm::from_name(algorithm).ok_or_else(|| {
+                let names = Algorithm::NAMES.map(|n| format!("{n:?}")).join(", ");
+                value_err(format!(
+                    "algorithm: expected one of {names}, got {algorithm:?}"
+                ))
+            })?;
+            let setting = Setting::from_name(setting).ok_or_else(|| {
+                value_err(format!(
+                    "setting: expected \"average-reward\" or \"starting-state\", got {setting:?}"
+                ))
+            })?;
+            let scaling = match sigma_scaling {
+                None => alg.default_sigma_scaling(),
+                Some(s) => SigmaScaling::from_name(s).ok_or_else(|| {
+                    value_err(format!(
+                        "sigma_scaling: expected \"none\", \"both\" or \"mean\", got {s:?}"
+                    ))
+                })?,
+            };
+            let lambda = match (lambda_, tau) {
+                (Some(_), Some(_)) => return Err(value_err("tau: cannot be given with lambda_")),
+                (Some(l), None) => l,
+                (None, Some(t)) => {
+                    if !(t.is_finite() && t >= 1.0) {
+                        return Err(value_err(format!("tau: must be finite and ≥ 1, got {t}")));
+                    }
+                    1.0 - 1.0 / t
+                }
+                (None, None) => 0.75,
+            };
+            let max = acrl_gpu_sweep::crosscheck::header::MAX_FEATURES as i64;
+            if !(1..=max).contains(&n_features) {
+                return Err(value_err(format!(
+                    "n_features: must be in 1..={max}, got {n_features}"
+                )));
+            }
+            let n = n_features as usize;
+            let values = [
+                gamma,
+                lambda,
+                alpha_v,
+                alpha_u,
+                alpha_r,
+                alpha_w.unwrap_or(alpha_v),
+                mean_offset,
+                sigma_scale,
+                sigma_epsilon,
+                sigma_min,
+                trace_threshold,
+            ];
+            let inner = match precision {
+                "f32" => Inner::F32(
+                    RefAgent::new(config(alg, scaling, setting, n, values)?)
+                        .map_err(|e| value_err(e.to_string()))?,
+                ),
+                "f64" => Inner::F64(
+                    RefAgent::new(config(alg, scaling, setting, n, values)?)
+                        .map_err(|e| value_err(e.to_string()))?,
+                ),
+                other => {
+                    return Err(value_err(format!(
+                        "precision: expected \"f32\" or \"f64\", got {other:?}"
+                    )));
+                }
+            };
+            Ok(Self { inner, n })
+        })
+    }
+
+    /// Length of x(s).
+    #[getter]
+    fn n_features(&self) -> usize {
+        self.n
+    }
+
+    /// `"f32"` or `"f64"`.
+    #[getter]
+    fn precision(&self) -> &'static str {
+        match self.inner {
+            Inner::F32(_) => "f32",
+            Inner::F64(_) => "f64",
+        }
+    }
+
+    /// The configuration as applied (in the agent's precision, widened to
+    /// float), as a dict with the trace header's names.
+    #[getter]
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        with_agent!(&self.inner, a => {
+            let c = a.config();
+            d.set_item("algorithm", c.algorithm.name())?;
+            d.set_item("sigma_scaling", c.sigma_scaling.name())?;
+            d.set_item("setting", c.setting.name())?;
+            d.set_item("gamma", c.gamma.to_f64())?;
+            d.set_item("lambda", c.lambda.to_f64())?;
+            d.set_item("alpha_v", c.alpha_v.to_f64())?;
+            d.set_item("alpha_u", c.alpha_u.to_f64())?;
+            d.set_item("alpha_r", c.alpha_r.to_f64())?;
+            d.set_item("alpha_w", c.alpha_w.to_f64())?;
+            d.set_item("n_features", c.n_features)?;
+            let p = PyDict::new(py);
+            p.set_item("mean_offset", c.policy.mean_offset.to_f64())?;
+            p.set_item("sigma_scale", c.policy.sigma_scale.to_f64())?;
+            p.set_item("sigma_epsilon", c.policy.sigma_epsilon.to_f64())?;
+            p.set_item("sigma_min", c.policy.sigma_min.to_f64())?;
+            d.set_item("policy", p)?;
+            d.set_item("trace_threshold", c.trace_threshold.to_f64())?;
+        });
+        Ok(d)
+    }
+
+    /// μ(s) and σ(s) at the state with active features `x`.
+    fn policy(&self, x: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
+        let x = indices(x, self.n, "x")?;
+        Ok(with_agent!(&self.inner, a => {
+            let g = a.policy(&x);
+            (g.mu.to_f64(), g.sigma.to_f64())
+        }))
+    }
+
+    /// v(s) = v·x(s).
+    fn value(&self, x: &Bound<'_, PyAny>) -> PyResult<f64> {
+        let x = indices(x, self.n, "x")?;
+        Ok(with_agent!(&self.inner, a => a.value(&x).to_f64()))
+    }
+
+    /// The action `acrl run` draws at step `t` of run (`seed`, `run`) from
+    /// the policy at `x`: a = z·σ + μ with z the reference's Gaussian draw
+    /// (Threefry-2x32-20, Box–Muller on detmath), unclipped.
+    #[pyo3(signature = (x, *, seed, run, t))]
+    fn sample(&self, x: &Bound<'_, PyAny>, seed: u32, run: u32, t: u32) -> PyResult<f64> {
+        let x = indices(x, self.n, "x")?;
+        let key = DrawKey::new(seed, run, t, Stream::Action);
+        Ok(with_agent!(&self.inner, a => a.policy(&x).sample(gaussian(key)).to_f64()))
+    }
+
+    /// Clears the eligibility traces (the start of an episode); r̄ and the
+    /// weights are kept.
+    fn begin_episode(&mut self) {
+        with_agent!(&mut self.inner, a => a.begin_episode());
+    }
+
+    /// One learning step on `transition`: `(x, a, r, x_next)`, a mapping
+    /// with those keys, or an object with those attributes; `x_next` is
+    /// `None` where s′ is terminal. `a` is the action the policy sampled,
+    /// unclipped. Returns the step's report: `v`, `v_next`, `mu`, `sigma`,
+    /// `delta` (before the update), `r_bar` (after), and `diverged` (`None`,
+    /// or the cause, when the agent refused the step and left its weights
+    /// as they were).
+    fn update<'py>(
+        &mut self,
+        py: Python<'py>,
+        transition: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let [x, a, r, x_next] = parts(transition)?;
+        let x = indices(&x, self.n, "x")?;
+        let a = finite(&a, "a")?;
+        let r = finite(&r, "r")?;
+        let x_next = if x_next.is_none() {
+            None
+        } else {
+            Some(indices(&x_next, self.n, "x_next")?)
+        };
+        guard(|| {
+            with_agent!(&mut self.inner, ag => {
+                let t = Transition {
+                    x: &x,
+                    a: Real::from_f64(a),
+                    r: Real::from_f64(r),
+                    x_next: x_next.as_deref(),
+                };
+                report_dict(py, &ag.update(&t))
+            })
+        })
+    }
+
+    /// The weights, copies as NumPy arrays: `v`, `u_mu`, `u_sigma`, `w_mu`,
+    /// `w_sigma` (float32 or float64, the agent's precision), and `r_bar`.
+    #[getter]
+    fn weights<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        with_agent!(&self.inner, a => {
+            let w = a.weights();
+            let dtype = if matches!(self.inner, Inner::F32(_)) { "float32" } else { "float64" };
+            for (name, v) in ["v", "u_mu", "u_sigma", "w_mu", "w_sigma"].into_iter().zip(w.vectors()) {
+                let wide: Vec<f64> = v.iter().map(|x| x.to_f64()).collect();
+                d.set_item(name, numpy(py, &wide, dtype)?)?;
+            }
+            d.set_item("r_bar", w.r_bar.to_f64())?;
+        });
+        Ok(d)
+    }
+
+    /// The eligibility traces, copies as NumPy arrays: `e_v`, `e_mu`, `e_sigma`.
+    #[getter]
+    fn traces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        with_agent!(&self.inner, a => {
+            let t = a.traces();
+            let dtype = if matches!(self.inner, Inner::F32(_)) { "float32" } else { "float64" };
+            for (name, v) in [("e_v", &t.e_v), ("e_mu", &t.e_mu), ("e_sigma", &t.e_sigma)] {
+                let wide: Vec<f64> = v.iter().map(|x| x.to_f64()).collect();
+                d.set_item(name, numpy(py, &wide, dtype)?)?;
+            }
+        });
+        Ok(d)
+    }
+
+    /// The plain sums of v, u_μ, u_σ, w_μ, w_σ (the trace format's
+    /// `sum_*` fields) and r̄.
+    fn sums(&self) -> (f64, f64, f64, f64, f64, f64) {
+        with_agent!(&self.inner, a => {
+            let w = a.weights();
+            let s = w.sums();
+            (s[0].to_f64(), s[1].to_f64(), s[2].to_f64(), s[3].to_f64(), s[4].to_f64(), w.r_bar.to_f64())
+        })
+    }
+
+    /// The final weights' fingerprint as `acrl run` (`run.json`) and sweeps
+    /// (`instances.csv`) write it: 16 hex digits.
+    fn fingerprint(&self) -> String {
+        with_agent!(&self.inner, a => format!("{:016x}", a.weights().fingerprint()))
+    }
+
+    /// `None`, or the cause of the divergence that stopped the agent.
+    #[getter]
+    fn diverged(&self) -> Option<&'static str> {
+        with_agent!(&self.inner, a => a.diverged().map(|c| c.name()))
+    }
+}
+
+/// z, the reference's standard normal draw for step `t` of run (`seed`,
+/// `run`) on the action stream, in `precision`: the action is z·σ + μ.
+#[pyfunction]
+#[pyo3(signature = (seed, run, t, precision = "f64"))]
+pub fn action_noise(seed: u32, run: u32, t: u32, precision: &str) -> PyResult<f64> {
+    let key = DrawKey::new(seed, run, t, Stream::Action);
+    match precision {
+        "f32" => Ok(gaussian::<f32>(key).to_f64()),
+        "f64" => Ok(gaussian::<f64>(key)),
+        other => Err(value_err(format!(
+            "precision: expected \"f32\" or \"f64\", got {other:?}"
+        ))),
+    }
+}

@@ -1,0 +1,404 @@
+//! Sweeps and runs from Python: `sweep` (`acrl sweep --backend cpu`),
+//! `sweep_tables` (what `acrl report` computes, as columns for pandas),
+//! `run` (`acrl run`'s learning run, without its files) and `load_spec`.
+
+use std::path::PathBuf;
+
+use acrl_gpu_sweep::experiment::{self, Length};
+use acrl_gpu_sweep::report::{self, read::ConfigRow};
+use acrl_gpu_sweep::run_args::{Precision, RunArgs};
+use acrl_gpu_sweep::sweep::args::{BackendChoice, SweepArgs};
+use acrl_gpu_sweep::sweep::command::SpecSource;
+use acrl_gpu_sweep::sweep::{configs, spec};
+use acrl_reference::Real;
+use clap::Parser;
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyList};
+
+use crate::convert::describe;
+use crate::{SpecError, cli_err, guard, value_err};
+
+/// Columns of one table: name → values, in order.
+struct Table<'py> {
+    py: Python<'py>,
+    columns: Vec<(&'static str, Bound<'py, PyList>)>,
+}
+
+impl<'py> Table<'py> {
+    fn new(py: Python<'py>, names: &[&'static str]) -> Self {
+        Self {
+            py,
+            columns: names.iter().map(|&n| (n, PyList::empty(py))).collect(),
+        }
+    }
+
+    fn push(&self, column: &str, v: impl IntoPyObject<'py>) -> PyResult<()> {
+        let (_, list) = self
+            .columns
+            .iter()
+            .find(|(n, _)| *n == column)
+            .ok_or_else(|| value_err(format!("no column {column}")))?;
+        list.append(v)
+    }
+
+    /// The configuration's columns (factors; `None` on an unused axis).
+    fn config(&self, c: &ConfigRow) -> PyResult<()> {
+        self.push("config", c.id)?;
+        self.push("algorithm", c.algorithm.name())?;
+        self.push("tau", c.tau)?;
+        self.push("alpha_v", c.alpha_v)?;
+        self.push("alpha_u", c.alpha_u)?;
+        self.push("alpha_r", c.alpha_r)?;
+        self.push("alpha_w", c.alpha_w)?;
+        Ok(())
+    }
+
+    fn into_dict(self) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(self.py);
+        for (n, l) in self.columns {
+            d.set_item(n, l)?;
+        }
+        Ok(d)
+    }
+}
+
+const CONFIG_COLUMNS: [&str; 7] = [
+    "config",
+    "algorithm",
+    "tau",
+    "alpha_v",
+    "alpha_u",
+    "alpha_r",
+    "alpha_w",
+];
+
+fn with_config(extra: &[&'static str]) -> Vec<&'static str> {
+    let mut v = CONFIG_COLUMNS.to_vec();
+    v.extend_from_slice(extra);
+    v
+}
+
+/// What `acrl report DIR` computes from a finished sweep, as columns:
+/// `configs` (each configuration's performance: mean and standard error
+/// over its runs of the run's score, diverged runs, and whether it is its
+/// algorithm's best), `runs` (each run's score), `curves` (each run's
+/// curve, padded by the report's divergence rule), `best` (the report's
+/// table of best configurations), and `meta` (the task and the scoring).
+/// Every row carries its configuration's columns. Errors are the report's.
+#[pyfunction]
+pub fn sweep_tables<'py>(py: Python<'py>, dir: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    let report = py
+        .detach(|| std::panic::catch_unwind(|| report::read::read(&dir).and_then(report::analyse)))
+        .map_err(|_| {
+            pyo3::exceptions::PyRuntimeError::new_err(
+                "internal error in acrl's report (please report it)",
+            )
+        })?
+        .map_err(cli_err)?;
+    guard(|| {
+        let configs = &report.results.configs;
+        let best_of: Vec<Option<usize>> = report.best.iter().map(|b| b.config).collect();
+
+        let ct = Table::new(
+            py,
+            &with_config(&["score_mean", "score_se", "runs", "diverged_runs", "best"]),
+        );
+        for s in &report.stats {
+            let c = &configs[s.config];
+            ct.config(c)?;
+            ct.push("score_mean", s.perf.mean)?;
+            ct.push("score_se", s.perf.se)?;
+            ct.push("runs", s.scores.len())?;
+            ct.push("diverged_runs", s.diverged)?;
+            ct.push("best", best_of.contains(&Some(s.config)))?;
+        }
+
+        let rt = Table::new(
+            py,
+            &with_config(&["run", "score", "diverged", "completed_points"]),
+        );
+        let mut curve_rows = 0usize;
+        for (k, runs) in report.runs.iter().enumerate() {
+            for r in runs {
+                rt.config(&configs[k])?;
+                rt.push("run", r.run)?;
+                rt.push("score", r.score)?;
+                rt.push("diverged", r.diverged)?;
+                rt.push("completed_points", r.completed)?;
+                curve_rows += r.curve.len();
+            }
+        }
+
+        let cv = Table::new(py, &with_config(&["run", "point", "value", "padded"]));
+        let _ = curve_rows;
+        for (k, runs) in report.runs.iter().enumerate() {
+            for r in runs {
+                for (p, &v) in r.curve.iter().enumerate() {
+                    cv.config(&configs[k])?;
+                    cv.push("run", r.run)?;
+                    cv.push("point", p)?;
+                    cv.push("value", v)?;
+                    cv.push("padded", p >= r.completed)?;
+                }
+            }
+        }
+
+        let bt = Table::new(
+            py,
+            &with_config(&[
+                "score_mean",
+                "score_se",
+                "diverged_runs",
+                "runs",
+                "diverged_runs_all_configs",
+                "runs_all_configs",
+            ]),
+        );
+        for b in &report.best {
+            let Some(c) = b.config else { continue };
+            let s = &report.stats[c];
+            bt.config(&configs[c])?;
+            bt.push("score_mean", s.perf.mean)?;
+            bt.push("score_se", s.perf.se)?;
+            bt.push("diverged_runs", s.diverged)?;
+            bt.push("runs", s.scores.len())?;
+            bt.push("diverged_runs_all_configs", b.diverged_runs)?;
+            bt.push("runs_all_configs", b.runs)?;
+        }
+
+        let meta = PyDict::new(py);
+        let sc = &report.scoring;
+        meta.set_item("task", sc.task.name())?;
+        meta.set_item("point", sc.point_name())?;
+        meta.set_item("score", sc.score_name())?;
+        meta.set_item("planned_points", sc.planned)?;
+        meta.set_item("worst", sc.worst)?;
+        meta.set_item("bin_steps", sc.bin_steps)?;
+        meta.set_item("runs_per_config", report.results.spec.runs)?;
+        meta.set_item("spec", report.results.spec_text.as_str())?;
+
+        let out = PyDict::new(py);
+        out.set_item("configs", ct.into_dict()?)?;
+        out.set_item("runs", rt.into_dict()?)?;
+        out.set_item("curves", cv.into_dict()?)?;
+        out.set_item("best", bt.into_dict()?)?;
+        out.set_item("meta", meta)?;
+        Ok(out)
+    })
+}
+
+/// Runs `acrl sweep SPEC --backend cpu --out OUT` (the built-in default
+/// spec when `spec` is None; `out` defaults as the command's does, to
+/// `sweeps/<spec file stem>`); returns the results directory. Resumes
+/// like the command. Spec errors raise `SpecError` with the command's
+/// message, I/O errors `OSError`.
+#[pyfunction]
+#[pyo3(signature = (spec = None, out = None, *, threads = None, progress = false))]
+pub fn sweep(
+    py: Python<'_>,
+    spec: Option<PathBuf>,
+    out: Option<PathBuf>,
+    threads: Option<usize>,
+    progress: bool,
+) -> PyResult<PathBuf> {
+    let source = SpecSource::read(spec.as_deref()).map_err(cli_err)?;
+    let out = out.unwrap_or_else(|| PathBuf::from("sweeps").join(&source.stem));
+    let args = SweepArgs {
+        spec,
+        backend: BackendChoice::Cpu,
+        adapter: None,
+        threads,
+        out: Some(out.clone()),
+        shard: None,
+        no_progress: !progress,
+    };
+    py.detach(|| std::panic::catch_unwind(|| acrl_gpu_sweep::sweep::command::main(&args)))
+        .map_err(|_| {
+            pyo3::exceptions::PyRuntimeError::new_err(
+                "internal error in acrl's sweep (please report it)",
+            )
+        })?
+        .map_err(cli_err)?;
+    Ok(out)
+}
+
+/// Reads and checks a sweep spec as `acrl sweep` does (every error is the
+/// command's, `FILE:LINE: key `KEY`: …`, raised as `SpecError`) and returns
+/// what it describes: task, algorithms, runs, seed, precision, length,
+/// configurations and instances.
+#[pyfunction]
+pub fn load_spec<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    let source = SpecSource::read(Some(&path)).map_err(cli_err)?;
+    let s = guard(|| spec::parse(&source.file, &source.text).map_err(cli_err))?;
+    let n_configs = guard(|| configs::enumerate(&s).map_err(cli_err))?.len();
+    let d = PyDict::new(py);
+    d.set_item("task", s.task.name())?;
+    d.set_item(
+        "algorithms",
+        s.algorithms.iter().map(|a| a.name()).collect::<Vec<_>>(),
+    )?;
+    d.set_item("runs", s.runs)?;
+    d.set_item("seed", s.seed)?;
+    d.set_item("precision", s.precision.name())?;
+    match s.length {
+        Length::Steps(n) => d.set_item("steps", n)?,
+        Length::Episodes(n) => d.set_item("episodes", n)?,
+    }
+    d.set_item("bin_steps", s.bin_steps)?;
+    d.set_item("configs", n_configs)?;
+    d.set_item("instances", n_configs as u64 * u64::from(s.runs))?;
+    Ok(d)
+}
+
+/// `acrl run`'s flags, parsed by the command's own parser.
+#[derive(Parser)]
+#[command(name = "acrl run")]
+struct RunCli {
+    #[command(flatten)]
+    args: RunArgs,
+}
+
+/// One learning run as `acrl run` makes it (the same flags, given as
+/// keywords: `alpha_v=0.1` is `--alpha-v 0.1`, step sizes as factors; a
+/// `True` flag such as `rlpark=True` is given, `False` or `None` omitted),
+/// without writing files. Returns the run's result: `steps`, `episodes`
+/// (each `steps`, `total_reward`, `reached_terminal`), `reward_bins`,
+/// `diverged` (`None` or `{step, cause}`), `fingerprint` and the final
+/// weight sums, with the configuration as applied. Bad flags raise
+/// `SpecError` with the command's message (`--alpha-v: …`).
+#[pyfunction]
+#[pyo3(signature = (**flags))]
+pub fn run<'py>(
+    py: Python<'py>,
+    flags: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut argv = vec!["acrl run".to_owned()];
+    if let Some(flags) = flags {
+        for (k, v) in flags.iter() {
+            let k: String = k.extract()?;
+            if k == "out" || k == "no_progress" {
+                return Err(value_err(format!(
+                    "{k}: acrl.run writes no files and shows no progress bar"
+                )));
+            }
+            let flag = format!("--{}", k.replace('_', "-"));
+            if v.is_none() {
+                continue;
+            }
+            if v.is_instance_of::<PyBool>() {
+                if v.extract::<bool>()? {
+                    argv.push(flag);
+                }
+                continue;
+            }
+            let text = if v.is_instance_of::<pyo3::types::PyString>() {
+                v.extract::<String>()?
+            } else if v.is_instance_of::<pyo3::types::PyInt>()
+                || v.is_instance_of::<pyo3::types::PyFloat>()
+            {
+                v.repr()?.to_string()
+            } else {
+                return Err(value_err(format!(
+                    "{k}: expected a number, string or bool, got {}",
+                    describe(&v)
+                )));
+            };
+            argv.push(flag);
+            argv.push(text);
+        }
+    }
+    argv.push("--no-progress".into());
+    let cli = RunCli::try_parse_from(&argv).map_err(|e| {
+        let text = e.to_string();
+        let first = text
+            .lines()
+            .next()
+            .unwrap_or("")
+            .trim_start_matches("error: ");
+        SpecError::new_err(first.to_owned())
+    })?;
+    let plan = cli.args.plan().map_err(cli_err)?;
+    let d = PyDict::new(py);
+    match plan.precision {
+        Precision::F32 => execute::<f32>(py, &plan, &d)?,
+        Precision::F64 => execute::<f64>(py, &plan, &d)?,
+    }
+    Ok(d)
+}
+
+fn execute<'py, R: Real>(
+    py: Python<'py>,
+    plan: &acrl_gpu_sweep::run_args::RunPlan,
+    d: &Bound<'py, PyDict>,
+) -> PyResult<()> {
+    let agent = plan.agent_config::<R>().map_err(cli_err)?;
+    let spec = experiment::RunSpec {
+        task: plan.task,
+        agent,
+        seed: plan.seed,
+        run: plan.run,
+        length: plan.length,
+        recording: plan.recording(),
+    };
+    let options = plan.options();
+    let implementation = plan.implementation.into();
+    let result = py
+        .detach(|| {
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                experiment::run_with_options(&spec, implementation, &options, &mut |_| {})
+            }))
+        })
+        .map_err(|_| {
+            pyo3::exceptions::PyRuntimeError::new_err(
+                "internal error in acrl's run (please report it)",
+            )
+        })?
+        .map_err(|e| SpecError::new_err(e.to_string()))?;
+    d.set_item("task", plan.task.name())?;
+    d.set_item("algorithm", plan.algorithm.name())?;
+    d.set_item("precision", plan.precision.name())?;
+    d.set_item("seed", plan.seed)?;
+    d.set_item("run", plan.run)?;
+    d.set_item("episode_steps", plan.episode_steps)?;
+    let applied = PyDict::new(py);
+    applied.set_item("alpha_v", agent.alpha_v.to_f64())?;
+    applied.set_item("alpha_u", agent.alpha_u.to_f64())?;
+    applied.set_item("alpha_r", agent.alpha_r.to_f64())?;
+    applied.set_item("alpha_w", agent.alpha_w.to_f64())?;
+    applied.set_item("lambda", agent.lambda.to_f64())?;
+    applied.set_item("gamma", agent.gamma.to_f64())?;
+    applied.set_item("sigma_scaling", agent.sigma_scaling.name())?;
+    applied.set_item("setting", agent.setting.name())?;
+    d.set_item("applied", applied)?;
+    d.set_item("steps", result.steps)?;
+    let episodes = PyList::empty(py);
+    for e in &result.episodes {
+        let ed = PyDict::new(py);
+        ed.set_item("steps", e.steps)?;
+        ed.set_item("total_reward", e.total_reward)?;
+        ed.set_item("reached_terminal", e.reached_terminal)?;
+        episodes.append(ed)?;
+    }
+    d.set_item("episodes", episodes)?;
+    d.set_item("reward_bins", result.reward_bins.clone())?;
+    match result.diverged {
+        None => d.set_item("diverged", py.None())?,
+        Some(dv) => {
+            let x = PyDict::new(py);
+            x.set_item("step", dv.step)?;
+            x.set_item("cause", dv.cause.name())?;
+            d.set_item("diverged", x)?;
+        }
+    }
+    d.set_item("fingerprint", format!("{:016x}", result.fingerprint))?;
+    let s = result.weight_sums;
+    let sums = PyDict::new(py);
+    for (k, name) in ["v", "u_mu", "u_sigma", "w_mu", "w_sigma", "r_bar"]
+        .iter()
+        .enumerate()
+    {
+        sums.set_item(*name, s[k])?;
+    }
+    d.set_item("weight_sums", sums)?;
+    Ok(())
+}
