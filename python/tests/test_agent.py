@@ -1,0 +1,177 @@
+"""acrl.Agent against `acrl run`: the same bits (fingerprint and weight sums)
+from a Python loop over acrl's environments; copies, reports, bad input."""
+
+import json
+import struct
+
+import numpy as np
+import pytest
+
+import acrl
+from conftest import cli_error
+
+
+def bits(x: float) -> int:
+    return struct.unpack("<q", struct.pack("<d", x))[0]
+
+
+def python_run(task, algorithm, applied, lam, precision, steps=None, episodes=None,
+               seed=1, run=0, episode_steps=None, starting_state=False):
+    """The learning loop of gpu-sweep/src/experiment.rs, driven from Python."""
+    env = acrl.Env(task, precision, episode_steps=episode_steps)
+    env.set_key(seed, run, 0)
+    agent = acrl.Agent(algorithm, precision=precision, lambda_=lam, n_features=env.n_features,
+                       setting="starting-state" if starting_state else "average-reward",
+                       **applied)
+    env.reset()
+    agent.begin_episode()
+    x = env.features()
+    t, done_episodes = 0, 0
+    while (steps is None or t < steps) and (episodes is None or done_episodes < episodes):
+        a = agent.sample(x, seed=seed, run=run, t=t)
+        _, r, terminal, truncated = env.step(a)
+        x_next = None if terminal else env.features()
+        report = agent.update(acrl.Transition(x, a, r, x_next))
+        assert report["diverged"] is None, t
+        t += 1
+        if terminal or truncated:
+            done_episodes += 1
+            env.reset()
+            if starting_state or episode_steps is not None:
+                agent.begin_episode()
+            x = env.features()
+        else:
+            x = x_next
+    return agent, t
+
+
+def applied_of(record):
+    s = record["config"]["step_sizes"]
+    applied = {k: s[k]["applied"] for k in ["alpha_u", "alpha_v", "alpha_r"]}
+    return applied
+
+
+def assert_same_bits(agent, summary):
+    assert agent.fingerprint() == summary["fingerprint"]
+    got = agent.sums()
+    want = summary["weight_sums"]
+    for k, name in enumerate(["v", "u_mu", "u_sigma", "w_mu", "w_sigma", "r_bar"]):
+        assert bits(got[k]) == bits(want[name]), (name, got[k], want[name])
+
+
+@pytest.mark.parametrize("precision", ["f32", "f64"])
+def test_a_python_loop_gives_acrl_runs_bits_on_the_pendulum(cli, tmp_path, precision):
+    out = tmp_path / "run"
+    cli("run", "--steps", 20000, "--seed", 3, "--run", 1, "--precision", precision,
+        "--no-progress", "--out", out, check=True)
+    record = json.loads((out / "run.json").read_text())
+    agent, _ = python_run("pendulum", "AC-S", applied_of(record), record["config"]["lambda"],
+                          precision, steps=20000, seed=3, run=1)
+    assert_same_bits(agent, record["summary"])
+
+
+def test_a_python_loop_gives_acrl_runs_bits_on_mountain_car(cli, tmp_path):
+    out = tmp_path / "run"
+    cli("run", "--task", "mountain-car", "--algorithm", "AC", "--episodes", 3, "--precision", "f64",
+        "--no-progress", "--out", out, check=True)
+    record = json.loads((out / "run.json").read_text())
+    applied = applied_of(record)
+    agent, steps = python_run("mountain-car", "AC", applied, record["config"]["lambda"], "f64",
+                              episodes=3, starting_state=True)
+    assert steps == record["summary"]["steps"]
+    assert_same_bits(agent, record["summary"])
+
+
+def test_episodic_pendulum_runs_agree_between_the_cli_python_and_acrl_run(cli, tmp_path):
+    out = tmp_path / "run"
+    cli("run", "--steps", 12000, "--episode-steps", 5000, "--bin", 1000, "--no-progress",
+        "--out", out, check=True)
+    record = json.loads((out / "run.json").read_text())
+    assert record["summary"]["episodes"] == 2 and record["config"]["episode_steps"] == 5000
+    agent, _ = python_run("pendulum", "AC-S", applied_of(record), record["config"]["lambda"], "f32",
+                          steps=12000, episode_steps=5000)
+    assert_same_bits(agent, record["summary"])
+    r = acrl.run(steps=12000, episode_steps=5000, bin=1000)
+    assert r["fingerprint"] == record["summary"]["fingerprint"]
+    assert [e["steps"] for e in r["episodes"]] == [5000, 5000]
+    # Without the option: the paper's continuing pendulum, other bits.
+    assert acrl.run(steps=12000, bin=1000)["fingerprint"] != r["fingerprint"]
+
+
+def test_reports_weights_and_traces():
+    agent = acrl.Agent("AC", alpha_v=0.1, alpha_u=0.01, alpha_r=0.01, n_features=5, tau=4)
+    assert agent.config["lambda"] == 0.75 and agent.config["sigma_scaling"] == "none"
+    x = [0, 3]
+    mu, sigma = agent.policy(x)
+    assert (mu, sigma) == (0.0, 1.0)
+    rep = agent.update({"x": x, "a": 0.5, "r": 1.0, "x_next": [1, 4]})
+    # δ = r − r̄ + v(s′) − v(s) = 1 with zero weights; the critic moves by α_v·δ·e.
+    assert rep["delta"] == 1.0 and rep["v"] == 0.0 and rep["diverged"] is None
+    assert rep["r_bar"] == 0.01
+    w = agent.weights
+    assert w["v"].tolist() == [0.1, 0.0, 0.0, 0.1, 0.0]
+    assert agent.traces["e_v"].tolist() == [1.0, 0.0, 0.0, 1.0, 0.0]
+    # Copies: changing them changes nothing.
+    w["v"][:] = 7.0
+    assert agent.weights["v"].tolist() == [0.1, 0.0, 0.0, 0.1, 0.0]
+    agent.begin_episode()
+    assert not agent.traces["e_v"].any()
+    assert agent.weights["v"][0] == 0.1
+    # A terminal s′ has no features.
+    rep = agent.update(acrl.Transition([1], 0.0, -1.0, None))
+    assert rep["v_next"] == 0.0
+    f32 = acrl.Agent("AC-S", alpha_u=0.01, precision="f32", n_features=3)
+    assert f32.weights["v"].dtype == np.float32 and f32.config["sigma_scaling"] == "both"
+    # The draw acrl run uses: a = z·σ + μ.
+    assert f32.sample([0], seed=1, run=0, t=5) == acrl.action_noise(1, 0, 5, "f32")
+
+
+def test_bad_input_raises_value_errors_naming_what_is_wrong_and_never_panics():
+    agent = acrl.Agent("AC", alpha_v=0.1, alpha_u=0.01, n_features=5)
+    cases = [
+        (lambda: acrl.Agent("ACS", alpha_u=0.1), 'algorithm: expected one of "A", "AC", "AC-S", "INAC", "INAC-S", got "ACS"'),
+        (lambda: acrl.Agent("AC", alpha_u=0.1, alpha_v=-1.0), "agent `alpha_v`: must be finite and ≥ 0, got -1"),
+        (lambda: acrl.Agent("AC", alpha_u=0.1, lambda_=1.5), "agent `lambda`: must be in [0, 1], got 1.5"),
+        (lambda: acrl.Agent("AC", alpha_u=0.1, tau=0.5), "tau: must be finite and ≥ 1, got 0.5"),
+        (lambda: acrl.Agent("AC", alpha_u=0.1, lambda_=0.5, tau=2.0), "tau: cannot be given with lambda_"),
+        (lambda: acrl.Agent("AC", alpha_u=0.1, n_features=0), "n_features: must be in 1..=1048576, got 0"),
+        (lambda: acrl.Agent("AC", alpha_u=0.1, setting="episodic"), "setting: expected"),
+        (lambda: acrl.Agent("AC", alpha_u=0.1, sigma_scaling="all"), "sigma_scaling: expected"),
+        (lambda: acrl.Agent("AC", alpha_u=0.1, precision="f16"), "precision: expected"),
+        (lambda: acrl.Agent("AC", alpha_u=1e39, precision="f32"), "agent `alpha_u`: must be finite and ≥ 0, got inf (in f32 arithmetic)"),
+        (lambda: agent.policy([0, 5]), "x[1]: feature index 5 is outside 0..5 (the agent has 5 features)"),
+        (lambda: agent.policy([-1]), "x[0]: feature index -1 is outside 0..5"),
+        (lambda: agent.policy([0.5]), "x[0]: expected an integer feature index, got 0.5 (float)"),
+        (lambda: agent.policy(3), "x: expected a sequence of feature indices, got int"),
+        (lambda: agent.update(([0], 0.1, float("nan"), [1])), "r: must be finite, got NaN"),
+        (lambda: agent.update(([0], 0.1, 1.0, [9])), "x_next[0]: feature index 9 is outside 0..5"),
+        (lambda: agent.update(([0], 0.1, 1.0)), "transition: expected (x, a, r, x_next), got a tuple of 3 entries"),
+        (lambda: agent.update({"x": [0], "a": 0.1, "r": 1.0}), "transition: missing `x_next`"),
+        (lambda: agent.update(42), "transition: 42 (int) has no attribute `x`"),
+        (lambda: acrl.action_noise(1, 0, 0, "f16"), "precision: expected"),
+    ]
+    for call, message in cases:
+        with pytest.raises(ValueError) as e:
+            call()
+        assert message in str(e.value), (message, str(e.value))
+    # NumPy inputs are accepted.
+    agent.update((np.array([0, 1]), np.float32(0.25), np.float64(1.0), np.array([2])))
+
+
+def test_acrl_run_takes_acrl_runs_flags_with_its_messages(cli, tmp_path):
+    for kwargs, args in [
+        (dict(alpha_v=-1), ["--alpha-v", "-1"]),
+        (dict(task="mountain-car", episode_steps=10), ["--task", "mountain-car", "--episode-steps", "10"]),
+        (dict(algorithm="A", alpha_v=0.1), ["--algorithm", "A", "--alpha-v", "0.1"]),
+        (dict(steps=1000, bin=300), ["--steps", "1000", "--bin", "300"]),
+    ]:
+        with pytest.raises(acrl.SpecError) as e:
+            acrl.run(**kwargs)
+        p = cli("run", *args, "--out", tmp_path / "never")
+        assert p.returncode == 2
+        assert str(e.value) == cli_error(p)
+    assert not (tmp_path / "never").exists()
+    with pytest.raises(acrl.SpecError, match="unexpected argument '--colour'"):
+        acrl.run(colour="red")
+    with pytest.raises(ValueError, match="writes no files"):
+        acrl.run(out="x")
