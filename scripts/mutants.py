@@ -9,8 +9,8 @@ builds the release test binaries of acrl-reference and acrl-proofs-tests once
 without it), runs every test binary unmutated (all must pass), then runs each
 mutant against the binaries that reach its code (recorded by the unmutated
 run), fastest first, stopping at the first failure:
-caught (a test failed), timeout (a binary ran 4x its unmutated time: counted
-as caught, as cargo-mutants does), or missed (every test passed, or no test
+caught (a test failed), timeout (a test ran 4x the time it takes with the same
+switched code and no mutant on: counted as caught, as cargo-mutants does), or missed (every test passed, or no test
 reaches the code).
 
 Prints caught / missed / unviable with the list of survivors and writes
@@ -25,6 +25,7 @@ import re
 import shutil
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -59,11 +60,11 @@ def write_schemata(tool, tree, pristine, skip):
     out = subprocess.run(cmd + FILES, check=True, capture_output=True, text=True).stdout
     mutants = []
     for line in out.splitlines():
-        mid, where, function, what, start, end, site_start, site_end = line.split("\t")
+        mid, where, function, what, start, end, site_start, site_end, probe = line.split("\t")
         mutants.append(
             dict(id=int(mid), where=where, function=function, what=what,
                  file=where.rsplit(":", 1)[0], code=(int(start), int(end)),
-                 site=(int(site_start), int(site_end)))
+                 site=(int(site_start), int(site_end)), probe=int(probe))
         )
     return mutants
 
@@ -113,18 +114,39 @@ def blame(mutants, errors):
     return guilty
 
 
-def run_binary(binary, mutant, timeout, tree, coverage=None):
-    env = dict(os.environ, ACRL_MUTANT=str(mutant), RUST_TEST_THREADS="1", RUST_BACKTRACE="0")
+def list_tests(binary, tree):
+    """The tests a binary runs by default (not the #[ignore]d ones)."""
+    def names(*flags):
+        out = subprocess.run([binary, "--list", "--format", "terse", *flags], cwd=tree,
+                             check=True, capture_output=True, text=True).stdout
+        return [l[: -len(": test")] for l in out.splitlines() if l.endswith(": test")]
+    ignored = set(names("--ignored"))
+    return [(binary, t) for t in names() if t not in ignored]
+
+
+def run_test(test, mutant, timeout, tree, coverage=None):
+    """Runs one test (binary, name) with ACRL_MUTANT=mutant: passed, failed
+    or timeout, and the seconds it took. Proptest neither shrinks a failure
+    (the first one decides) nor saves it in the copy."""
+    binary, name = test
+    env = dict(os.environ, ACRL_MUTANT=str(mutant), RUST_BACKTRACE="0",
+               PROPTEST_MAX_SHRINK_ITERS="0", PROPTEST_DISABLE_FAILURE_PERSISTENCE="1")
     if coverage is not None:
         env["ACRL_MUTANT_COVERAGE"] = str(coverage)
     start = time.monotonic()
     try:
         proc = subprocess.run(
-            [binary, "-q"], cwd=tree, env=env, capture_output=True, timeout=timeout
+            [binary, "--exact", name, "--test-threads", "1", "-q"],
+            cwd=tree, env=env, capture_output=True, timeout=timeout,
         )
         return ("passed" if proc.returncode == 0 else "failed"), time.monotonic() - start
     except subprocess.TimeoutExpired:
         return "timeout", time.monotonic() - start
+
+
+def test_label(test):
+    binary, name = test
+    return f"{Path(binary).name.rsplit('-', 1)[0]}::{name}"
 
 
 def main():
@@ -165,39 +187,70 @@ def main():
         sys.exit("scripts/mutants.py: still not compiling after 8 builds")
     build_s = time.monotonic() - started
 
-    # Unmutated, recording which sites each binary reaches: every binary
-    # passes; its time sets its timeout, its sites which mutants it runs for.
+    # Unmutated, one test at a time, recording which functions each test
+    # reaches: every test passes; its time sets its timeout, its reach which
+    # mutants it runs for.
+    tests = [t for b in sorted(set(binaries)) for t in list_tests(b, tree)]
     baseline, reaches = {}, {}
     cov_dir = work / "coverage"
     shutil.rmtree(cov_dir, ignore_errors=True)
     cov_dir.mkdir(parents=True)
-    def unmutated(b):
-        cov = cov_dir / (Path(b).name + ".txt")
-        return b, cov, run_binary(b, "coverage", 7200, tree, coverage=cov)
+
+    def unmutated(k_test):
+        k, test = k_test
+        cov = cov_dir / f"{k}.txt"
+        return test, cov, run_test(test, "coverage", 3600, tree, coverage=cov)
 
     with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
-        for b, cov, (outcome, secs) in pool.map(unmutated, sorted(set(binaries))):
+        for test, cov, (outcome, secs) in pool.map(unmutated, enumerate(tests)):
             if outcome != "passed":
-                sys.exit(f"scripts/mutants.py: {b} fails unmutated")
-            baseline[b] = secs
-            reaches[b] = {int(x) for x in cov.read_text().split()} if cov.exists() else set()
-            log(f"  {Path(b).name}: {secs:.1f} s, reaches {len(reaches[b])} mutants")
+                sys.exit(f"scripts/mutants.py: {test_label(test)} fails unmutated")
+            baseline[test] = secs
+            reaches[test] = {int(x) for x in cov.read_text().split()} if cov.exists() else set()
     order = sorted(baseline, key=baseline.get)
-    log(f"unmutated: {len(order)} test binaries pass in {sum(baseline.values()):.0f} s")
+    with open(work / "baseline.tsv", "w") as f:
+        f.write("test\tseconds\tfunctions_reached\n")
+        for t in order:
+            f.write(f"{test_label(t)}\t{baseline[t]:.2f}\t{len(reaches[t])}\n")
+    log(f"unmutated: {len(order)} tests in {len(set(binaries))} binaries pass in "
+        f"{sum(baseline.values()):.0f} s")
 
     todo = mutants
     if args.only:
         wanted = {int(i) for i in args.only.split(",")}
         todo = [m for m in mutants if m["id"] in wanted]
 
+    # A mutant runs its function's switched copy, slower than the original;
+    # a timeout counts as caught only against that copy's own time (its
+    # probe's), never against the optimised original's.
+    probe_secs = {}
+    probe_lock = threading.Lock()
+
+    def probe_time(test, probe):
+        with probe_lock:
+            if (test, probe) in probe_secs:
+                return probe_secs[(test, probe)]
+        outcome, secs = run_test(test, probe, 1800, tree)
+        if outcome != "passed":
+            sys.exit(f"scripts/mutants.py: {test_label(test)} {outcome} with probe {probe} "
+                     "(the switched copy, no mutant on): the rewriter changed the code")
+        with probe_lock:
+            probe_secs[(test, probe)] = secs
+        return secs
+
     def judge(m):
-        runs = [b for b in order if m["id"] in reaches[b]]
+        runs = [t for t in order if m["id"] in reaches[t]]
         if not runs:
             return m, "missed", "(no test reaches it)"
-        for b in runs:
-            outcome, _ = run_binary(b, m["id"], max(10.0, 4 * baseline[b]), tree)
+        for t in runs:
+            limit = max(10.0, 5 * baseline[t])
+            outcome, _ = run_test(t, m["id"], limit, tree)
+            if outcome == "timeout":
+                fair = max(10.0, 4 * probe_time(t, m["probe"]))
+                if fair > limit:
+                    outcome, _ = run_test(t, m["id"], fair, tree)
             if outcome != "passed":
-                return m, outcome, Path(b).name.rsplit("-", 1)[0]
+                return m, outcome, test_label(t)
         return m, "missed", ""
 
     results = []

@@ -194,8 +194,9 @@ impl<R: Real> AgentConfig<R> {
         }
     }
 
-    /// Checks every field: γ, λ ∈ [0, 1]; step sizes, σ0, ε, σ_min and the
-    /// threshold finite and ≥ 0 (σ0 > 0); at least one feature.
+    /// Checks every field: γ, λ ∈ [0, 1]; step sizes, ε, σ_min and the
+    /// threshold finite and ≥ 0; σ0 finite and > 0; μ's offset and r̄0
+    /// finite; the divergence bound > 0; at least one feature.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let unit = |field, x: R| {
             if x.is_finite() && x >= R::ZERO && x <= R::ONE {
@@ -232,9 +233,15 @@ impl<R: Real> AgentConfig<R> {
                 reason: format!("must be finite and > 0, got {}", self.policy.sigma_scale),
             });
         }
-        if !self.policy.mean_offset.is_finite() || !self.r_bar0.is_finite() {
+        if !self.policy.mean_offset.is_finite() {
             return Err(ConfigError {
                 field: "mean_offset",
+                reason: "must be finite".into(),
+            });
+        }
+        if !self.r_bar0.is_finite() {
+            return Err(ConfigError {
+                field: "r_bar0",
                 reason: "must be finite".into(),
             });
         }

@@ -127,6 +127,7 @@ impl AgentHeader {
                 "sigma_scale" | "sigma_epsilon" | "sigma_min" | "mean_offset" => {
                     format!("policy.{}", e.field)
                 }
+                "r_bar0" => "initial.r_bar".to_owned(),
                 other => other.to_owned(),
             };
             format!("field `{field}`: {}", e.reason)

@@ -137,6 +137,8 @@ fn is_test(attrs: &[syn::Attribute]) -> bool {
 struct Collector {
     sites: Vec<Site>,
     function: Option<String>,
+    /// The bodies (blocks) of the outermost functions, where sites can be.
+    bodies: Vec<Range<usize>>,
 }
 
 impl Collector {
@@ -160,6 +162,9 @@ impl Collector {
     ) {
         if is_test(attrs) || sig.constness.is_some() {
             return;
+        }
+        if self.function.is_none() {
+            self.bodies.push(range(block.brace_token.span.join()));
         }
         let outer = self.function.replace(name);
         let values = body_values(&sig.output);
@@ -261,6 +266,9 @@ struct Mutant {
     id: u32,
     what: String,
     code: Range<usize>,
+    /// The id of its function's probe: no mutant, but the function's
+    /// switched copy runs (its cost, for fair timeouts).
+    probe: u32,
 }
 
 /// Renders `src[range]` with every site inside it mutated.
@@ -272,9 +280,43 @@ struct Renderer<'a> {
     mutants: Vec<(usize, Mutant)>,
     /// Each rendered site's whole text, for errors outside its alternatives.
     wrappers: Vec<(usize, Range<usize>)>,
+    /// The probe id of the function being rendered.
+    probe: u32,
 }
 
 impl Renderer<'_> {
+    /// The whole file: each function body that holds sites becomes
+    /// `{ if within(PROBE, LAST) { return cold(move || SWITCHED); } ORIGINAL }`,
+    /// so that the original code, its size and so its inlining unchanged,
+    /// runs unless the active mutant is this function's; the switched copy
+    /// runs in a closure that is never inlined. The coverage run records the
+    /// function reached. `PROBE` is an id of its own with no mutant.
+    fn file(&mut self, bodies: &[Range<usize>], out: &mut String) {
+        let mut bodies = bodies.to_vec();
+        bodies.sort_by_key(|b| b.start);
+        let mut at = 0;
+        for body in bodies {
+            out.push_str(&self.src[at..body.start]);
+            at = body.end;
+            let original = &self.src[body.clone()];
+            let probe = self.take_id();
+            self.probe = probe;
+            let switched = self.operand(body);
+            let last = self.next_id;
+            if last == probe {
+                out.push_str(original);
+                continue;
+            }
+            let _ = write!(
+                out,
+                "{{ if crate::mutant::within({probe}, {last}) {{ return crate::mutant::cold(move || "
+            );
+            self.place(&switched, out);
+            let _ = write!(out, "); }} {original} }}");
+        }
+        out.push_str(&self.src[at..]);
+    }
+
     /// The outermost sites within `r` (`exclude`: the site whose own range
     /// `r` is, when rendering that site's inside).
     fn children(&self, r: &Range<usize>, exclude: Option<usize>) -> Vec<usize> {
@@ -472,54 +514,100 @@ impl Renderer<'_> {
     }
 
     fn record(&mut self, site: usize, id: u32, what: String, code: Range<usize>) {
-        self.mutants.push((site, Mutant { id, what, code }));
+        let probe = self.probe;
+        self.mutants.push((
+            site,
+            Mutant {
+                id,
+                what,
+                code,
+                probe,
+            },
+        ));
     }
 }
 
 const SWITCH: &str = r#"//! The mutation switch of `scripts/mutants.sh` (generated; never committed).
 //!
-//! `ACRL_MUTANT=ID` turns mutant ID on (0 or unset: none);
-//! `ACRL_MUTANT=coverage` turns none on but appends each site's ids to the
-//! file `ACRL_MUTANT_COVERAGE` names the first time the code reaches them.
+//! `ACRL_MUTANT=ID` turns mutant ID on (0 or unset: none); a function's
+//! probe id runs its switched copy with no mutant on.
+//! `ACRL_MUTANT=coverage` turns none on but appends the ids of each function
+//! to the file `ACRL_MUTANT_COVERAGE` names, the first time it is called.
 
 use std::io::Write;
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Mutex, OnceLock};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 
-const COVERAGE: u32 = u32::MAX;
-static ACTIVE: OnceLock<u32> = OnceLock::new();
+const UNSET: u32 = u32::MAX;
+const COVERAGE: u32 = u32::MAX - 1;
+static ACTIVE: AtomicU32 = AtomicU32::new(UNSET);
 static SEEN: [AtomicU64; 1024] = [const { AtomicU64::new(0) }; 1024];
 static LOG: Mutex<()> = Mutex::new(());
 
-/// Whether mutant `id` is the one `ACRL_MUTANT` names.
-#[inline]
-pub fn on(id: u32) -> bool {
-    let active = *ACTIVE.get_or_init(|| match std::env::var("ACRL_MUTANT").as_deref() {
+#[cold]
+#[inline(never)]
+fn init() -> u32 {
+    let active = match std::env::var("ACRL_MUTANT").as_deref() {
         Ok("coverage") => COVERAGE,
         Ok(v) => v.parse().unwrap_or(0),
         Err(_) => 0,
-    });
-    if active == COVERAGE {
-        reached(id);
+    };
+    ACTIVE.store(active, Ordering::Relaxed);
+    active
+}
+
+#[inline(always)]
+fn active() -> u32 {
+    match ACTIVE.load(Ordering::Relaxed) {
+        UNSET => init(),
+        a => a,
+    }
+}
+
+/// Whether mutant `id` is the one `ACRL_MUTANT` names.
+#[inline(always)]
+pub fn on(id: u32) -> bool {
+    active() == id
+}
+
+/// Whether the active mutant is one of `probe..=last` (one function's);
+/// in the coverage run, records the function reached and answers no.
+#[inline(always)]
+pub fn within(probe: u32, last: u32) -> bool {
+    let a = active();
+    if a == COVERAGE {
+        let (word, bit) = ((probe / 64) as usize % SEEN.len(), 1u64 << (probe % 64));
+        if SEEN[word].load(Ordering::Relaxed) & bit == 0 {
+            reached(probe, last);
+        }
         return false;
     }
-    active == id
+    a.wrapping_sub(probe) <= last - probe
+}
+
+/// Runs a function's switched copy, out of line: inlined, it would double
+/// the size of the function it guards and so change what LLVM inlines and
+/// vectorises in every run.
+#[cold]
+#[inline(never)]
+pub fn cold<T>(f: impl FnOnce() -> T) -> T {
+    f()
 }
 
 #[cold]
-fn log(id: u32) {
+#[inline(never)]
+fn reached(probe: u32, last: u32) {
+    let (word, bit) = ((probe / 64) as usize % SEEN.len(), 1u64 << (probe % 64));
+    if SEEN[word].load(Ordering::Relaxed) & bit != 0 || SEEN[word].fetch_or(bit, Ordering::Relaxed) & bit != 0 {
+        return;
+    }
     let _guard = LOG.lock().unwrap_or_else(|e| e.into_inner());
     if let Ok(path) = std::env::var("ACRL_MUTANT_COVERAGE")
         && let Ok(mut f) = std::fs::OpenOptions::new().create(true).append(true).open(path)
     {
-        let _ = writeln!(f, "{id}");
-    }
-}
-
-fn reached(id: u32) {
-    let (word, bit) = ((id / 64) as usize % SEEN.len(), 1u64 << (id % 64));
-    if SEEN[word].load(Ordering::Relaxed) & bit == 0 && SEEN[word].fetch_or(bit, Ordering::Relaxed) & bit == 0 {
-        log(id);
+        for id in probe..=last {
+            let _ = writeln!(f, "{id}");
+        }
     }
 }
 "#;
@@ -554,6 +642,7 @@ fn main() {
         let mut c = Collector {
             sites: Vec::new(),
             function: None,
+            bodies: Vec::new(),
         };
         c.visit_file(&ast);
         // Outer sites first, so ids follow the source order.
@@ -566,9 +655,10 @@ fn main() {
             skip: &skip,
             mutants: Vec::new(),
             wrappers: Vec::new(),
+            probe: 0,
         };
         let mut out = String::new();
-        r.plain(0..src.len(), None, &mut out);
+        r.file(&c.bodies, &mut out);
         next_id = r.next_id;
         let wrappers = r.wrappers;
         let mut mutants = r.mutants;
@@ -584,7 +674,7 @@ fn main() {
             let s = &c.sites[site];
             let _ = writeln!(
                 table,
-                "{}\t{file}:{}\t{}\t{}\t{}\t{}\t{}\t{}",
+                "{}\t{file}:{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
                 m.id,
                 s.line,
                 s.function,
@@ -592,7 +682,8 @@ fn main() {
                 m.code.start,
                 m.code.end,
                 site_of(site).start,
-                site_of(site).end
+                site_of(site).end,
+                m.probe
             );
         }
         std::fs::write(&path, out).unwrap();
