@@ -9,8 +9,14 @@
 #   NumPy implementation (examples/numpy_ac.py, gpu-sweep/tests/
 #   crosscheck_numpy.rs) needs, unless a python3 on PATH (or $ACRL_PYTHON)
 #   already has it.
+# - python3-venv where the interpreter cannot make a virtual environment.
 # Then `cargo test --workspace --release --no-fail-fast` (every test binary
-# runs even when one fails). Extra arguments go to `cargo test`.
+# runs even when one fails; extra arguments go to `cargo test`), and then the
+# Python package's suite: a virtual environment in target/pyenv (never the
+# system Python) gets maturin, gymnasium, pandas and pytest from PyPI, the
+# wheel of python/ is built with maturin and installed into it, and pytest
+# runs python/tests against the `acrl` binary the cargo tests built. Both
+# parts always run; the script fails if either does.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -31,9 +37,17 @@ numpy_python() {
   return 1
 }
 
+# Whether `$1` can create a virtual environment with pip (Debian's python3
+# needs python3-venv for ensurepip).
+can_venv() {
+  "$1" -c "import ensurepip, venv" 2>/dev/null
+}
+
 packages=()
 have_lavapipe || packages+=(mesa-vulkan-drivers libvulkan1)
 numpy_python >/dev/null || packages+=(python3 python3-numpy)
+venv_python="$(numpy_python || command -v python3 || echo /usr/bin/python3)"
+can_venv "$venv_python" || packages+=(python3-venv)
 if [ ${#packages[@]} -gt 0 ]; then
   echo "scripts/test.sh: installing ${packages[*]}" >&2
   SUDO=""
@@ -57,4 +71,46 @@ if [ -z "${XDG_RUNTIME_DIR:-}" ]; then
 fi
 
 # Release: the statistical and long bit-exact tests run 10^6-step loops.
-exec cargo test --workspace --release --no-fail-fast "$@"
+cargo_status=0
+started=$SECONDS
+cargo test --workspace --release --no-fail-fast "$@" || cargo_status=$?
+cargo_seconds=$((SECONDS - started))
+
+# The Python package (python/): wheel, install, pytest. Every step's failure
+# is reported and fails the script; pytest's own exit codes are named.
+python_suite() {
+  local venv=target/pyenv
+  venv_python="$(numpy_python || command -v python3)"
+  if [ ! -x "$venv/bin/python" ]; then
+    echo "scripts/test.sh: creating $venv from $venv_python" >&2
+    "$venv_python" -m venv "$venv" || return 1
+  fi
+  "$venv/bin/python" -m pip install -q --disable-pip-version-check \
+    "maturin>=1.9,<2" "gymnasium>=1.0" "pandas>=1.5" "pytest>=7" || return 1
+  rm -rf target/wheels
+  "$venv/bin/maturin" build --release --quiet --manifest-path python/Cargo.toml \
+    --out target/wheels --interpreter "$venv/bin/python" || return 1
+  "$venv/bin/python" -m pip install -q --disable-pip-version-check --no-deps \
+    --force-reinstall target/wheels/acrl-*.whl || return 1
+  if [ ! -x target/release/acrl ]; then
+    cargo build --release -p acrl-gpu-sweep --bin acrl || return 1
+  fi
+  local status=0
+  ACRL_BIN="$PWD/target/release/acrl" "$venv/bin/python" -m pytest -q python/tests || status=$?
+  case $status in
+    0) ;;
+    1) echo "scripts/test.sh: pytest: some Python tests failed" >&2 ;;
+    5) echo "scripts/test.sh: pytest collected no tests (python/tests missing?)" >&2 ;;
+    *) echo "scripts/test.sh: pytest stopped with exit status $status (2: interrupted, 3: internal error, 4: usage error)" >&2 ;;
+  esac
+  return $status
+}
+python_status=0
+started=$SECONDS
+python_suite || python_status=$?
+echo "scripts/test.sh: cargo test took ${cargo_seconds} s, the Python package's wheel and suite $((SECONDS - started)) s" >&2
+
+if [ "$cargo_status" -ne 0 ] || [ "$python_status" -ne 0 ]; then
+  echo "scripts/test.sh: FAILED (cargo test exit status $cargo_status, Python suite $python_status)" >&2
+  exit 1
+fi

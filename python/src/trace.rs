@@ -23,7 +23,7 @@ fn trace_err(e: TraceError) -> PyErr {
 
 /// Writes an acrl-trace (`shared/trace-format.md`) from your own loop: the
 /// header from the keyword arguments, then one line per call of
-/// [`TraceWriter::step`]. Every line is checked by the same reader `acrl
+/// `step`. Every line is checked by the same reader `acrl
 /// crosscheck` uses before it is written, so a mistake raises
 /// `TraceFormatError` at the step that makes it (`FILE:LINE: field `x`:
 /// …`), and a file it writes is never malformed.

@@ -175,3 +175,13 @@ def test_acrl_run_takes_acrl_runs_flags_with_its_messages(cli, tmp_path):
         acrl.run(colour="red")
     with pytest.raises(ValueError, match="writes no files"):
         acrl.run(out="x")
+
+
+def test_value_and_divergence():
+    agent = acrl.Agent("AC", alpha_v=1e300, alpha_u=0.0, n_features=3)
+    assert agent.n_features == 3 and agent.precision == "f64" and agent.diverged is None
+    agent.update(([0], 0.0, 1.0, [1]))
+    assert agent.value([0]) == 1e300 and agent.value([1, 2]) == 0.0
+    rep = agent.update(([0], 0.0, 1.0, [1]))
+    assert rep["diverged"] == "delta" and agent.diverged == "delta"
+    assert agent.value([0]) == 1e300  # the refused step changed nothing

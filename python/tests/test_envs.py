@@ -184,3 +184,28 @@ def test_bad_arguments_are_value_errors_that_name_what_is_wrong():
         assert message in str(e.value), (message, str(e.value))
     with pytest.raises(ValueError, match="unknown id"):
         acrl.make_env("acrl/CartPole-v0")
+
+
+def test_the_rest_of_the_env_api():
+    env = acrl.Env("mountain-car", "f32")
+    assert env.task == "mountain-car" and env.precision == "f32"
+    assert env.setting() == "starting-state" and acrl.Env("pendulum").setting() == "average-reward"
+    assert env.action_range() == (-1.0, 1.0)
+    assert env.n_features == 1001 and env.n_active == 11
+    assert env.observation() == [-0.5, 0.0]
+    env.set_observation([0.1, 0.01])
+    assert env.observation() == [np.float32(0.1), np.float32(0.01)]
+    env.set_key(9, 2, 40)
+    env.step(0.0)
+    assert env.t == 41
+    assert env.reset() == [-0.5, 0.0]
+    # The robot's contact can be switched (the transition experiment).
+    robot = gym.make("acrl/Robot-v0", contact="suspended")
+    robot.reset(seed=1)
+    free = [robot.step(np.array([40.0]))[0][0] for _ in range(5)]
+    robot.reset(seed=1)
+    robot.unwrapped.set_contact("ground")
+    ground = [robot.step(np.array([40.0]))[0][0] for _ in range(5)]
+    assert free != ground
+    with pytest.raises(ValueError, match="contact: expected"):
+        robot.unwrapped.set_contact("air")
