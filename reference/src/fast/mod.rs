@@ -300,13 +300,11 @@ impl<R: Real> FastAgent<R> {
         let mut report = report;
         report.r_bar = w.r_bar;
 
+        // Outside compact mode the algorithm is INAC or INAC-S (module docs):
+        // a critic and the natural actor, eq. (13)–(14).
+        debug_assert!(cfg.algorithm.is_natural());
         let critic_step = cfg.alpha_v * delta;
-        let (actor_step, fisher_step, td_step) = (
-            cfg.alpha_u * delta,
-            cfg.alpha_w * psi_w,
-            cfg.alpha_w * delta,
-        );
-        let natural = cfg.algorithm.is_natural();
+        let (fisher_step, td_step) = (cfg.alpha_w * psi_w, cfg.alpha_w * delta);
         let theta = cfg.trace_threshold;
 
         match &mut self.support {
@@ -315,61 +313,38 @@ impl<R: Real> FastAgent<R> {
                 self.sorted.extend_from_slice(t.x);
                 self.sorted.sort_unstable();
                 let x = self.sorted.as_slice();
-                if cfg.algorithm.has_critic() {
-                    dense_trace_step(&mut e.e_v, &mut w.v, x, (gl, theta), R::ONE, critic_step);
-                }
-                if natural {
-                    let p = NaturalStep {
-                        gl,
-                        theta,
-                        psi_mean: psi.mean,
-                        psi_sigma: psi.sigma,
-                        fisher_step,
-                        td_step,
-                        alpha_u: cfg.alpha_u,
-                    };
-                    dense_natural(e, w, x, &p);
-                } else {
-                    dense_trace_step(
-                        &mut e.e_mu,
-                        &mut w.u_mu,
-                        x,
-                        (gl, theta),
-                        psi.mean,
-                        actor_step,
-                    );
-                    dense_trace_step(
-                        &mut e.e_sigma,
-                        &mut w.u_sigma,
-                        x,
-                        (gl, theta),
-                        psi.sigma,
-                        actor_step,
-                    );
-                }
+                dense_trace_step(&mut e.e_v, &mut w.v, x, (gl, theta), R::ONE, critic_step);
+                let p = NaturalStep {
+                    gl,
+                    theta,
+                    psi_mean: psi.mean,
+                    psi_sigma: psi.sigma,
+                    fisher_step,
+                    td_step,
+                    alpha_u: cfg.alpha_u,
+                };
+                dense_natural(e, w, x, &p);
             }
             Some([critic, actor]) => {
                 for &i in t.x {
                     self.active[i as usize] = true;
                 }
-                if cfg.algorithm.has_critic() {
-                    critic.insert_all(t.x);
-                    let mut k = 0;
-                    while k < critic.list.len() {
-                        let i = critic.list[k] as usize;
-                        let mut ei = gl * e.e_v[i];
-                        if self.active[i] {
-                            ei += R::ONE;
-                        }
-                        ei = prune(ei, theta);
-                        e.e_v[i] = ei;
-                        w.v[i] += critic_step * ei;
-                        if ei == R::ZERO {
-                            critic.member[i] = false;
-                            critic.list.swap_remove(k);
-                        } else {
-                            k += 1;
-                        }
+                critic.insert_all(t.x);
+                let mut k = 0;
+                while k < critic.list.len() {
+                    let i = critic.list[k] as usize;
+                    let mut ei = gl * e.e_v[i];
+                    if self.active[i] {
+                        ei += R::ONE;
+                    }
+                    ei = prune(ei, theta);
+                    e.e_v[i] = ei;
+                    w.v[i] += critic_step * ei;
+                    if ei == R::ZERO {
+                        critic.member[i] = false;
+                        critic.list.swap_remove(k);
+                    } else {
+                        k += 1;
                     }
                 }
                 actor.insert_all(t.x);
@@ -386,17 +361,12 @@ impl<R: Real> FastAgent<R> {
                     es = prune(es, theta);
                     e.e_mu[i] = em;
                     e.e_sigma[i] = es;
-                    if natural {
-                        if is_active {
-                            w.w_mu[i] -= fisher_step * psi.mean;
-                            w.w_sigma[i] -= fisher_step * psi.sigma;
-                        }
-                        w.w_mu[i] += td_step * em;
-                        w.w_sigma[i] += td_step * es;
-                    } else {
-                        w.u_mu[i] += actor_step * em;
-                        w.u_sigma[i] += actor_step * es;
+                    if is_active {
+                        w.w_mu[i] -= fisher_step * psi.mean;
+                        w.w_sigma[i] -= fisher_step * psi.sigma;
                     }
+                    w.w_mu[i] += td_step * em;
+                    w.w_sigma[i] += td_step * es;
                     if em == R::ZERO && es == R::ZERO {
                         actor.member[i] = false;
                         actor.list.swap_remove(k);
@@ -404,10 +374,8 @@ impl<R: Real> FastAgent<R> {
                         k += 1;
                     }
                 }
-                if natural {
-                    axpy(&mut w.u_mu, cfg.alpha_u, &w.w_mu);
-                    axpy(&mut w.u_sigma, cfg.alpha_u, &w.w_sigma);
-                }
+                axpy(&mut w.u_mu, cfg.alpha_u, &w.w_mu);
+                axpy(&mut w.u_sigma, cfg.alpha_u, &w.w_sigma);
                 for &i in t.x {
                     self.active[i as usize] = false;
                 }
