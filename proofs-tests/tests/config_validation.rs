@@ -3,7 +3,7 @@
 //!
 //! The rule is written out here from the documentation: γ, λ ∈ [0, 1]; the
 //! step sizes, the trace threshold, ε and σ_min finite and ≥ 0; σ0 finite and
-//! > 0; μ's offset and the initial r̄ finite; the divergence bound > 0; at
+//! positive; μ's offset and the initial r̄ finite; the divergence bound > 0; at
 //! least one feature. Each case spoils one field of a valid configuration
 //! with a value drawn from the edges (NaN, ±∞, −0, the smallest
 //! subnormals, 1 ± one ulp) or anywhere in f64, and compares the verdict and
