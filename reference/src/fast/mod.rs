@@ -547,11 +547,19 @@ mod tests {
             let x = &states[t % 7];
             let x_next = &states[(t * 3 + 1) % 7];
             // Every third step asks for the policy at other features, every
-            // fifth not at all; the rest at x, as the learning loop does.
+            // fifth not at all; two in fifteen at x less its last feature (a
+            // prefix of x) or at features that all differ from x's; the rest
+            // at x, as the learning loop does.
+            let prefix = x[..x.len() - 1].to_vec();
+            let disjoint: Vec<u32> = x.iter().map(|&i| (i + 1) % n as u32).collect();
             match t % 15 {
                 0 | 5 | 10 => {}
-                3 | 6 | 9 | 12 => {
-                    let other = &states[(t + 2) % 7];
+                3 | 6 | 9 | 12 | 1 | 2 => {
+                    let other = match t % 15 {
+                        1 => &prefix,
+                        2 => &disjoint,
+                        _ => &states[(t + 2) % 7],
+                    };
                     assert_eq!(
                         format!("{:?}", fast.policy(other)),
                         format!("{:?}", reference.policy(other))
