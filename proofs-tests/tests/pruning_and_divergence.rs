@@ -7,7 +7,10 @@
 //! - Pruning: after e ← γλ·e and e[x] += 1 (the TD(λ) trace of Section
 //!   III-A), every entry with |e| ≤ θ or |e| < TRACE_FLOOR (f64 2⁻⁹⁶⁰, f32
 //!   2⁻¹⁰⁰) is 0 — checked bit for bit on random sequences, and at the two
-//!   boundaries (|e| = θ dropped, |e| = TRACE_FLOOR kept) exactly.
+//!   boundaries (|e| = θ dropped, |e| = TRACE_FLOOR kept) exactly; the
+//!   boundaries also for the fast agent, whose compact pass has its own copy
+//!   of the rule (a `<` → `<=` there changes a trace for one step only, and
+//!   no weight, so the comparisons of whole runs miss it).
 //! - Divergence: a step is refused, with the first cause in the order δ, v(s)
 //!   or v(s′), μ, u_σ·x, ψ, ψᵀw, when δ, v(s), v(s′) or μ is NaN or above
 //!   `max_abs` in magnitude (= `max_abs` is within), or u_σ·x, ψ or ψᵀw is
@@ -19,9 +22,10 @@
 //! the δ and value checks swapped, the ψ check's `||` → `&&`.
 
 use acrl_reference::agent::{
-    Agent, AgentConfig, DivergenceCause, DivergenceRule, Transition, Weights,
+    Agent, AgentConfig, DivergenceCause, DivergenceRule, Learner, Transition, Weights,
 };
 use acrl_reference::algorithm::{Algorithm, Setting};
+use acrl_reference::fast::FastAgent;
 use acrl_reference::{Real, SigmaScaling};
 use proptest::prelude::*;
 
@@ -89,9 +93,26 @@ proptest! {
 }
 
 /// Feature 0 once, then feature 1 for `steps` steps; the critic trace of
-/// feature 0 after each step (γλ = ½, so e_0 = 2⁻ᵏ exactly after k decays).
+/// feature 0 after each step (γλ = ½, so e_0 = 2⁻ᵏ exactly after k decays),
+/// from the reference agent; `decay_of_one_entry_fast`: from the fast
+/// agent, whose compact pass has its own copy of the pruning rule.
 fn decay_of_one_entry<R: Real>(theta: R, steps: usize) -> Vec<R> {
-    let mut agent = Agent::new(config(R::from_f64(0.5), theta)).unwrap();
+    decay_with(
+        Agent::new(config(R::from_f64(0.5), theta)).unwrap(),
+        |a| a.traces().e_v[0],
+        steps,
+    )
+}
+
+fn decay_of_one_entry_fast<R: Real>(theta: R, steps: usize) -> Vec<R> {
+    decay_with(
+        FastAgent::new(config(R::from_f64(0.5), theta)).unwrap(),
+        |a| a.traces().e_v[0],
+        steps,
+    )
+}
+
+fn decay_with<R: Real, L: Learner<R>>(mut agent: L, e0: impl Fn(&L) -> R, steps: usize) -> Vec<R> {
     let (x0, x1) = ([0u32], [1u32]);
     let mut out = Vec::new();
     for t in 0..=steps {
@@ -103,7 +124,7 @@ fn decay_of_one_entry<R: Real>(theta: R, steps: usize) -> Vec<R> {
             r: R::ZERO,
             x_next: Some(&x1),
         });
-        out.push(agent.traces().e_v[0]);
+        out.push(e0(&agent));
     }
     out
 }
@@ -111,33 +132,50 @@ fn decay_of_one_entry<R: Real>(theta: R, steps: usize) -> Vec<R> {
 /// |e| = θ is dropped (the rule says ≤), just above it is kept.
 #[test]
 fn an_entry_equal_to_the_threshold_is_dropped() {
-    let e = decay_of_one_entry(0.25f64, 3);
-    assert_eq!(e, [1.0, 0.5, 0.0, 0.0]);
-    let e = decay_of_one_entry(0.25f64.next_down(), 3);
-    assert_eq!(e, [1.0, 0.5, 0.25, 0.0]);
+    for e in [
+        decay_of_one_entry(0.25f64, 3),
+        decay_of_one_entry_fast(0.25f64, 3),
+    ] {
+        assert_eq!(e, [1.0, 0.5, 0.0, 0.0]);
+    }
+    let below = 0.25f64.next_down();
+    for e in [
+        decay_of_one_entry(below, 3),
+        decay_of_one_entry_fast(below, 3),
+    ] {
+        assert_eq!(e, [1.0, 0.5, 0.25, 0.0]);
+    }
 }
 
 /// With θ = 0, an entry halving each step is kept down to TRACE_FLOOR itself
 /// (the rule says <) and dropped at the next step: f64 2⁻⁹⁶⁰, f32 2⁻¹⁰⁰.
 #[test]
 fn an_entry_equal_to_the_floor_is_kept_and_the_next_dropped() {
-    let e = decay_of_one_entry(0.0f64, 962);
-    for (k, &v) in e.iter().enumerate() {
-        let want = if k <= 960 {
-            2f64.powi(-(k as i32))
-        } else {
-            0.0
-        };
-        assert_eq!(v.to_bits(), want.to_bits(), "f64 after {k} decays");
+    for (who, e) in [
+        ("reference", decay_of_one_entry(0.0f64, 962)),
+        ("fast", decay_of_one_entry_fast(0.0f64, 962)),
+    ] {
+        for (k, &v) in e.iter().enumerate() {
+            let want = if k <= 960 {
+                2f64.powi(-(k as i32))
+            } else {
+                0.0
+            };
+            assert_eq!(v.to_bits(), want.to_bits(), "{who}, f64 after {k} decays");
+        }
     }
-    let e = decay_of_one_entry(0.0f32, 102);
-    for (k, &v) in e.iter().enumerate() {
-        let want = if k <= 100 {
-            2f32.powi(-(k as i32))
-        } else {
-            0.0
-        };
-        assert_eq!(v.to_bits(), want.to_bits(), "f32 after {k} decays");
+    for (who, e) in [
+        ("reference", decay_of_one_entry(0.0f32, 102)),
+        ("fast", decay_of_one_entry_fast(0.0f32, 102)),
+    ] {
+        for (k, &v) in e.iter().enumerate() {
+            let want = if k <= 100 {
+                2f32.powi(-(k as i32))
+            } else {
+                0.0
+            };
+            assert_eq!(v.to_bits(), want.to_bits(), "{who}, f32 after {k} decays");
+        }
     }
 }
 
