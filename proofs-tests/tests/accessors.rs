@@ -230,3 +230,106 @@ fn empty_groups_are_refused_by_index() {
         );
     }
 }
+
+/// The mode each configuration runs, by the rule of the fast agent's module
+/// docs: compact for A, AC and AC-S; for INAC and INAC-S sparse with a
+/// threshold and at least `SPARSE_MIN_FEATURES` features, dense otherwise.
+#[test]
+fn each_configuration_runs_the_documented_mode() {
+    use acrl_reference::fast::{Mode, SPARSE_MIN_FEATURES};
+    for algorithm in Algorithm::ALL {
+        for theta in [0.0, 1e-8] {
+            for n in [1001, SPARSE_MIN_FEATURES - 1, SPARSE_MIN_FEATURES, 9001] {
+                let mut cfg = config(algorithm, n);
+                cfg.trace_threshold = theta;
+                let natural = matches!(algorithm, Algorithm::INAC | Algorithm::INACS);
+                let expected = if !natural {
+                    Mode::Compact
+                } else if theta > 0.0 && n >= SPARSE_MIN_FEATURES {
+                    Mode::Sparse
+                } else {
+                    Mode::Dense
+                };
+                let agent = FastAgent::<f64>::new(cfg).unwrap();
+                assert_eq!(
+                    agent.mode(),
+                    expected,
+                    "{algorithm:?}, θ = {theta}, {n} features"
+                );
+            }
+        }
+    }
+}
+
+/// Compact mode's pass covers every feature with a non-zero trace, and dead
+/// features leave it every 64 updates exactly (at the 64th, 128th, …), all
+/// of them; in between the count never falls.
+#[test]
+fn compact_mode_retires_dead_features_every_64_updates() {
+    let mut cfg = config(Algorithm::ACS, 1001);
+    (cfg.trace_threshold, cfg.alpha_u) = (1e-8, 0.005);
+    let mut agent = FastAgent::<f64>::new(cfg).unwrap();
+    assert_eq!(agent.mode(), acrl_reference::fast::Mode::Compact);
+    // Features 0..30 for 100 steps, then 500..530: the first set's traces
+    // (γλ = ½) fall below 1e-8 about 27 steps after their last visit.
+    let x = |t: u32| {
+        let base = if t < 100 { 0 } else { 500 };
+        [
+            base + t % 10,
+            base + 10 + (t * 3) % 10,
+            base + 20 + (t * 7) % 10,
+        ]
+    };
+    let mut previous = 0;
+    let mut retired = 0;
+    for k in 1..=400u32 {
+        let (x0, x1) = (x(k - 1), x(k));
+        let a = agent.policy(&x0).mu + (f64::from(k % 7) - 3.0) * 0.3;
+        agent.update(&Transition {
+            x: &x0,
+            a,
+            r: -0.5,
+            x_next: Some(&x1),
+        });
+        let e = agent.traces();
+        let non_zero = (0..1001)
+            .filter(|&i| e.e_v[i] != 0.0 || e.e_mu[i] != 0.0 || e.e_sigma[i] != 0.0)
+            .count();
+        let live = agent.live_features();
+        assert!(
+            live >= non_zero,
+            "update {k}: {live} live < {non_zero} non-zero"
+        );
+        if k % 64 == 0 {
+            assert_eq!(live, non_zero, "update {k}: every dead feature leaves");
+            retired += previous.max(live) - live;
+        } else {
+            assert!(
+                live >= previous,
+                "update {k}: {live} live after {previous}, off schedule"
+            );
+        }
+        previous = live;
+    }
+    assert_eq!(agent.diverged(), None);
+    assert!(
+        retired >= 30,
+        "the first 30 features were retired ({retired})"
+    );
+}
+
+/// An episode start empties every trace's list in sparse mode and the live
+/// prefix in compact mode.
+#[test]
+fn an_episode_start_leaves_no_feature_live() {
+    for (algorithm, n) in [(Algorithm::INAC, 9001), (Algorithm::ACS, 1001)] {
+        let mut cfg = config(algorithm, n);
+        cfg.trace_threshold = 1e-8;
+        let mut agent = FastAgent::<f64>::new(cfg).unwrap();
+        let run = transitions(n as u32, 20);
+        feed(&mut agent, &run);
+        assert!(agent.live_features() > 0, "{algorithm:?}");
+        agent.begin_episode();
+        assert_eq!(agent.live_features(), 0, "{algorithm:?}");
+    }
+}

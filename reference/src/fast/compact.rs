@@ -218,6 +218,11 @@ impl<R: Real> Compact<R> {
         }
     }
 
+    /// How many features are live (the pass covers them).
+    pub(super) fn live(&self) -> usize {
+        self.len
+    }
+
     /// Every trace 0, no feature live (an episode start in the
     /// starting-state setting).
     pub(super) fn clear(&mut self) {

@@ -73,6 +73,21 @@ struct CachedPolicy<R> {
 /// sweep.
 pub const SPARSE_MIN_FEATURES: usize = 4096;
 
+/// Which of its three implementations a [`FastAgent`] runs (module docs):
+/// fixed by the configuration, never changing the bits, only the speed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// A, AC and AC-S: the live features first, in blocks (`compact.rs`).
+    Compact,
+    /// INAC and INAC-S without a threshold or below
+    /// [`SPARSE_MIN_FEATURES`] features: vectorised passes over every
+    /// feature.
+    Dense,
+    /// INAC and INAC-S with a threshold and at least
+    /// [`SPARSE_MIN_FEATURES`] features: lists of the non-zero entries.
+    Sparse,
+}
+
 /// The indices of a trace's non-zero entries, with a membership flag per
 /// feature so that adding the active features stays O(active).
 #[derive(Clone, Debug)]
@@ -213,6 +228,28 @@ impl<R: Real> FastAgent<R> {
             let c = self.compact.as_ref().expect("compact mode");
             (c.weights(&self.weights), c.traces())
         })
+    }
+
+    /// The implementation this configuration runs.
+    pub fn mode(&self) -> Mode {
+        match (&self.compact, &self.support) {
+            (Some(_), _) => Mode::Compact,
+            (None, Some(_)) => Mode::Sparse,
+            (None, None) => Mode::Dense,
+        }
+    }
+
+    /// In compact mode, how many features each step's pass covers: every
+    /// feature with a non-zero trace, and those whose traces have been 0 for
+    /// fewer than 64 steps (dead features leave every 64 steps); in the other
+    /// modes, how many features the traces' lists hold (sparse) or all
+    /// (dense).
+    pub fn live_features(&self) -> usize {
+        match (&self.compact, &self.support) {
+            (Some(c), _) => c.live(),
+            (None, Some([critic, actor])) => critic.list.len().max(actor.list.len()),
+            (None, None) => self.cfg.n_features,
+        }
     }
 
     /// Why the agent stopped learning, if it did.
