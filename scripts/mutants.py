@@ -3,18 +3,21 @@
 
 scripts/mutants.sh runs this. It copies the committed tree (HEAD) to
 target/mutants/tree, writes every mutant of the equation files into that copy
-behind a run-time switch (scripts/mutants: ACRL_MUTANT=ID turns mutant ID on),
-builds the release test binaries of acrl-reference and acrl-proofs-tests once
-(a mutant that does not compile is marked unviable and the copy rebuilt
-without it), runs every test binary unmutated (all must pass), then runs each
-mutant against the binaries that reach its code (recorded by the unmutated
-run), fastest first, stopping at the first failure:
-caught (a test failed), timeout (a test ran 4x the time it takes with the same
-switched code and no mutant on: counted as caught, as cargo-mutants does), or missed (every test passed, or no test
-reaches the code).
+behind a run-time switch (scripts/mutants: ACRL_MUTANT=ID turns mutant ID on;
+each function with mutants keeps its original body, which runs unless the
+active mutant is one of its own), builds the release test binaries of
+acrl-reference and acrl-proofs-tests once (a mutant that does not compile is
+marked unviable and the copy rebuilt without it), runs every test alone and
+unmutated (all must pass), recording its time and the functions it calls,
+then runs each mutant against the tests that call its function, fastest
+first, stopping at the first failure: caught (a test failed), timeout (a test
+ran 4x the time it takes with the same switched code and no mutant on, its
+function's probe: counted as caught, as cargo-mutants does), or missed (every
+such test passed, or none calls the function).
 
 Prints caught / missed / unviable with the list of survivors and writes
-target/mutants/outcomes.tsv. Python's standard library only.
+target/mutants/{outcomes,progress,baseline}.tsv. Python's standard library
+only.
 """
 
 import argparse
