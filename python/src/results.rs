@@ -117,7 +117,6 @@ pub fn sweep_tables<'py>(py: Python<'py>, dir: PathBuf) -> PyResult<Bound<'py, P
             py,
             &with_config(&["run", "score", "diverged", "completed_points"]),
         );
-        let mut curve_rows = 0usize;
         for (k, runs) in report.runs.iter().enumerate() {
             for r in runs {
                 rt.config(&configs[k])?;
@@ -125,12 +124,10 @@ pub fn sweep_tables<'py>(py: Python<'py>, dir: PathBuf) -> PyResult<Bound<'py, P
                 rt.push("score", r.score)?;
                 rt.push("diverged", r.diverged)?;
                 rt.push("completed_points", r.completed)?;
-                curve_rows += r.curve.len();
             }
         }
 
         let cv = Table::new(py, &with_config(&["run", "point", "value", "padded"]));
-        let _ = curve_rows;
         for (k, runs) in report.runs.iter().enumerate() {
             for r in runs {
                 for (p, &v) in r.curve.iter().enumerate() {

@@ -157,6 +157,12 @@ pub fn make_backend(
             open_wgpu(adapter).map_err(|e| CliError::flag(wgpu_flag(adapter), e))
         }
         BackendChoice::Auto => {
+            if cfg!(not(feature = "wgpu")) {
+                eprintln!(
+                    "note: this acrl was built without the wgpu backend: using the CPU backend"
+                );
+                return cpu();
+            }
             if precision == Precision::F64 {
                 eprintln!("note: precision f64 runs on the CPU backend only");
                 return cpu();
