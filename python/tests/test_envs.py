@@ -186,6 +186,12 @@ def test_bad_arguments_are_value_errors_that_name_what_is_wrong():
         acrl.make_env("acrl/CartPole-v0")
 
 
+def test_make_env_builds_the_registered_tasks_without_wrappers():
+    env = acrl.make_env("acrl/MountainCar-f32-v0", features=True)
+    assert isinstance(env, acrl.AcrlEnv) and env.precision == "f32" and env.task == "mountain-car"
+    assert env.n_features == 1001 and env.n_active == 11 and env.core.task == "mountain-car"
+
+
 def test_the_rest_of_the_env_api():
     env = acrl.Env("mountain-car", "f32")
     assert env.task == "mountain-car" and env.precision == "f32"

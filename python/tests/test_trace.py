@@ -127,6 +127,7 @@ def test_the_writer_refuses_bad_headers_and_lines_with_the_readers_messages(tmp_
         acrl.TraceWriter(path, "agent", **{**AGENT, "gamma": float("nan")})
 
     w = acrl.TraceWriter(path, "agent", **AGENT)
+    assert w.path == path
     w.step(episode_start=True, x=[0, 1000], a=0.1, r=0.5, x_next=[1, 1000])
     bad_steps = [
         (dict(episode_start=False, x=[0, 1001], a=0.1, r=0.5, x_next=[1]), f"{name}:3: field `x`: "),

@@ -1,17 +1,59 @@
 """The paper's tasks as Gymnasium environments, registered on ``import acrl``.
 
-| id | task |
-|---|---|
-| ``acrl/Pendulum-v0`` (``-f32-v0``) | the pendulum swing-up (RLPark's ``SwingPendulum``), episodes of ``episode_steps`` steps (default 1,000, the paper's re-initialisation period; RLPark's pendulum test uses 5,000), each cut by truncation |
-| ``acrl/MountainCar-v0`` (``-f32-v0``) | continuous mountain car (RLPark's ``MountainCar``), the goal a termination, the 5,000-step cut a truncation |
-| ``acrl/Robot-v0`` (``-f32-v0``) | the simulated omni-wheel robot of Section VI (``cycle_ms``, ``contact``), reaching the target speed a termination, the 20 s cut a truncation |
+The dynamics are the Rust reference's (``acrl-envs``, documented in
+``envs/src/*.rs`` and ``docs/robot.md``), in f64 (std math, RLPark's
+arithmetic; ids ``…-v0``) or f32 (the deterministic detmath the GPU backend
+matches; ids ``…-f32-v0``, float32 observations). ``features=True`` adds
+``info["features"]``: the active tile-coder indices of the returned
+observation (int64, tiling order, the constant feature last), for
+:class:`acrl.Agent`. Every environment takes the action unclipped and clips it
+as the reference does.
 
-The dynamics are the Rust reference's (``acrl-envs``), in f64 (std math, RLPark's
-arithmetic) or f32 (the deterministic detmath the GPU backend matches). Actions
-are accepted unclipped and clipped by the environment, as the reference does.
-``features=True`` adds ``info["features"]``: the active tile-coder indices of the
-returned observation (the paper's ten 10×10 tilings plus the constant feature;
-the robot's 51 of 50,001), for :class:`acrl.Agent`.
+``acrl/Pendulum-v0``: the pendulum swing-up (Section V; RLPark's ``SwingPendulum``)
+    Description: a pendulum on a motorised pivot, θ = 0 upright, θ = ±π hanging.
+    Action space: ``Box(-2, 2, (1,))``, the torque.
+    Observation space: ``Box([-π, -78.54], [π, 78.54])``, (θ, ω); ω is bounded
+    by (π/4)/0.01.
+    Rewards: cos θ of the new state, in [−1, 1].
+    Starting state: θ = π/2, ω = 0.
+    Episode truncation: after ``episode_steps`` steps (default 1,000, the paper's
+    re-initialisation period; RLPark's pendulum test uses 5,000); never
+    terminated. (The paper's own pendulum is one continuing task re-initialised
+    every 1,000 steps: ``acrl.Env("pendulum")`` or ``acrl run``.)
+    Arguments: ``precision``, ``features``, ``episode_steps``.
+    Features: ten 10×10 tilings plus the constant, 1,001 features, 11 active.
+
+``acrl/MountainCar-v0``: continuous mountain car (Section V; RLPark's ``MountainCar``)
+    Description: an under-powered car must reach the top of the right hill.
+    Action space: ``Box(-1, 1, (1,))``, the throttle.
+    Observation space: ``Box([-1.2, -0.07], [0.6, 0.07])``, (position, velocity).
+    Rewards: −1 on every step, the goal step included.
+    Starting state: (−0.5, 0).
+    Episode end: ``terminated`` at the goal (p ≥ 0.6); ``truncated`` by the
+    paper's 5,000-step cut (``max_steps``), as RLPark's runner treats it;
+    ``time_limit="terminate"`` makes the cut a termination instead.
+    Arguments: ``precision``, ``features``, ``max_steps``, ``time_limit``.
+    Features: as the pendulum's.
+
+``acrl/Robot-v0``: the simulated omni-wheel robot (Section VI)
+    Description: three DC motors spinning the robot in place (``contact="ground"``)
+    or its wheels in the air (``"suspended"``), to a target wheel speed.
+    Action space: ``Box(-100, 100, (1,))``, the motor command.
+    Observation space: 15 numbers, the last five cycles' (measured speed,
+    measured current, command); unbounded here, as the measurements may pass
+    the ranges the tile coder clamps to.
+    Rewards: −(1 + ½·i²) per cycle below the target speed, −½·i² at it.
+    Starting state: at rest.
+    Episode end: ``terminated`` when the measured speed reaches the target;
+    ``truncated`` at 20 s of simulated time.
+    Arguments: ``precision``, ``features``, ``cycle_ms`` (1..1000, default 10),
+    ``contact``, ``run`` (the sensor noise is keyed by the ``seed`` given to
+    ``reset``, this run number and the step); :meth:`AcrlEnv.set_contact`
+    switches the contact (the transition experiment).
+    Features: five groups of ten 10×10×10 tilings plus the constant, 50,001
+    features, 51 active.
+
+Version history: v0, the first (acrl 0.1).
 """
 
 from __future__ import annotations
