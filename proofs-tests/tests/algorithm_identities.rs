@@ -94,7 +94,8 @@ fn reference_ac_with_zero_critic_step_is_a_bit_for_bit_f64() {
 }
 
 /// One-step actor–critic from the paper's listing with λ = 0, sparse:
-/// δ = r − r̄ + γ v·x′ − v·x; r̄ += α_r δ; v[x] += α_v δ; u[x] += α_u δ ψ.
+/// δ = r − r̄ + γ v·x′ − v·x; r̄ += α_r δ; v[x] += α_v δ; u[x] += α_u δ ψ,
+/// ψ's entries below the trace floor taken as 0 (departures #14).
 #[derive(Clone)]
 struct OneStep {
     v: Vec<f64>,
@@ -129,14 +130,19 @@ proptest! {
                 break;
             }
 
+            // With λ = 0 the actor's traces are ψ at x, less the entries
+            // below the trace floor (departures #14): ψ_σ = σ²(z² − 1) under
+            // σ² scaling is subnormal once σ has collapsed.
+            let floored = |e: f64| if e.abs() < <f64 as Real>::TRACE_FLOOR { 0.0 } else { e };
             let psi = pi.compatible(a, scaling);
+            let (psi_mean, psi_sigma) = (floored(psi.mean), floored(psi.sigma));
             let delta = ((r - one.r_bar) + gamma * dot_active(&one.v, x_next)) - dot_active(&one.v, x);
             one.r_bar += alpha_r * delta;
             for &i in x {
                 let i = i as usize;
                 one.v[i] += alpha_v * delta;
-                one.u_mu[i] += (alpha_u * delta) * psi.mean;
-                one.u_sigma[i] += (alpha_u * delta) * psi.sigma;
+                one.u_mu[i] += (alpha_u * delta) * psi_mean;
+                one.u_sigma[i] += (alpha_u * delta) * psi_sigma;
             }
         }
         let w = agent.weights();
