@@ -75,7 +75,7 @@ pub fn open_wgpu(adapter: Option<&str>) -> Result<Box<dyn Backend>, BackendError
 
 /// Why `--backend wgpu` is refused by a build without the `wgpu` feature.
 #[cfg(not(feature = "wgpu"))]
-const NO_WGPU: &str = "this acrl was built without the wgpu backend (cargo feature \"wgpu\" of \
+const NO_WGPU: &str = "this acrl was built without it (cargo feature \"wgpu\" of \
      acrl-gpu-sweep, on by default); use --backend cpu, or rebuild with default features";
 
 /// The flag a wgpu error is about: `--adapter` when one was named.
