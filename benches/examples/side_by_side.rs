@@ -49,8 +49,9 @@ struct Recorded<R> {
 }
 
 /// `steps` steps of the whole loop from a fresh agent and pendulum, each
-/// transition handed to `record`; the thread CPU time they took, in ns.
-fn whole_loop<R: Real>(steps: u64, run: u32, mut record: impl FnMut(Recorded<R>)) -> f64 {
+/// transition copied into `record` when given (so the timed runs copy
+/// nothing); the thread CPU time they took, in ns.
+fn whole_loop<R: Real>(steps: u64, run: u32, mut record: Option<&mut Vec<Recorded<R>>>) -> f64 {
     let mut agent = agent::<R>();
     let mut env = Task::Pendulum.environment::<R>();
     let tiles = Task::Pendulum.tile_coder::<R>();
@@ -60,12 +61,14 @@ fn whole_loop<R: Real>(steps: u64, run: u32, mut record: impl FnMut(Recorded<R>)
     for t in 0..steps {
         let done = learning_step(&mut agent, &mut *env, &tiles, &x, &mut x_next, 1, run, t);
         assert!(done.report.diverged.is_none(), "the timing run diverged");
-        record(Recorded {
-            x: x.clone(),
-            a: done.action,
-            r: done.outcome.reward,
-            x_next: x_next.clone(),
-        });
+        if let Some(out) = record.as_deref_mut() {
+            out.push(Recorded {
+                x: x.clone(),
+                a: done.action,
+                r: done.outcome.reward,
+                x_next: x_next.clone(),
+            });
+        }
         std::mem::swap(&mut x, &mut x_next);
     }
     start.elapsed().as_nanos() as f64
@@ -74,10 +77,10 @@ fn whole_loop<R: Real>(steps: u64, run: u32, mut record: impl FnMut(Recorded<R>)
 fn measure<R: Real>(steps: u64, label: &str) {
     // Warm-up (caches, branch predictors, CPU frequency), as long as the
     // timed run, like the Java driver's JIT warm-up.
-    whole_loop::<R>(steps, 0, |t| drop(black_box(t)));
-    let loop_ns = whole_loop::<R>(steps, 1, |t| drop(black_box(t)));
+    whole_loop::<R>(steps, 0, None);
+    let loop_ns = whole_loop::<R>(steps, 1, None);
     let mut recorded = Vec::with_capacity(steps as usize);
-    whole_loop::<R>(steps, 2, |t| recorded.push(t));
+    whole_loop::<R>(steps, 2, Some(&mut recorded));
 
     let mut fresh = agent::<R>();
     let start = ThreadTime::now();
