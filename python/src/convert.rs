@@ -70,22 +70,31 @@ pub fn to_json(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Value> {
     )))
 }
 
-/// `obj` (a sequence of integers, a NumPy integer array) as feature indices,
-/// each checked to be in `0..n`; `what` names it in errors.
-pub fn indices(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<Vec<u32>> {
+/// An iterator over `obj` (a NumPy array through its `tolist`), or the
+/// error "WHAT: expected a sequence of OF, got TYPE".
+fn sequence<'py>(
+    obj: &Bound<'py, PyAny>,
+    what: &str,
+    of: &str,
+) -> PyResult<Bound<'py, pyo3::types::PyIterator>> {
     let obj = if obj.hasattr("tolist")? {
         obj.call_method0("tolist")?
     } else {
         obj.clone()
     };
-    let iter = obj.try_iter().map_err(|_| {
+    obj.try_iter().map_err(|_| {
         value_err(format!(
-            "{what}: expected a sequence of feature indices, got {}",
+            "{what}: expected a sequence of {of}, got {}",
             type_name(&obj)
         ))
-    })?;
+    })
+}
+
+/// `obj` (a sequence of integers, a NumPy integer array) as feature indices,
+/// each checked to be in `0..n`; `what` names it in errors.
+pub fn indices(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<Vec<u32>> {
     let mut out = Vec::new();
-    for (k, item) in iter.enumerate() {
+    for (k, item) in sequence(obj, what, "feature indices")?.enumerate() {
         let item = item?;
         if item.is_instance_of::<PyBool>() || !item.is_instance_of::<PyInt>() {
             return Err(value_err(format!(
@@ -136,19 +145,8 @@ pub fn finite(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<f64> {
 
 /// `obj` as a list of finite floats; `what` names it in errors.
 pub fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
-    let obj = if obj.hasattr("tolist")? {
-        obj.call_method0("tolist")?
-    } else {
-        obj.clone()
-    };
-    let iter = obj.try_iter().map_err(|_| {
-        value_err(format!(
-            "{what}: expected a sequence of numbers, got {}",
-            type_name(&obj)
-        ))
-    })?;
     let mut out = Vec::new();
-    for (k, item) in iter.enumerate() {
+    for (k, item) in sequence(obj, what, "numbers")?.enumerate() {
         out.push(finite(&item?, &format!("{what}[{k}]"))?);
     }
     Ok(out)
