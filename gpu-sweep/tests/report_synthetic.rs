@@ -227,11 +227,11 @@ fn the_findings_fail_on_data_built_to_contradict_them() {
     let v: Vec<Verdict> = r.findings.iter().map(|f| f.verdict).collect();
     assert_eq!(
         v[1],
-        Verdict::DoesNotHold,
+        Verdict::Contradicted,
         "finding 2: INAC's τ = 1 is better"
     );
-    assert_eq!(v[2], Verdict::DoesNotHold, "finding 3: scaling hurts");
-    assert_eq!(v[3], Verdict::DoesNotHold, "finding 4: INAC beats AC");
+    assert_eq!(v[2], Verdict::Contradicted, "finding 3: scaling hurts");
+    assert_eq!(v[3], Verdict::Contradicted, "finding 4: INAC beats AC");
 }
 
 #[test]
@@ -284,7 +284,10 @@ fn the_command_writes_report_md_and_the_pictures() {
     }
     let md = fs::read_to_string(out_dir.join("report.md")).unwrap();
     assert!(md.contains("![learning curves](learning-curves.png)"));
-    assert!(md.contains("| AC | 2 | 4 |"), "{md}");
+    assert!(
+        md.contains("| AC | 2 | 4 ⚠ |"),
+        "τ = 4 is the largest τ tried: {md}"
+    );
     assert!(md.contains("0.3000 ± 0.0082"), "{md}");
     assert!(md.contains("1 / 12"), "AC's diverged run is shown: {md}");
     for n in 1..=4 {

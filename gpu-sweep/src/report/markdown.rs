@@ -4,9 +4,11 @@
 use std::fmt::Write as _;
 
 use super::Report;
+use super::bootstrap::{Interval, LEVEL, RESAMPLES};
 use super::figures::{CurvesFigure, SensitivityFigure};
 use super::findings::{ALPHA, Comparison, Finding};
 use super::score::{MOUNTAIN_CAR_WORST, PENDULUM_WORST, robot_worst};
+use super::select::ConfigStats;
 use super::select::describe;
 use super::stats::MeanSe;
 use crate::experiment::Task;
@@ -98,42 +100,104 @@ fn cell(v: Option<f64>) -> String {
     v.map_or("–".into(), |v| format!("{v}"))
 }
 
-/// The best-parameter table (Fig. 1 bottom), Markdown.
+/// `IQM [lo, hi]`.
+pub fn iqm_cell(task: Task, i: Option<&Interval>) -> String {
+    i.map_or("–".into(), |i| {
+        format!(
+            "{} [{}, {}]",
+            perf(task, i.point),
+            perf(task, i.lo),
+            perf(task, i.hi)
+        )
+    })
+}
+
+/// `¹` marks for the values of configuration `c` on a grid edge.
+fn edge_mark(report: &Report, c: usize, axis: super::select::Axis) -> &'static str {
+    if report.edges.iter().any(|e| e.config == c && e.axis == axis) {
+        " ⚠"
+    } else {
+        ""
+    }
+}
+
+/// The best-parameter table (Fig. 1 bottom), Markdown. A ⚠ marks a value
+/// on the edge of its grid.
 pub fn best_table(report: &Report) -> String {
+    use super::select::Axis;
     let task = report.scoring.task;
     let mut s = String::new();
+    let conf = report.confirmation.is_some();
+    let _ = write!(
+        s,
+        "| algorithm | config | τ | α_v | α_u | α_r | α_w | {} ± SE (in-sample) | diverged runs, best config | diverged runs, all its configs | IQM [{:.0} % CI] (in-sample) |",
+        report.scoring.score_name(),
+        LEVEL * 100.0
+    );
+    if conf {
+        let _ = write!(
+            s,
+            " mean ± SE (confirmation) | IQM [{:.0} % CI] (confirmation) | diverged runs (confirmation) |",
+            LEVEL * 100.0
+        );
+    }
+    let _ = writeln!(s);
     let _ = writeln!(
         s,
-        "| algorithm | config | τ | α_v | α_u | α_r | α_w | {} ± SE | diverged runs, best config | diverged runs, all its configs |",
-        report.scoring.score_name()
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|{}",
+        if conf { "---:|---:|---:|" } else { "" }
     );
-    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for b in &report.best {
         match b.config {
             Some(c) => {
                 let row = &report.results.configs[c];
                 let st = &report.stats[c];
-                let _ = writeln!(
+                let _ = write!(
                     s,
-                    "| {} | {c} | {} | {} | {} | {} | {} | {} | {} / {} | {} / {} |",
+                    "| {} | {c} | {}{} | {}{} | {}{} | {}{} | {}{} | {} | {} / {} | {} / {} | {} |",
                     b.algorithm.name(),
                     row.tau,
+                    edge_mark(report, c, Axis::Tau),
                     cell(row.alpha_v),
+                    edge_mark(report, c, Axis::AlphaV),
                     row.alpha_u,
+                    edge_mark(report, c, Axis::AlphaU),
                     cell(row.alpha_r),
+                    edge_mark(report, c, Axis::AlphaR),
                     cell(row.alpha_w),
+                    edge_mark(report, c, Axis::AlphaW),
                     mean_se(task, &st.perf),
                     st.diverged,
                     st.scores.len(),
                     b.diverged_runs,
-                    b.runs
+                    b.runs,
+                    iqm_cell(task, report.iqm.get(&c))
                 );
+                if let Some(k) = &report.confirmation {
+                    match k.stats.get(&c) {
+                        Some(cs) => {
+                            let _ = write!(
+                                s,
+                                " {} | {} | {} / {} |",
+                                mean_se(task, &cs.perf),
+                                iqm_cell(task, report.iqm_confirm.get(&c)),
+                                cs.diverged,
+                                cs.scores.len()
+                            );
+                        }
+                        None => {
+                            let _ = write!(s, " – | – | – |");
+                        }
+                    }
+                }
+                let _ = writeln!(s);
             }
             None => {
                 let _ = writeln!(
                     s,
-                    "| {} | – | | | | | | no configuration | | |",
-                    b.algorithm.name()
+                    "| {} | – | | | | | | no configuration | | | |{}",
+                    b.algorithm.name(),
+                    if conf { " | | |" } else { "" }
                 );
             }
         }
@@ -141,14 +205,37 @@ pub fn best_table(report: &Report) -> String {
     s
 }
 
-fn comparison_row(report: &Report, c: &Comparison) -> String {
+/// The grid-edge check, Markdown: one line per best value on an edge.
+pub fn edges_md(report: &Report) -> String {
+    if report.edges.is_empty() {
+        return "No best value sits on the edge of its grid.\n".into();
+    }
+    let mut s = String::from(
+        "⚠ These best values sit on the edge of the grid tried: the grid may stop short of a \
+         better value, so they are not known to be best values, and each algorithm's best \
+         performance may be underestimated.\n\n",
+    );
+    for e in &report.edges {
+        let _ = writeln!(s, "- {}", e.text());
+    }
+    s
+}
+
+fn comparison_row(
+    report: &Report,
+    c: &Comparison,
+    stats: &dyn Fn(usize) -> Option<ConfigStats>,
+) -> String {
     let task = report.scoring.task;
     let side = |config: Option<usize>| match config {
-        Some(k) => format!(
-            "{} (config {k}: {})",
-            mean_se(task, &report.stats[k].perf),
-            describe(&report.results.configs[k])
-        ),
+        Some(k) => match stats(k) {
+            Some(st) => format!(
+                "{} (config {k}: {})",
+                mean_se(task, &st.perf),
+                describe(&report.results.configs[k])
+            ),
+            None => format!("config {k}: no runs"),
+        },
         None => "not in the sweep".into(),
     };
     let (t, df, p) = match &c.welch {
@@ -159,35 +246,134 @@ fn comparison_row(report: &Report, c: &Comparison) -> String {
         ),
         None => ("–".into(), "–".into(), "–".into()),
     };
+    let iqm = c.iqm_diff.as_ref().map_or("–".into(), |i| {
+        format!(
+            "{} [{}, {}]",
+            perf(task, i.point),
+            perf(task, i.lo),
+            perf(task, i.hi)
+        )
+    });
     let decides = if c.decides { "" } else { " (context)" };
     let note = c.note.as_ref().map_or(String::new(), |n| format!(" — {n}"));
     format!(
-        "| {} | {} | {} | {t} | {df} | {p} | **{}**{decides}{note} |",
+        "| {} | {} | {} | {t} | {df} | {p} | {iqm} | **{}**: {}{decides}{note} |",
         c.claim_text(),
         side(c.x.config),
         side(c.y.config),
+        c.result_text(),
         c.outcome.name()
     )
 }
 
-/// One finding, Markdown.
-pub fn finding_md(report: &Report, f: &Finding) -> String {
+fn comparisons_table(
+    report: &Report,
+    f: &Finding,
+    stats: &dyn Fn(usize) -> Option<ConfigStats>,
+) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "### Finding {}: {} — **{}**\n",
-        f.number,
-        f.claim,
-        f.verdict.name()
+        "| claim | first side: mean ± SE | second side: mean ± SE | Welch t | df | one-sided p (first > second / first < second) | IQM difference [{:.0} % CI] | result |",
+        LEVEL * 100.0
     );
-    let _ = writeln!(s, "Rule: {}.\n", f.rule);
-    let _ = writeln!(
-        s,
-        "| claim | first side: mean ± SE | second side: mean ± SE | Welch t | df | one-sided p (first > second / first < second) | outcome |"
-    );
-    let _ = writeln!(s, "|---|---|---|---:|---:|---:|---|");
+    let _ = writeln!(s, "|---|---|---|---:|---:|---:|---:|---|");
     for c in &f.comparisons {
-        let _ = writeln!(s, "{}", comparison_row(report, c));
+        let _ = writeln!(s, "{}", comparison_row(report, c, stats));
+    }
+    s
+}
+
+fn sensitivity_lines(report: &Report, f: &Finding) -> String {
+    let task = report.scoring.task;
+    let fmt = |x: f64| perf(task, x);
+    let mut s = String::new();
+    for c in f.comparisons.iter().filter(|c| c.decides) {
+        if let Some(t) = c.sensitivity_text(&fmt) {
+            let _ = writeln!(s, "  - {t}.");
+        }
+        if let (Some(w), Some(i)) = (c.welch, c.iqm_diff) {
+            let mean_sig = w.p_greater < ALPHA || w.p_less() < ALPHA;
+            let iqm_sig = i.lo > 0.0 || i.hi < 0.0;
+            if mean_sig != iqm_sig {
+                let _ = writeln!(
+                    s,
+                    "  - {}: the IQM difference's interval {} zero while the test of means {}: \
+                     the result rests on a few runs (diverged runs pull the mean).",
+                    c.claim_text(),
+                    if iqm_sig { "excludes" } else { "includes" },
+                    if mean_sig { "is significant" } else { "is not" }
+                );
+            }
+        }
+    }
+    s
+}
+
+/// One finding, Markdown: the verdict on the confirmation runs (when
+/// there are any) and in-sample, each comparison's result in words, and
+/// what would change the verdict.
+pub fn finding_md(report: &Report, f: &Finding) -> String {
+    let mut s = String::new();
+    let confirmed = report.confirmation.as_ref().and_then(|k| {
+        k.findings
+            .iter()
+            .find(|g| g.number == f.number)
+            .map(|g| (k, g))
+    });
+    let heading = match confirmed {
+        Some((k, g)) => format!(
+            "confirmation ({} fresh runs): **{}**; in-sample: {}",
+            k.n,
+            g.verdict.name(),
+            f.verdict.name()
+        ),
+        None => format!("in-sample: **{}**", f.verdict.name()),
+    };
+    let _ = writeln!(s, "### Finding {}: {} — {heading}\n", f.number, f.claim);
+    let _ = writeln!(s, "Rule: {}.\n", f.rule);
+    let in_sample = |c: usize| report.stats.get(c).cloned();
+    if let Some((k, g)) = confirmed {
+        let _ = writeln!(
+            s,
+            "**On the confirmation runs** (runs {}..{} of the configurations chosen on the sweep's \
+             runs): {}.\n",
+            k.first_run,
+            k.first_run + k.n,
+            g.summary()
+        );
+        let _ = writeln!(
+            s,
+            "{}",
+            comparisons_table(report, g, &|c| k.stats.get(&c).cloned())
+        );
+        let _ = writeln!(
+            s,
+            "What would change the verdict: {}.\n\n{}",
+            g.what_would_change(),
+            sensitivity_lines(report, g)
+        );
+        let _ = writeln!(
+            s,
+            "**In-sample** (chosen and tested on the same runs: optimistic): {}.\n",
+            f.summary()
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "**In-sample** (chosen and tested on the same runs: optimistic; `--confirm N` tests \
+             on fresh runs): {}.\n",
+            f.summary()
+        );
+    }
+    let _ = writeln!(s, "{}", comparisons_table(report, f, &in_sample));
+    if confirmed.is_none() {
+        let _ = writeln!(
+            s,
+            "What would change the verdict: {}.\n\n{}",
+            f.what_would_change(),
+            sensitivity_lines(report, f)
+        );
     }
     if f.number == 2 {
         let taus: Vec<String> = report
@@ -203,7 +389,7 @@ pub fn finding_md(report: &Report, f: &Finding) -> String {
                 })
             })
             .collect();
-        let _ = writeln!(s, "\nBest τ overall: {}.", taus.join(", "));
+        let _ = writeln!(s, "Best τ overall: {}.", taus.join(", "));
     }
     s
 }
@@ -281,11 +467,38 @@ fn method(report: &Report) -> String {
          car: mean of the previous 10 episodes; pendulum: 10,000-step bins), then mean ± one \
          standard error (s/√n, n − 1 variance) over runs.\n\
          - **Tests**: Welch's two-sample t-test, one-sided, α = {ALPHA}, on the runs' scores of \
-         the two best configurations compared (Student t CDF through the regularized incomplete \
-         beta function). The best configurations are chosen on the same runs that are tested, so \
-         p-values are optimistic (the winner's curse favours algorithms with more \
-         configurations); there is no correction for multiple comparisons.\n",
-        sc.score_name()
+         the two configurations compared (Student t CDF through the regularized incomplete beta \
+         function). A comparison's result is said in words: \"X is better than Y\" (p(X > Y) < α), \
+         \"X is worse than Y\" (p(X < Y) < α), or \"no significant difference\"; a finding's \
+         verdict is holds, contradicted or inconclusive. No correction for multiple comparisons.\n\
+         - **Interquartile means** (rliable, Agarwal et al. 2021): the mean of the middle half of \
+         the runs' scores (⌊n/4⌋ cut from each end), with a {:.0} % percentile interval from \
+         {RESAMPLES} stratified bootstrap resamples (the runs of a configuration are one stratum; \
+         seeded Threefry draws, so the intervals are reproducible). Less moved by a few diverged \
+         runs than the mean.\n\
+         - **Selection**: {}\n",
+        sc.score_name(),
+        LEVEL * 100.0,
+        match &report.confirmation {
+            Some(k) => format!(
+                "the configurations compared are chosen on the sweep's {} runs, then rerun on {} \
+                 fresh runs (run numbers {}..{}, same seed: `acrl report --confirm {}`); the \
+                 verdicts come from the fresh runs only. The in-sample verdicts (chosen and tested \
+                 on the same runs) are shown beside them: they are optimistic, since the winner of \
+                 many configurations is partly the luckiest, and more so for an algorithm with \
+                 more configurations to choose from.",
+                report.results.spec.runs,
+                k.n,
+                k.first_run,
+                k.first_run + k.n,
+                k.n
+            ),
+            None => "the configurations compared are chosen on the same runs that are tested \
+                     (in-sample), so p-values are optimistic (the winner's curse favours \
+                     algorithms with more configurations). `acrl report --confirm N` tests \
+                     the findings on N fresh runs instead."
+                .into(),
+        }
     )
 }
 
@@ -326,10 +539,13 @@ pub fn text(report: &Report) -> String {
             }
         }
     }
-    for f in &report.findings {
+    for e in &report.edges {
+        let _ = writeln!(s, "grid edge: {}", e.text());
+    }
+    let text_finding = |s: &mut String, f: &Finding, sample: &str| {
         let _ = writeln!(
             s,
-            "finding {}: {}: {}",
+            "finding {} ({sample}): {}: {}",
             f.number,
             f.claim,
             f.verdict.name().to_uppercase()
@@ -337,7 +553,7 @@ pub fn text(report: &Report) -> String {
         for c in &f.comparisons {
             let stats = match &c.welch {
                 Some(w) => format!(
-                    "{} vs {}, Welch t = {:.2}, df = {:.1}, p(>) = {}, p(<) = {}",
+                    " ({} vs {}, Welch t = {:.2}, df = {:.1}, p(>) = {}, p(<) = {})",
                     mean_se(task, &w.x),
                     mean_se(task, &w.y),
                     w.t,
@@ -345,15 +561,34 @@ pub fn text(report: &Report) -> String {
                     p_value(w.p_greater),
                     p_value(w.p_less())
                 ),
-                None => "a side is not in the sweep or has fewer than two runs".into(),
+                None => " (a side is not in the sweep or has fewer than two runs)".into(),
             };
             let _ = writeln!(
                 s,
-                "  {}: {stats}: {}{}",
-                c.claim_text(),
+                "  {}{stats}: {}{}",
+                c.result_text(),
                 c.outcome.name(),
                 if c.decides { "" } else { " (context)" }
             );
+        }
+    };
+    match &report.confirmation {
+        Some(k) => {
+            let sample = format!("confirmation, {} fresh runs", k.n);
+            for (f, g) in report.findings.iter().zip(&k.findings) {
+                text_finding(&mut s, g, &sample);
+                let _ = writeln!(
+                    s,
+                    "  in-sample verdict: {} ({})",
+                    f.verdict.name(),
+                    f.summary()
+                );
+            }
+        }
+        None => {
+            for f in &report.findings {
+                text_finding(&mut s, f, "in-sample");
+            }
         }
     }
     s
@@ -399,11 +634,36 @@ pub fn render(report: &Report, source_label: &str) -> String {
         task.tile_coder::<f64>().n_active()
     );
     let _ = writeln!(s, "{}", best_table(report));
+    let _ = writeln!(s, "### Grid edges\n\n{}", edges_md(report));
     let _ = writeln!(s, "## The paper's four findings\n");
     let verdicts: Vec<String> = report
         .findings
         .iter()
-        .map(|f| format!("{}. {} — **{}**", f.number, f.claim, f.verdict.name()))
+        .map(|f| {
+            let confirmed = report.confirmation.as_ref().and_then(|k| {
+                k.findings
+                    .iter()
+                    .find(|g| g.number == f.number)
+                    .map(|g| (k.n, g))
+            });
+            match confirmed {
+                Some((n, g)) => format!(
+                    "{}. {} — **{}** on {n} fresh runs ({}); in-sample: {}",
+                    f.number,
+                    f.claim,
+                    g.verdict.name(),
+                    g.summary(),
+                    f.verdict.name()
+                ),
+                None => format!(
+                    "{}. {} — in-sample: **{}** ({})",
+                    f.number,
+                    f.claim,
+                    f.verdict.name(),
+                    f.summary()
+                ),
+            }
+        })
         .collect();
     let _ = writeln!(s, "{}\n", verdicts.join("\n"));
     for f in &report.findings {

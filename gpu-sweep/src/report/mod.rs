@@ -8,11 +8,22 @@
 //! - [`curves`] smooths the learning curves as the paper does and puts
 //!   standard-error bands on them;
 //! - [`stats`] is the small statistics (mean, standard error, Welch's t-test);
-//! - [`findings`] checks the four findings;
+//!   [`bootstrap`] the interquartile means and their stratified-bootstrap
+//!   intervals;
+//! - [`findings`] checks the four findings; [`confirm`] reruns the compared
+//!   configurations on fresh runs (`--confirm N`) and tests them there;
+//! - [`edges`] flags best values on a grid edge;
 //! - [`figures`] draws the PNG and SVG pictures; [`markdown`] writes
-//!   `report.md` and the text printed on stdout.
+//!   `report.md` and the text printed on stdout; [`tidy`] writes
+//!   `scores.csv`, `padded_curves.csv` and `findings.json`.
+//!
+//! `report.md` is written last, after every other file, and removed first:
+//! an output directory without it is unfinished.
 
+pub mod bootstrap;
+pub mod confirm;
 pub mod curves;
+pub mod edges;
 pub mod figures;
 pub mod findings;
 pub mod markdown;
@@ -20,8 +31,9 @@ pub mod read;
 pub mod score;
 pub mod select;
 pub mod stats;
+pub mod tidy;
 
-use std::fs;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use acrl_reference::algorithm::Algorithm;
@@ -29,7 +41,12 @@ use clap::Args;
 
 use crate::cli_error::CliError;
 use crate::experiment::Task;
+use crate::output_dir::OutputDir;
+use bootstrap::Interval;
+use confirm::Confirmation;
 use curves::Band;
+use edges::EdgeFlag;
+use figures::FigureSize;
 use findings::Finding;
 use read::SweepResults;
 use score::{RunScore, Scoring};
@@ -49,6 +66,13 @@ use select::{Axis, ConfigStats, SensitivityPoint};
         car: mean return per episode); a diverged run's points after its divergence count as \
         the task's worst value (−1 per step; −5,000 per episode). The best configuration of an \
         algorithm has the largest mean score over runs.\n\n\
+        With --confirm N, the configurations the findings compare (each algorithm's best, and \
+        its best with τ > 1 and with τ = 1) are rerun on N fresh runs (run numbers after the \
+        sweep's, same seed), into OUT/confirm/ (resumable: run the same command again), and \
+        the findings are tested on those runs only; the in-sample verdicts are shown beside \
+        them.\n\n\
+        Also writes scores.csv (one row per run, the divergence rule applied, the parameters \
+        joined), padded_curves.csv and findings.json. report.md is written last.\n\n\
         An unfinished sweep (no summary.json), a missing or malformed file exits with status 2 \
         and names the file (and line); a failed write exits with status 1."
 )]
@@ -64,6 +88,29 @@ pub struct ReportArgs {
     /// How to name the results directory in report.md [default: as given].
     #[arg(long, value_name = "TEXT")]
     pub source_label: Option<String>,
+
+    /// Rerun the compared configurations on N fresh runs (after the
+    /// sweep's run numbers) and test the findings on those only.
+    #[arg(long, value_name = "N")]
+    pub confirm: Option<u32>,
+
+    /// CPU threads for the confirmation runs [default: every core].
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+
+    /// No progress bar for the confirmation runs.
+    #[arg(long)]
+    pub no_progress: bool,
+
+    /// Each figure's size in inches, WIDTHxHEIGHT (PNG at --dpi; SVG in
+    /// physical units) [default: 7x4.2 for the curves, 7 wide for the
+    /// sensitivity panels].
+    #[arg(long, value_name = "WxH", value_parser = FigureSize::parse_size)]
+    pub figure_size: Option<(f64, f64)>,
+
+    /// The PNG figures' resolution, pixels per inch.
+    #[arg(long, value_name = "DPI", default_value_t = 200, value_parser = clap::value_parser!(u32).range(30..=1200))]
+    pub dpi: u32,
 }
 
 /// One algorithm's best configuration.
@@ -101,8 +148,35 @@ pub struct Report {
     pub bands: Vec<(Algorithm, Band)>,
     /// The sensitivity curves: per axis swept (more than one value), per algorithm.
     pub sensitivity: Vec<(Axis, AxisCurves)>,
-    /// The four findings.
+    /// The four findings, selected and tested on the sweep's runs (in-sample).
     pub findings: Vec<Finding>,
+    /// The IQM, with its bootstrap interval, of each compared
+    /// configuration on the sweep's runs.
+    pub iqm: BTreeMap<usize, Interval>,
+    /// The same on the confirmation runs.
+    pub iqm_confirm: BTreeMap<usize, Interval>,
+    /// Every best value on a grid edge.
+    pub edges: Vec<EdgeFlag>,
+    /// The findings on fresh runs (`--confirm`).
+    pub confirmation: Option<Confirmation>,
+}
+
+/// The bootstrap stream of configuration `config`'s IQM: in-sample, or on
+/// the confirmation runs.
+fn iqm_key(config: usize, confirmation: bool) -> u32 {
+    (config as u32 & 0x7fff_ffff) | if confirmation { 0x8000_0000 } else { 0 }
+}
+
+impl Report {
+    /// Adds the confirmation (`--confirm`) to the report.
+    pub fn confirm(&mut self, c: Confirmation) {
+        self.iqm_confirm = c
+            .stats
+            .iter()
+            .filter_map(|(&k, s)| Some((k, bootstrap::iqm_interval(&s.scores, iqm_key(k, true))?)))
+            .collect();
+        self.confirmation = Some(c);
+    }
 }
 
 /// Analyses a finished sweep.
@@ -154,6 +228,20 @@ pub fn analyse(results: SweepResults) -> Result<Report, CliError> {
     }
     let task: Task = results.spec.task;
     let findings = findings::findings(task, configs, &stats);
+    let iqm = findings::compared_configs(configs, &stats)
+        .into_iter()
+        .filter_map(|c| {
+            Some((
+                c,
+                bootstrap::iqm_interval(&stats[c].scores, iqm_key(c, false))?,
+            ))
+        })
+        .collect();
+    let bests: Vec<(Algorithm, usize)> = best
+        .iter()
+        .filter_map(|b| Some((b.algorithm, b.config?)))
+        .collect();
+    let edges = edges::flags(configs, &bests);
     Ok(Report {
         results,
         scoring,
@@ -163,45 +251,110 @@ pub fn analyse(results: SweepResults) -> Result<Report, CliError> {
         bands,
         sensitivity,
         findings,
+        iqm,
+        iqm_confirm: BTreeMap::new(),
+        edges,
+        confirmation: None,
     })
 }
 
-/// Writes report.md and the pictures into `out` (created if needed);
-/// returns the paths written.
-pub fn write(report: &Report, out: &Path, source_label: &str) -> Result<Vec<PathBuf>, CliError> {
-    fs::create_dir_all(out).map_err(|e| CliError::io("cannot create", out, e))?;
+/// Writes into `out` (created if needed) the pictures, the tidy files and,
+/// last, report.md (removed first, so a directory without it is
+/// unfinished); returns the paths written.
+pub fn write(
+    report: &Report,
+    out: &Path,
+    source_label: &str,
+    size: &FigureSize,
+) -> Result<Vec<PathBuf>, CliError> {
+    let dir = OutputDir::create(out, "report.md")?;
     let mut written = Vec::new();
     written.extend(figures::write_curves(
         out,
         &markdown::curves_figure(report),
+        size,
     )?);
     if !report.sensitivity.is_empty() {
         written.extend(figures::write_sensitivity(
             out,
             &markdown::sensitivity_figure(report),
+            size,
         )?);
     }
-    let md = out.join("report.md");
-    fs::write(&md, markdown::render(report, source_label))
-        .map_err(|e| CliError::io("cannot write", &md, e))?;
-    written.push(md);
+    let planned = report.scoring.planned;
+    let bin = report.scoring.bin_steps;
+    let all = || {
+        report
+            .runs
+            .iter()
+            .enumerate()
+            .map(|(c, r)| (c, r.as_slice()))
+    };
+    let mut put = |d: &OutputDir, name: &str, text: String| -> Result<(), CliError> {
+        d.stage(name, text.as_bytes())?;
+        d.commit(name)?;
+        written.push(d.path().join(name));
+        Ok(())
+    };
+    put(
+        &dir,
+        tidy::SCORES_CSV,
+        tidy::scores_csv(&report.results.configs, planned, all()),
+    )?;
+    put(
+        &dir,
+        tidy::PADDED_CURVES_CSV,
+        tidy::padded_curves_csv(bin, all()),
+    )?;
+    if let Some(c) = &report.confirmation {
+        let cdir = OutputDir::existing(&out.join(confirm::CONFIRM_DIR));
+        let runs = || c.runs.iter().map(|(&k, r)| (k, r.as_slice()));
+        put(
+            &cdir,
+            tidy::SCORES_CSV,
+            tidy::scores_csv(&report.results.configs, planned, runs()),
+        )?;
+        put(
+            &cdir,
+            tidy::PADDED_CURVES_CSV,
+            tidy::padded_curves_csv(bin, runs()),
+        )?;
+    }
+    put(&dir, tidy::FINDINGS_JSON, tidy::findings_json(report))?;
+    put(&dir, "report.md", markdown::render(report, source_label))?;
     Ok(written)
 }
 
 /// `acrl report`.
 pub fn main(args: &ReportArgs) -> Result<(), CliError> {
+    let size = FigureSize {
+        inches: args.figure_size,
+        dpi: args.dpi,
+    };
     let results = read::read(&args.dir)?;
-    let report = analyse(results)?;
+    let mut report = analyse(results)?;
     let out = args.out.clone().unwrap_or_else(|| args.dir.join("report"));
     let label = args
         .source_label
         .clone()
         .unwrap_or_else(|| args.dir.display().to_string());
-    let written = write(&report, &out, &label)?;
+    if let Some(n) = args.confirm {
+        confirm::check_n(&report, n)?;
+        let plan = confirm::RunPlan {
+            n,
+            dir: out.join(confirm::CONFIRM_DIR),
+            threads: args.threads,
+            progress: !args.no_progress,
+        };
+        let runs = confirm::run(&report, &plan)?;
+        let c = confirm::apply(&report, n, runs)?;
+        report.confirm(c);
+    }
+    let written = write(&report, &out, &label, &size)?;
     print!("{}", markdown::text(&report));
     let names: Vec<String> = written
         .iter()
-        .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
+        .filter_map(|p| p.strip_prefix(&out).ok().map(|n| n.display().to_string()))
         .collect();
     println!("wrote {} in {}", names.join(", "), out.display());
     Ok(())

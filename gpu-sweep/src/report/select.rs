@@ -29,16 +29,19 @@ pub struct ConfigStats {
 pub fn config_stats(runs: &[Vec<RunScore>]) -> Vec<ConfigStats> {
     runs.iter()
         .enumerate()
-        .map(|(config, rs)| {
-            let scores: Vec<f64> = rs.iter().map(|r| r.score).collect();
-            ConfigStats {
-                config,
-                perf: mean_se(&scores),
-                diverged: rs.iter().filter(|r| r.diverged).count(),
-                scores,
-            }
-        })
+        .map(|(config, rs)| config_stats_of(config, rs))
         .collect()
+}
+
+/// [`ConfigStats`] of configuration `config` from its runs.
+pub fn config_stats_of(config: usize, rs: &[RunScore]) -> ConfigStats {
+    let scores: Vec<f64> = rs.iter().map(|r| r.score).collect();
+    ConfigStats {
+        config,
+        perf: mean_se(&scores),
+        diverged: rs.iter().filter(|r| r.diverged).count(),
+        scores,
+    }
 }
 
 /// The best configuration among those `keep` accepts; `None` if it accepts none.

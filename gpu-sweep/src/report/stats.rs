@@ -223,6 +223,24 @@ pub fn welch_greater(x: &[f64], y: &[f64]) -> Option<Welch> {
     })
 }
 
+/// The `p`-quantile of Student's t with `df` > 0 degrees of freedom, for p
+/// in (0, 1): the t with [`t_cdf`]`(t, df) = p`, by bisection to 1e-12.
+pub fn t_quantile(p: f64, df: f64) -> f64 {
+    let (mut lo, mut hi) = (-1e6, 1e6);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if t_cdf(mid, df) < p {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo < 1e-12 {
+            break;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -231,5 +249,12 @@ mod tests {
     fn gamma_of_integers() {
         assert!((ln_gamma(5.0) - 24f64.ln()).abs() < 1e-12);
         assert!((ln_gamma(0.5) - std::f64::consts::PI.sqrt().ln()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn t_quantile_inverts_the_cdf() {
+        // t₀.₉₅ for df = 18 (tables: 1.734064).
+        assert!((t_quantile(0.95, 18.0) - 1.734_063_6).abs() < 1e-6);
+        assert!((t_cdf(t_quantile(0.9, 7.5), 7.5) - 0.9).abs() < 1e-10);
     }
 }
