@@ -461,6 +461,17 @@ impl<R: Real> FastAgent<R> {
     }
 }
 
+/// The most active features the full-length passes fix up from a stack
+/// buffer; a transition with more (or with a repeated index) takes the
+/// segmented passes.
+const MAX_FIXUPS: usize = 64;
+
+/// Whether `sorted` (ascending) can take the full-length passes: at most
+/// [`MAX_FIXUPS`] indices, none repeated.
+fn fixups_fit(sorted: &[u32]) -> bool {
+    sorted.len() <= MAX_FIXUPS && sorted.windows(2).all(|p| p[0] < p[1])
+}
+
 /// Calls `run(lo, hi)` for each stretch between the sorted active indices and
 /// `at(i)` for each active index, in increasing index order.
 #[inline]
@@ -476,6 +487,14 @@ fn segments(n: usize, sorted: &[u32], mut run: impl FnMut(usize, usize, Option<u
 
 /// e ← γλ·e; e[x] += `add`; flush; w ← w + c·e, in one pass (the critic
 /// with `add` = 1, each half of the actor with `add` = its ψ coefficient).
+///
+/// Each element's operations, in their order: `e = prune(γλ·e)`,
+/// `w += c·e` for an inactive feature; `e = prune(γλ·e + add)`, `w += c·e`
+/// for an active one. The pass runs the inactive formula over every element
+/// (one branch-free loop the compiler vectorises end to end, instead of
+/// eleven short loops with scalar remainders), then redoes the active
+/// elements from their saved values: each element still sees exactly its
+/// own operations.
 #[multiversion::multiversion(targets("x86_64+avx2"))]
 fn dense_trace_step<R: Real>(
     e: &mut [R],
@@ -486,6 +505,35 @@ fn dense_trace_step<R: Real>(
     c: R,
 ) {
     assert_eq!(e.len(), w.len());
+    if !fixups_fit(sorted) {
+        return dense_trace_step_segmented(e, w, sorted, (gl, theta), add, c);
+    }
+    let mut saved = [(R::ZERO, R::ZERO); MAX_FIXUPS];
+    for (s, &i) in saved.iter_mut().zip(sorted) {
+        *s = (e[i as usize], w[i as usize]);
+    }
+    for (ei, wi) in e.iter_mut().zip(w.iter_mut()) {
+        *ei = prune(gl * *ei, theta);
+        *wi += c * *ei;
+    }
+    for (&(e0, w0), &i) in saved.iter().zip(sorted) {
+        let i = i as usize;
+        e[i] = prune((gl * e0) + add, theta);
+        w[i] = w0 + (c * e[i]);
+    }
+}
+
+/// [`dense_trace_step`] split at the active indices (any number of them,
+/// repeats included).
+#[inline]
+fn dense_trace_step_segmented<R: Real>(
+    e: &mut [R],
+    w: &mut [R],
+    sorted: &[u32],
+    (gl, theta): (R, R),
+    add: R,
+    c: R,
+) {
     segments(e.len(), sorted, |lo, hi, at| {
         for (ei, wi) in e[lo..hi].iter_mut().zip(&mut w[lo..hi]) {
             *ei = prune(gl * *ei, theta);
@@ -512,6 +560,10 @@ struct NaturalStep<R> {
 
 /// e ← γλ·e; e[x] += ψ; w[x] −= f·ψ; w ← w + d·e in one pass, then
 /// u ← u + α_u·w.
+///
+/// As in [`dense_trace_step`], the inactive formula runs over every element
+/// and the active ones are redone from their saved e and w: `e =
+/// prune(γλ·e + ψ)`, `w = (w − f·ψ) + d·e`.
 #[multiversion::multiversion(targets("x86_64+avx2"))]
 fn dense_natural<R: Real>(
     e: &mut Traces<R>,
@@ -527,22 +579,39 @@ fn dense_natural<R: Real>(
         w_sigma,
         ..
     } = w;
+    let full = fixups_fit(sorted);
     for (e, wv, u, psi) in [
         (e_mu, w_mu, u_mu, p.psi_mean),
         (e_sigma, w_sigma, u_sigma, p.psi_sigma),
     ] {
-        segments(e.len(), sorted, |lo, hi, at| {
-            for (ei, wi) in e[lo..hi].iter_mut().zip(&mut wv[lo..hi]) {
+        if full {
+            let mut saved = [(R::ZERO, R::ZERO); MAX_FIXUPS];
+            for (s, &i) in saved.iter_mut().zip(sorted) {
+                *s = (e[i as usize], wv[i as usize]);
+            }
+            for (ei, wi) in e.iter_mut().zip(wv.iter_mut()) {
                 *ei = prune(p.gl * *ei, p.theta);
                 *wi += p.td_step * *ei;
             }
-            if let Some(i) = at {
-                e[i] = p.gl * e[i];
-                e[i] = prune(e[i] + psi, p.theta);
-                wv[i] -= p.fisher_step * psi;
-                wv[i] += p.td_step * e[i];
+            for (&(e0, w0), &i) in saved.iter().zip(sorted) {
+                let i = i as usize;
+                e[i] = prune((p.gl * e0) + psi, p.theta);
+                wv[i] = (w0 - (p.fisher_step * psi)) + (p.td_step * e[i]);
             }
-        });
+        } else {
+            segments(e.len(), sorted, |lo, hi, at| {
+                for (ei, wi) in e[lo..hi].iter_mut().zip(&mut wv[lo..hi]) {
+                    *ei = prune(p.gl * *ei, p.theta);
+                    *wi += p.td_step * *ei;
+                }
+                if let Some(i) = at {
+                    e[i] = p.gl * e[i];
+                    e[i] = prune(e[i] + psi, p.theta);
+                    wv[i] -= p.fisher_step * psi;
+                    wv[i] += p.td_step * e[i];
+                }
+            });
+        }
         // u ← u + α_u·w in a pass of its own: each element's operations
         // and their order are those above (u_i reads the w_i just made),
         // and two-slice loops vectorise where the three-slice one did not.
