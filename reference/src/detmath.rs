@@ -388,6 +388,13 @@ fn sub_carry(h: f32, lo: f32, p: f32) -> (f32, f32) {
 /// more, r is clamped into [−0.8, 0.8] (and rlo zeroed): deterministic,
 /// finite, but no longer related to sin a / cos a.
 fn reduce_pio2(a: f32) -> (f32, f32, i32) {
+    reduce_pio2_chain(a, true)
+}
+
+/// [`reduce_pio2`], taking [`reduce_chain_kh`] when kl = 0 if `short`, else
+/// always [`reduce_chain_full`] (the tests compare the two).
+#[inline(always)]
+fn reduce_pio2_chain(a: f32, short: bool) -> (f32, f32, i32) {
     // k = round(a·2/π), an integer-valued float.
     let kf = ((a * FRAC_2_PI) + HALF).floor();
     // Quadrant k mod 4, computed in floats without overflow for any a:
@@ -400,24 +407,11 @@ fn reduce_pio2(a: f32) -> (f32, f32, i32) {
 
     // a − kh·PIO2_1 is exact: kh·PIO2_1 is within a factor 2 of a for k ≥ 1.
     let h = a - (kh * PIO2_1);
-    let lo = 0.0;
-    let (h, lo) = sub_carry(h, lo, kh * PIO2_2);
-    let (h, lo) = sub_carry(h, lo, kh * PIO2_3);
-    let (h, lo) = sub_carry(h, lo, kl * PIO2_1);
-    let (h, lo) = sub_carry(h, lo, kh * PIO2_4);
-    let (h, lo) = sub_carry(h, lo, kl * PIO2_2);
-    let (h, lo) = sub_carry(h, lo, kl * PIO2_3);
-    let (h, lo) = sub_carry(h, lo, kh * PIO2_5);
-    let (h, lo) = sub_carry(h, lo, kl * PIO2_4);
-    let (h, lo) = sub_carry(h, lo, kh * PIO2_6);
-    let (h, lo) = sub_carry(h, lo, kl * PIO2_5);
-    let (h, lo) = sub_carry(h, lo, kh * PIO2_7);
-    let (h, lo) = sub_carry(h, lo, kl * PIO2_6);
-    let (h, lo) = sub_carry(h, lo, kh * PIO2_8);
-    let (h, lo) = sub_carry(h, lo, kl * PIO2_7);
-    let (h, lo) = sub_carry(h, lo, kh * PIO2_9);
-    let (h, lo) = sub_carry(h, lo, kl * PIO2_8);
-    let (h, lo) = sub_carry(h, lo, kl * PIO2_9);
+    let (h, lo) = if short && kl == 0.0 {
+        reduce_chain_kh(h, kh)
+    } else {
+        reduce_chain_full(h, kh, kl)
+    };
     // Renormalise (h, lo) into r + rlo with |rlo| ≤ ½ ULP(r) (fast two-sum:
     // |h| ≥ |lo|, since lo only holds rounding errors of earlier, larger h;
     // when the remainder is tiny every step above was exact and lo = 0).
@@ -449,6 +443,50 @@ fn reduce_pio2(a: f32) -> (f32, f32, i32) {
     }
     // q & 3 is k mod 4 also after the corrections made q negative.
     (r, rlo, q & 3)
+}
+
+/// The reduction's subtractions after the first, for any kl: the products
+/// kh·PIO2_j and kl·PIO2_j in decreasing order of size (`reduce_pio2`).
+#[inline]
+fn reduce_chain_full(h: f32, kh: f32, kl: f32) -> (f32, f32) {
+    let lo = 0.0;
+    let (h, lo) = sub_carry(h, lo, kh * PIO2_2);
+    let (h, lo) = sub_carry(h, lo, kh * PIO2_3);
+    let (h, lo) = sub_carry(h, lo, kl * PIO2_1);
+    let (h, lo) = sub_carry(h, lo, kh * PIO2_4);
+    let (h, lo) = sub_carry(h, lo, kl * PIO2_2);
+    let (h, lo) = sub_carry(h, lo, kl * PIO2_3);
+    let (h, lo) = sub_carry(h, lo, kh * PIO2_5);
+    let (h, lo) = sub_carry(h, lo, kl * PIO2_4);
+    let (h, lo) = sub_carry(h, lo, kh * PIO2_6);
+    let (h, lo) = sub_carry(h, lo, kl * PIO2_5);
+    let (h, lo) = sub_carry(h, lo, kh * PIO2_7);
+    let (h, lo) = sub_carry(h, lo, kl * PIO2_6);
+    let (h, lo) = sub_carry(h, lo, kh * PIO2_8);
+    let (h, lo) = sub_carry(h, lo, kl * PIO2_7);
+    let (h, lo) = sub_carry(h, lo, kh * PIO2_9);
+    let (h, lo) = sub_carry(h, lo, kl * PIO2_8);
+    sub_carry(h, lo, kl * PIO2_9)
+}
+
+/// [`reduce_chain_full`] for kl = 0 (k < 2¹⁶, a < 102943: every input the
+/// paper's tasks give), the same bits with half the work: each kl step is
+/// then `sub_carry(h, lo, 0)`, which returns (h, lo) unchanged. Its
+/// `two_sum(h, −0)` gives s = h exactly (h + −0 = h for every finite h, ±0
+/// included) and e = (h − h) + (−0 − 0) = +0, and lo + 0 = lo because lo is
+/// never −0 (it starts at +0, and a round-to-nearest sum is −0 only when
+/// both terms are). `exhaustive_reduction_chains` checks every such a.
+#[inline]
+fn reduce_chain_kh(h: f32, kh: f32) -> (f32, f32) {
+    let lo = 0.0;
+    let (h, lo) = sub_carry(h, lo, kh * PIO2_2);
+    let (h, lo) = sub_carry(h, lo, kh * PIO2_3);
+    let (h, lo) = sub_carry(h, lo, kh * PIO2_4);
+    let (h, lo) = sub_carry(h, lo, kh * PIO2_5);
+    let (h, lo) = sub_carry(h, lo, kh * PIO2_6);
+    let (h, lo) = sub_carry(h, lo, kh * PIO2_7);
+    let (h, lo) = sub_carry(h, lo, kh * PIO2_8);
+    sub_carry(h, lo, kh * PIO2_9)
 }
 
 /// sin(r + rlo) for |r| ≤ 0.8, |rlo| ≤ ½ ULP(r):
@@ -1005,6 +1043,51 @@ mod tests {
                 0
             };
             assert_eq!(exp(f32::from_bits(b)).to_bits(), want, "exp(0x{b:08x})");
+        }
+    }
+
+    /// The reduction's short chain (kl = 0) gives the full chain's bits: on
+    /// a stride of every finite float, and at the nine floats around each
+    /// multiple of π/4 up to 2¹⁷·π/4 (where k changes, and past 2¹⁶·π/2
+    /// where the short chain stops being taken).
+    #[test]
+    fn reduction_chains_agree_sampled() {
+        let same = |a: f32| {
+            let (r0, lo0, q0) = reduce_pio2_chain(a, true);
+            let (r1, lo1, q1) = reduce_pio2_chain(a, false);
+            assert_eq!(
+                (r0.to_bits(), lo0.to_bits(), q0),
+                (r1.to_bits(), lo1.to_bits(), q1),
+                "reduce_pio2({a:e}) (0x{:08x})",
+                a.to_bits()
+            );
+        };
+        for b in (0..0x7f80_0000u32).step_by(997) {
+            same(f32::from_bits(b));
+        }
+        for k in 0..(1u32 << 17) {
+            let edge = (k as f32) * core::f32::consts::FRAC_PI_4;
+            let mut b = edge.to_bits().saturating_sub(4);
+            for _ in 0..9 {
+                same(f32::from_bits(b));
+                b += 1;
+            }
+        }
+    }
+
+    /// The same over every finite input (release mode only, about a
+    /// minute): `reduce_pio2` is the full chain's reduction bit for bit.
+    #[test]
+    #[ignore]
+    fn exhaustive_reduction_chains() {
+        for b in 0..0x7f80_0000u32 {
+            let a = f32::from_bits(b);
+            let (r0, lo0, q0) = reduce_pio2_chain(a, true);
+            let (r1, lo1, q1) = reduce_pio2_chain(a, false);
+            assert!(
+                r0.to_bits() == r1.to_bits() && lo0.to_bits() == lo1.to_bits() && q0 == q1,
+                "reduce_pio2(0x{b:08x})"
+            );
         }
     }
 
