@@ -1067,10 +1067,9 @@ mod tests {
         }
         for k in 0..(1u32 << 17) {
             let edge = (k as f32) * core::f32::consts::FRAC_PI_4;
-            let mut b = edge.to_bits().saturating_sub(4);
-            for _ in 0..9 {
+            let lo = edge.to_bits().saturating_sub(4);
+            for b in lo..lo + 9 {
                 same(f32::from_bits(b));
-                b += 1;
             }
         }
     }

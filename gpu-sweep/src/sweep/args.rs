@@ -76,6 +76,33 @@ pub struct SweepArgs {
     /// Do not show the progress bar.
     #[arg(long)]
     pub no_progress: bool,
+
+    /// Print what the sweep (or its --shard) will run and how long it will
+    /// take here, from a timed pilot of a sample of its instances; write
+    /// nothing.
+    #[arg(long)]
+    pub plan: bool,
+
+    /// --plan: the pilot's time budget, seconds.
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 20.0,
+        requires = "plan",
+        allow_negative_numbers = true,
+        value_parser = pilot_seconds
+    )]
+    pub pilot_seconds: f64,
+}
+
+/// `--pilot-seconds`: a positive, finite number of seconds.
+fn pilot_seconds(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(s) if s.is_finite() && s > 0.0 => Ok(s),
+        _ => Err(format!(
+            "expected a positive number of seconds, got `{text}`"
+        )),
+    }
 }
 
 /// The flags of `acrl merge`.

@@ -98,6 +98,18 @@ pub fn main(args: &SweepArgs) -> Result<(), CliError> {
         spec.precision,
     )?;
 
+    if args.plan {
+        return super::plan::main(
+            &spec,
+            &source.text,
+            &configs,
+            shard,
+            &dir_path,
+            backend.as_mut(),
+            args.pilot_seconds,
+        );
+    }
+
     // One process at a time; the journal checked record by record before
     // the directory is touched.
     let dir = SweepDir::lock(&dir_path, &source.text)?;

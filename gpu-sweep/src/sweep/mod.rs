@@ -11,6 +11,7 @@
 //!   directory to one spec and [`dir_lock`] to one process;
 //! - [`results`] writes the final files; [`shard`] and [`merge`] split and
 //!   join sweeps; [`command`] is `acrl sweep`; [`progress`] its bar;
+//! - [`plan`] is `--plan`: counts and a timed pilot, nothing written;
 //! - [`gap`] measures a backend without the bit-exact promise against the CPU.
 
 pub mod admit;
@@ -26,6 +27,7 @@ pub mod journal;
 pub mod limits;
 pub mod location;
 pub mod merge;
+pub mod plan;
 pub mod progress;
 pub mod record;
 pub mod results;

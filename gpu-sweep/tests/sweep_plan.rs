@@ -1,0 +1,141 @@
+//! `acrl sweep --plan`: the counts, a pilot that measures what the instances
+//! really do, the journal's finished instances left out, nothing written.
+
+mod sweep_support;
+
+use sweep_support::*;
+
+fn stdout(out: &std::process::Output) -> String {
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn a_plan_counts_the_sweep_runs_a_pilot_and_writes_nothing() {
+    let dir = temp();
+    let spec = write_spec(dir.path(), "s.toml", &small_spec(1000));
+    let out_dir = dir.path().join("out");
+    let out = acrl_ok(&sweep_args(
+        spec.to_str().unwrap(),
+        out_dir.to_str().unwrap(),
+        &["--plan", "--pilot-seconds", "1"],
+    ));
+    let text = stdout(&out);
+    // small_spec: A 1·2·1·2 = 4 configs, AC and INAC 2·2·1·2 = 8 each, 3 runs.
+    assert!(
+        text.contains("20 configs (A 4, AC 8, INAC 8) × 3 runs = 60 instances"),
+        "{text}"
+    );
+    assert!(
+        text.contains("to run: 60 instances of the whole sweep"),
+        "{text}"
+    );
+    assert!(text.contains("at most 6.000e4 instance-steps"), "{text}");
+    assert!(!out_dir.exists(), "--plan created {}", out_dir.display());
+
+    // The pilot fits every instance of so small a sweep in its budget, so
+    // its count of steps is the sweep's own: what the runs did (a quarter
+    // or more diverge), not what the spec allows.
+    assert!(text.contains("pilot: 60 instances"), "{text}");
+    acrl_ok(&sweep_args(
+        spec.to_str().unwrap(),
+        out_dir.to_str().unwrap(),
+        &[],
+    ));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap())
+            .unwrap();
+    let steps = summary["instance_steps"].as_u64().unwrap();
+    let diverged = summary["diverged"].as_u64().unwrap();
+    assert!(steps < 60_000 && diverged > 0, "{summary}");
+    let want = format!(
+        "mean {:.0} steps per instance (± 0.0 %), {:.0} % diverged",
+        steps as f64 / 60.0,
+        100.0 * diverged as f64 / 60.0
+    );
+    assert!(text.contains(&want), "no `{want}` in {text}");
+    let want = format!("estimate: {:.3e} instance-steps", steps as f64);
+    assert!(text.contains(&want), "no `{want}` in {text}");
+}
+
+#[test]
+fn a_plan_leaves_out_what_the_journal_holds_and_plans_shards() {
+    let dir = temp();
+    let spec = write_spec(dir.path(), "s.toml", &small_spec(1000));
+    let spec = spec.to_str().unwrap();
+    let out_dir = dir.path().join("out");
+    let out = out_dir.to_str().unwrap();
+    acrl_ok(&sweep_args(spec, out, &[]));
+    // An interrupted sweep: 25 of its 60 instances in the journal, no final
+    // files.
+    let journal = out_dir.join("journal.jsonl");
+    let records = journal_records(&journal);
+    write_journal(&journal, &records[..25]);
+    for f in ["summary.json", "instances.csv", "curves.csv", "configs.csv"] {
+        let _ = std::fs::remove_file(out_dir.join(f));
+    }
+    let before = std::fs::read(&journal).unwrap();
+    let text = stdout(&acrl_ok(&sweep_args(
+        spec,
+        out,
+        &["--plan", "--pilot-seconds", "0.5"],
+    )));
+    assert!(
+        text.contains("to run: 35 instances of the whole sweep (25 already done in"),
+        "{text}"
+    );
+    assert!(text.contains("at most 3.500e4 instance-steps"), "{text}");
+    assert_eq!(
+        std::fs::read(&journal).unwrap(),
+        before,
+        "--plan touched the journal"
+    );
+
+    // A shard: 60 instances round robin over 4 shards, 15 each.
+    let text = stdout(&acrl_ok(&sweep_args(
+        spec,
+        out,
+        &["--plan", "--shard", "1/4", "--pilot-seconds", "0.5"],
+    )));
+    assert!(
+        text.contains("to run: 15 instances of shard 1/4 (0 already done"),
+        "{text}"
+    );
+    assert!(!out_dir.join("shard-1-of-4").exists());
+
+    // A finished shard leaves nothing to run.
+    acrl_ok(&sweep_args(spec, out, &["--shard", "1/4"]));
+    let text = stdout(&acrl_ok(&sweep_args(
+        spec,
+        out,
+        &["--plan", "--shard", "1/4"],
+    )));
+    assert!(
+        text.contains("to run: 0 instances") && text.contains("nothing to run"),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_plan_refuses_bad_flags_and_damaged_journals() {
+    let dir = temp();
+    let spec = write_spec(dir.path(), "s.toml", &small_spec(500));
+    let spec = spec.to_str().unwrap();
+    let out_dir = dir.path().join("out");
+    let out = out_dir.to_str().unwrap();
+    for bad in ["0", "-1", "inf", "NaN", "soon"] {
+        assert_refused(
+            &acrl(&sweep_args(spec, out, &["--plan", "--pilot-seconds", bad])),
+            "--pilot-seconds",
+        );
+    }
+    assert_refused(
+        &acrl(&sweep_args(spec, out, &["--pilot-seconds", "5"])),
+        "--plan",
+    );
+    acrl_ok(&sweep_args(spec, out, &[]));
+    let journal = out_dir.join("journal.jsonl");
+    let mut text = std::fs::read_to_string(&journal).unwrap();
+    text.insert_str(0, "0000000000000000 {\"not\": \"a record\"}\n");
+    std::fs::write(&journal, text).unwrap();
+    assert_refused(&acrl(&sweep_args(spec, out, &["--plan"])), "journal.jsonl");
+}
