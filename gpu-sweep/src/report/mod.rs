@@ -340,6 +340,11 @@ pub fn main(args: &ReportArgs) -> Result<(), CliError> {
         .unwrap_or_else(|| args.dir.display().to_string());
     if let Some(n) = args.confirm {
         confirm::check_n(&report, n)?;
+        // An earlier report.md must not outlive a confirmation that fails
+        // or is killed: it would pass for this invocation's.
+        if out.is_dir() {
+            OutputDir::existing(&out).remove("report.md")?;
+        }
         let plan = confirm::RunPlan {
             n,
             dir: out.join(confirm::CONFIRM_DIR),
