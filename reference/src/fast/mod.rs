@@ -14,10 +14,13 @@
 //! - **dense** (INAC and INAC-S without a threshold, or with one below
 //!   [`SPARSE_MIN_FEATURES`] features): each trace's
 //!   decay, the feature add, the pruning (threshold and floor), and the weight
-//!   update it feeds are fused into one
-//!   pass over memory, split at the (sorted) active indices so that the long
-//!   runs between them are branch-free loops the compiler vectorises.
-//!   INAC's `u ← u + α_u·w` touches every feature anyway (w is dense).
+//!   update it feeds are fused into one branch-free pass over memory that
+//!   the compiler vectorises, the active elements redone afterwards from
+//!   their saved values. INAC's `u ← u + α_u·w` touches every feature that
+//!   has ever been active (w is dense there), but none other: features are
+//!   stored in the order they first became active, and the passes stop at
+//!   the last of those (`Slots`; on the pendulum, a third to two thirds of
+//!   the 1001 features over a 100,000-step run).
 //! - **sparse** (INAC and INAC-S with a threshold and at least
 //!   [`SPARSE_MIN_FEATURES`] features): each trace keeps the
 //!   list of its non-zero entries and only those are touched.
@@ -121,6 +124,67 @@ impl Support {
     }
 }
 
+/// Dense mode: each feature's place ("slot") in the weight and trace
+/// arrays. Features take the next slot the first time they are active, so
+/// the slots below `live` hold every feature that was ever active and those
+/// from `live` on hold features whose weights and traces are all still 0.
+/// The passes cover `..live` only: on an all-zero slot they are exact no-ops
+/// (`prune(γλ·0) = 0`, `w + c·0 = w`, `u + α_u·0 = u` for finite c, and
+/// no weight is −0: module docs), and a dot product reads the same 0 from
+/// whichever zero slot a feature sits in. Giving a feature a slot swaps two
+/// all-zero slots, so no value moves.
+#[derive(Clone, Debug)]
+struct Slots {
+    slot_of: Vec<u32>,
+    feature_of: Vec<u32>,
+    live: usize,
+    /// Scratch: the current transition's x and x′ as slots.
+    x: Vec<u32>,
+    x_next: Vec<u32>,
+}
+
+impl Slots {
+    fn new(n: usize) -> Self {
+        let identity: Vec<u32> = (0..n as u32).collect();
+        Self {
+            slot_of: identity.clone(),
+            feature_of: identity,
+            live: 0,
+            x: Vec::new(),
+            x_next: Vec::new(),
+        }
+    }
+
+    /// Gives each feature of `x` a live slot (if it has none) and writes
+    /// their slots, in `x`'s order, into `self.x`.
+    fn enter(&mut self, x: &[u32]) {
+        self.x.clear();
+        for &f in x {
+            let mut s = self.slot_of[f as usize] as usize;
+            if s >= self.live {
+                let other = self.feature_of[self.live];
+                self.feature_of.swap(s, self.live);
+                self.slot_of[other as usize] = s as u32;
+                self.slot_of[f as usize] = self.live as u32;
+                s = self.live;
+                self.live += 1;
+            }
+            self.x.push(s as u32);
+        }
+    }
+
+    /// `x` as slots, into `out` (no feature changes slot).
+    fn map_into(slot_of: &[u32], x: &[u32], out: &mut Vec<u32>) {
+        out.clear();
+        out.extend(x.iter().map(|&f| slot_of[f as usize]));
+    }
+
+    /// `a` (indexed by slot) in feature order.
+    fn unpermute<R: Real>(&self, a: &[R]) -> Vec<R> {
+        self.slot_of.iter().map(|&s| a[s as usize]).collect()
+    }
+}
+
 /// A learning agent with the update of [`crate::agent::Agent`] (online),
 /// computed with fused dense passes, sparse traces or compact traces.
 #[derive(Clone, Debug)]
@@ -141,6 +205,8 @@ pub struct FastAgent<R> {
     synced: OnceCell<(Weights<R>, Traces<R>)>,
     /// Compact mode: the last policy computed.
     cached: RefCell<CachedPolicy<R>>,
+    /// Dense mode: where each feature's weights and traces are.
+    slots: Option<Slots>,
     /// `active[i]`: feature i is active in the current step (sparse mode).
     active: Vec<bool>,
     sorted: Vec<u32>,
@@ -163,8 +229,10 @@ impl<R: Real> FastAgent<R> {
             w_sigma: zeros(),
             r_bar: cfg.r_bar0,
         };
+        let sparse = cfg.trace_threshold > R::ZERO && n >= SPARSE_MIN_FEATURES && !compact;
         Ok(Self {
             compact: compact.then(|| Compact::new(&weights)),
+            slots: (!compact && !sparse).then(|| Slots::new(n)),
             weights,
             // Compact mode keeps the traces in `compact`.
             traces: if compact {
@@ -180,8 +248,7 @@ impl<R: Real> FastAgent<R> {
                     e_sigma: zeros(),
                 }
             },
-            support: (cfg.trace_threshold > R::ZERO && n >= SPARSE_MIN_FEATURES && !compact)
-                .then(|| [Support::new(n), Support::new(n)]),
+            support: sparse.then(|| [Support::new(n), Support::new(n)]),
             synced: OnceCell::new(),
             cached: RefCell::new(CachedPolicy {
                 valid: false,
@@ -207,27 +274,62 @@ impl<R: Real> FastAgent<R> {
 
     /// The current weights.
     pub fn weights(&self) -> &Weights<R> {
-        match &self.compact {
-            Some(_) => &self.synced().0,
-            None => &self.weights,
+        match (&self.compact, &self.slots) {
+            (None, None) => &self.weights,
+            _ => &self.synced().0,
         }
     }
 
     /// The traces.
     pub fn traces(&self) -> &Traces<R> {
-        match &self.compact {
-            Some(_) => &self.synced().1,
-            None => &self.traces,
+        match (&self.compact, &self.slots) {
+            (None, None) => &self.traces,
+            _ => &self.synced().1,
         }
     }
 
     /// Compact mode: the weights with the checked-out ones written in, and
-    /// every trace, until the next update or episode start.
+    /// every trace; dense mode: weights and traces in feature order; until
+    /// the next update or episode start.
     fn synced(&self) -> &(Weights<R>, Traces<R>) {
         self.synced.get_or_init(|| {
+            if let Some(slots) = &self.slots {
+                let (w, e) = (&self.weights, &self.traces);
+                let weights = Weights {
+                    v: slots.unpermute(&w.v),
+                    u_mu: slots.unpermute(&w.u_mu),
+                    u_sigma: slots.unpermute(&w.u_sigma),
+                    w_mu: slots.unpermute(&w.w_mu),
+                    w_sigma: slots.unpermute(&w.w_sigma),
+                    r_bar: w.r_bar,
+                };
+                let traces = Traces {
+                    e_v: slots.unpermute(&e.e_v),
+                    e_mu: slots.unpermute(&e.e_mu),
+                    e_sigma: slots.unpermute(&e.e_sigma),
+                };
+                return (weights, traces);
+            }
             let c = self.compact.as_ref().expect("compact mode");
             (c.weights(&self.weights), c.traces())
         })
+    }
+
+    /// `f(x)` with `x` as dense mode's slots (as is in the other modes).
+    fn with_slots<T>(&self, x: &[u32], f: impl FnOnce(&[u32]) -> T) -> T {
+        let Some(slots) = &self.slots else {
+            return f(x);
+        };
+        let mut small = [0u32; MAX_FIXUPS];
+        if x.len() <= MAX_FIXUPS {
+            for (m, &i) in small.iter_mut().zip(x) {
+                *m = slots.slot_of[i as usize];
+            }
+            return f(&small[..x.len()]);
+        }
+        let mut mapped = Vec::new();
+        Slots::map_into(&slots.slot_of, x, &mut mapped);
+        f(&mapped)
     }
 
     /// The implementation this configuration runs.
@@ -239,16 +341,17 @@ impl<R: Real> FastAgent<R> {
         }
     }
 
-    /// In compact mode, how many features each step's pass covers: every
+    /// How many features each step's passes cover. Compact mode: every
     /// feature with a non-zero trace, and those whose traces have been 0 for
-    /// fewer than 64 steps (dead features leave every 64 steps); in the other
-    /// modes, how many features the traces' lists hold (sparse) or all
-    /// (dense).
+    /// fewer than 64 steps (dead features leave every 64 steps); sparse: how
+    /// many the traces' lists hold; dense: every feature that has been active
+    /// (the others' weights and traces are all 0).
     pub fn live_features(&self) -> usize {
-        match (&self.compact, &self.support) {
-            (Some(c), _) => c.live(),
-            (None, Some([critic, actor])) => critic.list.len().max(actor.list.len()),
-            (None, None) => self.cfg.n_features,
+        match (&self.compact, &self.support, &self.slots) {
+            (Some(c), _, _) => c.live(),
+            (None, Some([critic, actor]), _) => critic.list.len().max(actor.list.len()),
+            (None, None, Some(slots)) => slots.live,
+            (None, None, None) => self.cfg.n_features,
         }
     }
 
@@ -268,19 +371,21 @@ impl<R: Real> FastAgent<R> {
             (cache.valid, cache.v, cache.u_sigma, cache.pi) = (true, v, u_sigma, pi);
             return pi;
         }
-        Gaussian::at(
-            &self.weights.u_mu,
-            &self.weights.u_sigma,
-            x,
-            &self.cfg.policy,
-        )
+        self.with_slots(x, |x| {
+            Gaussian::at(
+                &self.weights.u_mu,
+                &self.weights.u_sigma,
+                x,
+                &self.cfg.policy,
+            )
+        })
     }
 
     /// v·x.
     pub fn value(&self, x: &[u32]) -> R {
         match &self.compact {
             Some(c) => c.value(x),
-            None => dot_active(&self.weights.v, x),
+            None => self.with_slots(x, |x| dot_active(&self.weights.v, x)),
         }
     }
 
@@ -304,12 +409,15 @@ impl<R: Real> FastAgent<R> {
                 supports.iter_mut().for_each(Support::clear);
             }
             None => {
+                self.synced = OnceCell::new();
+                // Slots from `live` on hold zeros already.
+                let live = self.slots.as_ref().map_or(self.cfg.n_features, |s| s.live);
                 for e in [
                     &mut self.traces.e_v,
                     &mut self.traces.e_mu,
                     &mut self.traces.e_sigma,
                 ] {
-                    e.iter_mut().for_each(|x| *x = R::ZERO);
+                    e[..live].iter_mut().for_each(|x| *x = R::ZERO);
                 }
             }
         }
@@ -321,6 +429,26 @@ impl<R: Real> FastAgent<R> {
             return self.update_compact(t);
         }
         let cfg = self.cfg;
+        self.synced = OnceCell::new();
+        // Dense mode: the transition in slots, every feature of x live.
+        let slotted = self.slots.as_mut().map(|slots| {
+            slots.enter(t.x);
+            if let Some(x_next) = t.x_next {
+                Slots::map_into(&slots.slot_of, x_next, &mut slots.x_next);
+            }
+            &*slots
+        });
+        let (t, live) = match slotted {
+            Some(slots) => (
+                &Transition {
+                    x: &slots.x,
+                    x_next: t.x_next.map(|_| slots.x_next.as_slice()),
+                    ..*t
+                },
+                slots.live,
+            ),
+            None => (t, cfg.n_features),
+        };
         let Some(Prologue { report, psi, psi_w }) =
             prologue(&cfg, &self.weights, t, &mut self.diverged)
         else {
@@ -350,7 +478,14 @@ impl<R: Real> FastAgent<R> {
                 self.sorted.extend_from_slice(t.x);
                 self.sorted.sort_unstable();
                 let x = self.sorted.as_slice();
-                dense_trace_step(&mut e.e_v, &mut w.v, x, (gl, theta), R::ONE, critic_step);
+                dense_trace_step(
+                    &mut e.e_v[..live],
+                    &mut w.v[..live],
+                    x,
+                    (gl, theta),
+                    R::ONE,
+                    critic_step,
+                );
                 let p = NaturalStep {
                     gl,
                     theta,
@@ -360,7 +495,7 @@ impl<R: Real> FastAgent<R> {
                     td_step,
                     alpha_u: cfg.alpha_u,
                 };
-                dense_natural(e, w, x, &p);
+                dense_natural(e, w, live, x, &p);
             }
             Some([critic, actor]) => {
                 for &i in t.x {
@@ -568,6 +703,7 @@ struct NaturalStep<R> {
 fn dense_natural<R: Real>(
     e: &mut Traces<R>,
     w: &mut Weights<R>,
+    live: usize,
     sorted: &[u32],
     p: &NaturalStep<R>,
 ) {
@@ -584,6 +720,7 @@ fn dense_natural<R: Real>(
         (e_mu, w_mu, u_mu, p.psi_mean),
         (e_sigma, w_sigma, u_sigma, p.psi_sigma),
     ] {
+        let (e, wv, u) = (&mut e[..live], &mut wv[..live], &mut u[..live]);
         if full {
             let mut saved = [(R::ZERO, R::ZERO); MAX_FIXUPS];
             for (s, &i) in saved.iter_mut().zip(sorted) {
@@ -630,6 +767,88 @@ mod tests {
     /// other features: updates with and without a policy call before them,
     /// at the called features and elsewhere, an update repeated, and
     /// episode starts, against the reference agent, bit for bit.
+    /// Dense mode's slots never show through: the policy, the value, the
+    /// weights and the traces, asked at features that have been active and
+    /// at features that never were, step by step and across episode
+    /// starts, equal the reference agent's bit for bit, and the passes cover
+    /// exactly the features that have been active.
+    #[test]
+    fn dense_slots_are_invisible_from_outside() {
+        let n = 96;
+        let cfg = AgentConfig::new(
+            Algorithm::INACS,
+            Setting::StartingState,
+            n,
+            0.9f32,
+            0.05,
+            0.02,
+            0.0,
+        );
+        let mut fast = FastAgent::new(cfg).unwrap();
+        let mut reference = crate::agent::Agent::new(cfg).unwrap();
+        assert_eq!(fast.mode(), Mode::Dense);
+        let bits = |v: &[&[f32]]| -> Vec<u32> {
+            v.iter()
+                .flat_map(|v| v.iter().map(|x| x.to_bits()))
+                .collect()
+        };
+        let mut seen = vec![false; n];
+        // States over ever more features, out of index order, the constant
+        // feature 95 in all of them.
+        let state = |t: usize| -> Vec<u32> {
+            let k = (t / 40 + 1).min(8) as u32;
+            let s = (t as u32 * 7) % k;
+            vec![(s * 11) % 90, 90 - s, ((s + 3) * 17) % 90, 95]
+        };
+        for t in 0..500usize {
+            let (x, x_next) = (state(t), state(t + 1));
+            let never: Vec<u32> = (0..n as u32)
+                .filter(|&i| !seen[i as usize])
+                .take(4)
+                .collect();
+            for at in [&x, &x_next, &never] {
+                assert_eq!(
+                    format!("{:?}", fast.policy(at)),
+                    format!("{:?}", reference.policy(at)),
+                    "step {t}, policy at {at:?}"
+                );
+                assert_eq!(
+                    fast.value(at).to_bits(),
+                    reference.value(at).to_bits(),
+                    "step {t}, value at {at:?}"
+                );
+            }
+            let tr = Transition {
+                x: &x,
+                a: ((t * 37) % 11) as f32 / 5.0 - 1.0,
+                r: if t % 4 == 0 { 1.0 } else { -0.5 },
+                x_next: (t % 29 != 28).then_some(x_next.as_slice()),
+            };
+            assert_eq!(
+                format!("{:?}", fast.update(&tr)),
+                format!("{:?}", reference.update(&tr)),
+                "step {t}"
+            );
+            for &i in &x {
+                seen[i as usize] = true;
+            }
+            assert_eq!(fast.live_features(), seen.iter().filter(|&&s| s).count());
+            if t % 29 == 28 {
+                fast.begin_episode();
+                reference.begin_episode();
+            }
+            let (fw, rw) = (fast.weights(), reference.weights());
+            assert_eq!(bits(&fw.vectors()), bits(&rw.vectors()), "step {t}");
+            let (ft, rt) = (fast.traces(), reference.traces());
+            assert_eq!(
+                bits(&[&ft.e_v, &ft.e_mu, &ft.e_sigma]),
+                bits(&[&rt.e_v, &rt.e_mu, &rt.e_sigma]),
+                "step {t}"
+            );
+        }
+        assert!(fast.live_features() < n, "some features were never active");
+    }
+
     #[test]
     fn the_policy_cache_never_serves_stale_weights() {
         let n = 64;
