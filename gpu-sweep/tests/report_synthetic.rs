@@ -383,3 +383,201 @@ fn a_curve_shorter_than_planned_without_divergence_is_refused() {
         "{e}"
     );
 }
+
+#[test]
+fn each_result_is_said_in_words_with_its_direction() {
+    let (_tmp, r) = analysed(&known());
+    // INAC (0.0) far below AC (0.3): finding 4 holds because INAC is worse,
+    // and the report says so.
+    let f4 = &r.findings[3];
+    assert_eq!(f4.verdict, Verdict::Holds);
+    assert_eq!(f4.comparisons[0].result_text(), "INAC is worse than AC");
+    assert_eq!(f4.comparisons[1].result_text(), "INAC-S is worse than AC-S");
+    assert_eq!(
+        r.findings[0].comparisons[0].result_text(),
+        "AC is better than A"
+    );
+    let md = report::markdown::render(&r, "x");
+    let text = report::markdown::text(&r);
+    for out in [&md, &text] {
+        assert!(out.contains("INAC is worse than AC"), "{out}");
+        assert!(!out.contains("≯"), "{out}");
+        assert!(!out.contains("supported"), "{out}");
+    }
+    // Every verdict is one of the three words (or not testable).
+    for f in &r.findings {
+        assert!(
+            ["holds", "contradicted", "inconclusive"].contains(&f.verdict.name()),
+            "{}",
+            f.verdict.name()
+        );
+        assert!(!f.what_would_change().is_empty());
+    }
+    // A non-significant difference says so, and how many runs might decide it.
+    let mut data = known();
+    data[4] = config("AC-S", 4.0, [0.32, 0.29, 0.3, 0.3]);
+    let (_tmp, r) = analysed(&data);
+    let c = &r.findings[2].comparisons[0];
+    assert_eq!(
+        c.result_text(),
+        "no significant difference between AC-S and AC"
+    );
+    let s = c.sensitivity_text(&|x| format!("{x:.4}")).unwrap();
+    assert!(s.contains("runs per side"), "{s}");
+}
+
+#[test]
+fn every_best_value_on_a_grid_edge_is_flagged() {
+    let (_tmp, r) = analysed(&known());
+    let ac: Vec<String> = r
+        .edges
+        .iter()
+        .filter(|e| e.algorithm == Algorithm::AC)
+        .map(|e| e.text())
+        .collect();
+    // AC's best (config 2): τ 4 of {1, 4}, α_u 0.01 of {0.01, 0.05}; α_v
+    // and α_r have one value each, so no edge.
+    assert_eq!(
+        ac,
+        vec![
+            "AC: best τ = 4 is the largest value tried (1, 4)",
+            "AC: best α_u = 0.01 is the smallest value tried (0.01, 0.05)",
+        ]
+    );
+    // A has one configuration: one value per axis, no edge to be on.
+    assert!(r.edges.iter().all(|e| e.algorithm != Algorithm::A));
+    // INAC's best (config 6): τ 4 of {1, 4}; its α_u has one value.
+    let inac: Vec<String> = r
+        .edges
+        .iter()
+        .filter(|e| e.algorithm == Algorithm::INAC)
+        .map(|e| e.text())
+        .collect();
+    assert_eq!(
+        inac,
+        vec!["INAC: best τ = 4 is the largest value tried (1, 4)"]
+    );
+    let md = report::markdown::render(&r, "x");
+    assert!(
+        md.contains("- AC: best α_u = 0.01 is the smallest value tried (0.01, 0.05)"),
+        "{md}"
+    );
+}
+
+#[test]
+fn figures_have_the_size_asked_for_and_ticks_at_the_grid_values() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("results");
+    write_results(&dir, &known());
+    let out_dir = tmp.path().join("report");
+    let out = acrl(&[
+        "report",
+        dir.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--figure-size",
+        "3.4x2.5",
+        "--dpi",
+        "100",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for name in ["learning-curves", "sensitivity"] {
+        let png = fs::read(out_dir.join(format!("{name}.png"))).unwrap();
+        // The IHDR chunk: width and height, big-endian, at bytes 16..24.
+        let w = u32::from_be_bytes(png[16..20].try_into().unwrap());
+        let h = u32::from_be_bytes(png[20..24].try_into().unwrap());
+        assert_eq!((w, h), (340, 250), "{name}.png");
+        let svg = fs::read_to_string(out_dir.join(format!("{name}.svg"))).unwrap();
+        assert!(
+            svg.starts_with(r#"<svg width="3.4in" height="2.5in" viewBox="0 0 245 180""#),
+            "{name}.svg: {}",
+            &svg[..100]
+        );
+    }
+    // The α_u panel is ticked at 0.01 and 0.05, the grid's values, and τ at 1 and 4.
+    let svg = fs::read_to_string(out_dir.join("sensitivity.svg")).unwrap();
+    let labels: Vec<&str> = svg
+        .split("</text>")
+        .filter_map(|t| t.rsplit('>').next())
+        .map(str::trim)
+        .collect();
+    for want in ["0.01", "0.05", "1", "4"] {
+        assert!(labels.contains(&want), "no tick label {want}: {labels:?}");
+    }
+    // A bad size is refused, naming the flag.
+    for bad in ["0x3", "7", "7xabc", "50x4"] {
+        let out = acrl(&[
+            "report",
+            dir.to_str().unwrap(),
+            "--out",
+            tmp.path().join("bad").to_str().unwrap(),
+            "--figure-size",
+            bad,
+        ]);
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{bad}: {e}");
+        assert!(e.contains("--figure-size"), "{bad}: {e}");
+    }
+}
+
+#[test]
+fn the_tidy_files_hold_every_run_padded_and_the_iqm_intervals() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("results");
+    write_results(&dir, &known());
+    let out_dir = tmp.path().join("report");
+    let out = acrl(&[
+        "report",
+        dir.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let scores = fs::read_to_string(out_dir.join("scores.csv")).unwrap();
+    let lines: Vec<&str> = scores.lines().collect();
+    assert_eq!(lines.len(), 1 + 40, "one row per instance");
+    // Config 3's diverged run 3: bins 0.4, then −1, −1.
+    let padded = (0.4 - 1.0 - 1.0) / 3.0;
+    assert!(
+        lines.contains(&format!("3,AC,4,0.1,0.05,0.001,,3,true,1,3,{padded}").as_str()),
+        "{scores}"
+    );
+    let curves = fs::read_to_string(out_dir.join("padded_curves.csv")).unwrap();
+    assert!(curves.contains("3,3,1,10,0.4,false\n3,3,2,20,-1,true\n3,3,3,30,-1,true\n"));
+    assert_eq!(curves.lines().count(), 1 + 40 * 3);
+    let json: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(out_dir.join("findings.json")).unwrap()).unwrap();
+    let ac = json["best"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|b| b["algorithm"] == "AC")
+        .unwrap();
+    let iqm = &ac["in_sample"]["iqm"];
+    let (p, lo, hi) = (
+        iqm["point"].as_f64().unwrap(),
+        iqm["lo"].as_f64().unwrap(),
+        iqm["hi"].as_f64().unwrap(),
+    );
+    // Config 2: 0.3, 0.32, 0.28, 0.3 → IQM of the middle two = 0.3.
+    assert!(
+        (p - 0.3).abs() < 1e-12 && lo <= p && p <= hi && hi <= 0.32,
+        "{iqm}"
+    );
+    assert_eq!(json["in_sample"]["findings"][3]["verdict"], "holds");
+    assert_eq!(
+        json["in_sample"]["findings"][3]["comparisons"][0]["result"],
+        "INAC is worse than AC"
+    );
+    assert!(json["confirmation"].is_null());
+    let md = fs::read_to_string(out_dir.join("report.md")).unwrap();
+    assert!(md.contains("IQM [95 % CI] (in-sample)"), "{md}");
+}

@@ -169,7 +169,7 @@ impl Comparison {
             ));
         }
         let diff = w.x.mean - w.y.mean;
-        let se = if w.t == 0.0 { 0.0 } else { diff / w.t };
+        let se = (w.x.se * w.x.se + w.y.se * w.y.se).sqrt();
         let crit = t_quantile(1.0 - ALPHA, w.df) * se;
         let (x, y) = (&self.x.label, &self.y.label);
         Some(match self.direction? {
