@@ -84,6 +84,11 @@ pub trait Real:
     fn bits(self) -> u64;
     /// Truncation toward zero to an integer, for in-range, finite inputs.
     fn trunc_to_i64(self) -> i64;
+    /// Truncation toward zero to an `i32`, saturating at its bounds, NaN to
+    /// 0 (Rust's `as`): clamped into any range inside `i32`, the same as
+    /// [`Real::trunc_to_i64`] clamped into it, for every input; and it
+    /// vectorises on AVX2, where the conversion to i64 does not.
+    fn trunc_to_i32(self) -> i32;
 
     /// `if a > b { a } else { b }`: the larger of two values, written out so that
     /// WGSL evaluates the same thing (`b` when either is NaN, `b` on a tie).
@@ -169,6 +174,10 @@ impl Real for f32 {
     fn trunc_to_i64(self) -> i64 {
         self as i64
     }
+    #[inline]
+    fn trunc_to_i32(self) -> i32 {
+        self as i32
+    }
 }
 
 impl Real for f64 {
@@ -233,6 +242,10 @@ impl Real for f64 {
     #[inline]
     fn trunc_to_i64(self) -> i64 {
         self as i64
+    }
+    #[inline]
+    fn trunc_to_i32(self) -> i32 {
+        self as i32
     }
 }
 

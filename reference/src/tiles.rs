@@ -115,7 +115,10 @@ impl<R: Real> Partition<R> {
         }
     }
 
-    /// RLPark `BoundedBigPartition.discretize`: the tile coordinate of `x`.
+    /// RLPark `BoundedBigPartition.discretize`: the tile coordinate of `x`,
+    /// as the module's formulas read; `add_coordinates` computes it from
+    /// columns, and the tests check the two agree.
+    #[cfg(test)]
     fn coordinate(&self, x: R, resolution: u32) -> u32 {
         let bounded = x.clamp_to(self.min + self.margin, self.max - self.margin);
         let c = ((bounded - self.min) / self.width).trunc_to_i64();
@@ -125,12 +128,68 @@ impl<R: Real> Partition<R> {
     }
 }
 
+/// One group's partitions as columns, input-major (`lo[d·n + k]`: input d,
+/// tiling k of n), for [`TileCoder::active_into`]'s loops over tilings.
+#[derive(Clone, Debug)]
+struct GroupColumns<R> {
+    /// `min_k + margin`, the clamp's lower bound.
+    lo: Vec<R>,
+    /// `max_k − margin`, its upper bound.
+    hi: Vec<R>,
+    min: Vec<R>,
+    width: Vec<R>,
+    tiles_per_tiling: u32,
+}
+
+impl<R: Real> GroupColumns<R> {
+    fn new(group: &TilingGroup, partitions: &[Vec<Partition<R>>]) -> Self {
+        let column = |f: &dyn Fn(&Partition<R>) -> R| -> Vec<R> {
+            (0..group.inputs.len())
+                .flat_map(|d| partitions.iter().map(move |tiling| f(&tiling[d])))
+                .collect()
+        };
+        Self {
+            lo: column(&|p| p.min + p.margin),
+            hi: column(&|p| p.max - p.margin),
+            min: column(&|p| p.min),
+            width: column(&|p| p.width),
+            tiles_per_tiling: group.resolution.pow(group.inputs.len() as u32),
+        }
+    }
+}
+
+/// `out[k] += stride · c_k(x)` for each tiling k, c_k being
+/// [`Partition::coordinate`]'s tile coordinate computed from the columns:
+/// the same clamp, subtraction, division and truncation, in a loop over the
+/// tilings that the compiler vectorises (with AVX2 where the machine has
+/// it). The truncation goes to i32 (`trunc_to_i32`), which clamped into
+/// `[0, r)` equals the i64 truncation clamped into it for every value.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+fn add_coordinates<R: Real>(
+    out: &mut [u32],
+    x: R,
+    (lo, hi, min, width): (&[R], &[R], &[R], &[R]),
+    stride: u32,
+    resolution: u32,
+) {
+    let n = out.len();
+    let (lo, hi, min, width) = (&lo[..n], &hi[..n], &min[..n], &width[..n]);
+    let top = resolution as i32 - 1;
+    for k in 0..n {
+        let bounded = x.clamp_to(lo[k], hi[k]);
+        let c = ((bounded - min[k]) / width[k]).trunc_to_i32();
+        out[k] = out[k].wrapping_add(stride.wrapping_mul(c.clamp(0, top) as u32));
+    }
+}
+
 /// A tile coder: groups of joint tilings plus an optional constant feature.
 #[derive(Clone, Debug)]
 pub struct TileCoder<R> {
     groups: Vec<TilingGroup>,
     /// `partitions[g][k][d]`: group g, tiling k, d-th input of the group.
     partitions: Vec<Vec<Vec<Partition<R>>>>,
+    /// The same partitions as columns, per group.
+    columns: Vec<GroupColumns<R>>,
     /// First feature index of each group.
     bases: Vec<u32>,
     n_features: u32,
@@ -176,9 +235,15 @@ impl<R: Real> TileCoder<R> {
         }
         let n_features = next + bias as u64;
         let n_features = u32::try_from(n_features).map_err(|_| TileCoderError::TooManyFeatures)?;
+        let columns = groups
+            .iter()
+            .zip(&partitions)
+            .map(|(group, p)| GroupColumns::new(group, p))
+            .collect();
         Ok(Self {
             groups,
             partitions,
+            columns,
             bases,
             n_features,
             bias,
@@ -239,6 +304,40 @@ impl<R: Real> TileCoder<R> {
     /// When `obs` is shorter than an input index a group uses.
     pub fn active_into(&self, obs: &[R], out: &mut Vec<u32>) {
         out.clear();
+        for ((group, columns), &base) in self.groups.iter().zip(&self.columns).zip(&self.bases) {
+            // base + k·Π r + Σ_d stride_d·c_d, summed in u32 (exact: the
+            // index fits, so the order of the additions does not matter).
+            let n = group.n_tilings as usize;
+            let start = out.len();
+            out.extend((0..group.n_tilings).map(|k| base + k * columns.tiles_per_tiling));
+            let mut stride = 1u32;
+            for (d, &input) in group.inputs.iter().enumerate() {
+                let rows = d * n..(d + 1) * n;
+                add_coordinates(
+                    &mut out[start..],
+                    obs[input],
+                    (
+                        &columns.lo[rows.clone()],
+                        &columns.hi[rows.clone()],
+                        &columns.min[rows.clone()],
+                        &columns.width[rows],
+                    ),
+                    stride,
+                    group.resolution,
+                );
+                stride = stride.wrapping_mul(group.resolution);
+            }
+        }
+        if self.bias {
+            out.push(self.n_features - 1);
+        }
+    }
+
+    /// [`TileCoder::active_into`] as the module's formulas read, one
+    /// partition at a time (the tests compare the two).
+    #[cfg(test)]
+    fn active_by_definition(&self, obs: &[R]) -> Vec<u32> {
+        let mut out = Vec::new();
         for (g, group) in self.groups.iter().enumerate() {
             let tiles_per_tiling = group.resolution.pow(group.inputs.len() as u32);
             for (k, parts) in self.partitions[g].iter().enumerate() {
@@ -254,6 +353,7 @@ impl<R: Real> TileCoder<R> {
         if self.bias {
             out.push(self.n_features - 1);
         }
+        out
     }
 
     /// The active feature indices of `obs`, as a new vector.
@@ -267,6 +367,76 @@ impl<R: Real> TileCoder<R> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The column loops give the definition's indices: for the paper's
+    /// coders (f32 and f64) and a 3-input group of odd sizes, at random bit
+    /// patterns (NaN, ±∞, subnormals, huge values included), at values
+    /// spread over and around each range, and at every tile boundary of
+    /// every tiling and the floats next to it.
+    #[test]
+    fn column_loops_equal_the_definition() {
+        fn check<R: Real>(coder: &TileCoder<R>, obs: &[R]) {
+            let mut fast = Vec::new();
+            coder.active_into(obs, &mut fast);
+            assert_eq!(fast, coder.active_by_definition(obs), "at {obs:?}");
+        }
+        // SplitMix64.
+        let mut state = 17u64;
+        let mut next = move || {
+            state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^ (z >> 31)
+        };
+        let ranges = [(-1.2f32, 0.6), (-0.07, 0.07), (-3.0, 5.0)];
+        let coders = [
+            TileCoder::<f32>::paper_2d([ranges[0], ranges[1]]),
+            TileCoder::new(
+                &ranges,
+                vec![TilingGroup {
+                    inputs: vec![2, 0, 1],
+                    resolution: 7,
+                    n_tilings: 13,
+                }],
+                false,
+            )
+            .unwrap(),
+        ];
+        for coder in &coders {
+            for _ in 0..20_000 {
+                let obs: Vec<f32> = (0..3).map(|_| f32::from_bits(next() as u32)).collect();
+                check(coder, &obs);
+                let obs: Vec<f32> = ranges
+                    .iter()
+                    .map(|&(lo, hi)| {
+                        lo + (hi - lo) * ((next() >> 40) as f32 / (1u64 << 24) as f32 * 1.4 - 0.2)
+                    })
+                    .collect();
+                check(coder, &obs);
+            }
+            for (g, group) in coder.groups().iter().enumerate() {
+                for k in 0..group.n_tilings as usize {
+                    for (d, &input) in group.inputs.iter().enumerate() {
+                        let [min, _, width, _] = coder.partition(g, k, d);
+                        for c in 0..=group.resolution {
+                            let edge = min + width * c as f32;
+                            for b in edge.to_bits().saturating_sub(2)..=edge.to_bits() + 2 {
+                                let mut obs = [0.0f32, 0.0, 1.0];
+                                obs[input] = f32::from_bits(b);
+                                check(coder, &obs);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let coder = TileCoder::<f64>::paper_2d([(-1.2, 0.6), (-0.07, 0.07)]);
+        for _ in 0..20_000 {
+            let obs: Vec<f64> = (0..2).map(|_| f64::from_bits(next())).collect();
+            check(&coder, &obs);
+        }
+    }
 
     #[test]
     fn paper_layout_has_1001_features_11_active() {
