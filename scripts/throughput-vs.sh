@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Today's sweep engine against an earlier one, in one run: builds this tree's
+# benches/benches/sweep_throughput.rs against the library of commit REV (in a
+# temporary git worktree) and against this tree's, then runs the two
+# interleaved PAIRS times and prints, per workload, each pair's 2-thread
+# instance-steps/s and the ratio (this tree / REV), with the date and the
+# load. Everything after `--` goes to the bench (default: --no-gpu).
+#
+# Usage: scripts/throughput-vs.sh [REV (default d8ca327, the engine before
+#        issue 13's work)] [PAIRS (default 3)] [-- BENCH ARGS]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+rev="${1:-d8ca327}"
+pairs="${2:-3}"
+shift $(( $# >= 2 ? 2 : $# ))
+[ "${1:-}" = "--" ] && shift
+bench_args=("$@")
+[ ${#bench_args[@]} -eq 0 ] && bench_args=(--no-gpu)
+[[ "$pairs" =~ ^[1-9][0-9]*$ ]] || { echo "throughput-vs: PAIRS must be a whole number ≥ 1, got \`$pairs\`" >&2; exit 2; }
+git rev-parse --verify --quiet "$rev^{commit}" >/dev/null || { echo "throughput-vs: \`$rev\` is not a commit here" >&2; exit 2; }
+
+root="$(pwd)"
+work="$(mktemp -d)"
+cleanup() { git worktree remove --force "$work/old" >/dev/null 2>&1 || true; rm -rf "$work"; }
+trap cleanup EXIT
+
+# Builds the bench in directory $1 and copies the binary to $2.
+build() {
+  local exe
+  exe="$(cd "$1" && CARGO_TARGET_DIR="$root/target" cargo bench -p acrl-benches --bench sweep_throughput --no-run 2>&1 \
+    | tee "$work/build.log" | sed -n 's/.*Executable .*(\(.*\)).*/\1/p' | tail -1)"
+  if [ -z "$exe" ]; then cat "$work/build.log" >&2; echo "throughput-vs: build in $1 failed" >&2; exit 1; fi
+  case "$exe" in /*) ;; *) exe="$root/$exe" ;; esac
+  cp "$exe" "$2"
+}
+
+git worktree add --detach --quiet "$work/old" "$rev"
+cp benches/benches/sweep_throughput.rs "$work/old/benches/benches/sweep_throughput.rs"
+echo "building the bench against $rev ($(git log -1 --format=%s "$rev" | cut -c1-60)…)" >&2
+build "$work/old" "$work/bench-old"
+echo "building the bench against this tree ($(git rev-parse --short HEAD)$(git diff --quiet HEAD || echo ', with uncommitted changes'))" >&2
+build "$root" "$work/bench-new"
+
+echo "$(date -u '+%Y-%m-%d %H:%M UTC'), $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg), bench args: ${bench_args[*]}"
+# "name: …" starts a workload; "cpu, 2 threads: RATE" is its figure.
+rates() { awk '/^[a-z-]+: [0-9]+ instances/ {w=$1; sub(":","",w)} /cpu, 2 threads:/ {print w, $4}' "$1"; }
+for p in $(seq 1 "$pairs"); do
+  "$work/bench-old" "${bench_args[@]}" > "$work/old.txt"
+  "$work/bench-new" "${bench_args[@]}" > "$work/new.txt"
+  join <(rates "$work/old.txt" | sort) <(rates "$work/new.txt" | sort) | while read -r w old new; do
+    awk -v p="$p" -v w="$w" -v o="$old" -v n="$new" \
+      'BEGIN { printf "pair %d  %-18s %s %10.0f  this tree %10.0f instance-steps/s  ratio %.2f×\n", p, w, "'"$rev"'", o, n, n / o }'
+  done
+done
+echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
