@@ -249,6 +249,53 @@ pub fn write_curves(
     )
 }
 
+/// The paper's Fig. 1 (top) layout's default size, inches: two panels side
+/// by side.
+pub const FIGURE1_INCHES: (f64, f64) = (7.0, 3.0);
+
+/// Writes `figure1.png` and `.svg` into `dir`: the paper's layout, one
+/// learning-curve panel per task side by side (in the order given; the
+/// paper puts mountain car left, the pendulum right), one legend for both.
+pub fn write_figure1(
+    dir: &Path,
+    panels: &[CurvesFigure<'_>],
+    size: &FigureSize,
+) -> Result<Vec<PathBuf>, CliError> {
+    write_both(
+        dir,
+        "figure1",
+        size.inches.unwrap_or(FIGURE1_INCHES),
+        size.dpi,
+        |root, s| draw_figure1(root, panels, s).map_err(|e| e.to_string()),
+        |root, s| draw_figure1(root, panels, s).map_err(|e| e.to_string()),
+    )
+}
+
+fn draw_figure1<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    panels: &[CurvesFigure<'_>],
+    s: Scale,
+) -> DrawResult<DB> {
+    root.fill(&WHITE)?;
+    let (strip, body) = root.margin(s.px(3.0), 0, 0, 0).split_vertically(s.px(16.0));
+    let mut entries: Vec<(Algorithm, String)> = Vec::new();
+    for fig in panels {
+        for (a, _, _) in &fig.bands {
+            if !entries.iter().any(|e| e.0 == *a) {
+                entries.push((*a, a.name().to_string()));
+            }
+        }
+    }
+    entries.sort_by_key(|e| slot(e.0));
+    legend_strip(&strip, &entries, s)?;
+    let areas = body.split_evenly((1, panels.len().max(1)));
+    for (fig, area) in panels.iter().zip(&areas) {
+        let area = area.titled(&fig.title, s.font(9.5))?;
+        curves_panel(&area, fig, s)?;
+    }
+    Ok(())
+}
+
 /// Writes `sensitivity.png` and `.svg` into `dir` (up to three panels per row).
 pub fn write_sensitivity(
     dir: &Path,
@@ -396,6 +443,15 @@ fn draw_curves<DB: DrawingBackend>(
         .map(|(a, _, _)| (*a, a.name().to_string()))
         .collect();
     legend_strip(&strip, &entries, s)?;
+    curves_panel(&body, fig, s)
+}
+
+/// One learning-curve chart (no title, no legend) in `body`.
+fn curves_panel<DB: DrawingBackend>(
+    body: &DrawingArea<DB, Shift>,
+    fig: &CurvesFigure<'_>,
+    s: Scale,
+) -> DrawResult<DB> {
     let x_max = fig
         .bands
         .iter()
@@ -412,7 +468,7 @@ fn draw_curves<DB: DrawingBackend>(
             .iter()
             .flat_map(|b| b.2.mean.iter().copied().zip(b.2.se.iter().copied())),
     );
-    let mut chart = ChartBuilder::on(&body)
+    let mut chart = ChartBuilder::on(body)
         .margin(s.px(4.0))
         .margin_right(s.px(12.0))
         .x_label_area_size(s.px(30.0))

@@ -76,6 +76,37 @@ pub fn curves_figure(report: &Report) -> CurvesFigure<'_> {
     }
 }
 
+/// `report`'s panel of the paper's Fig. 1 layout: its learning curves,
+/// titled by the task.
+pub fn figure1_panel(report: &Report) -> CurvesFigure<'_> {
+    let mut fig = curves_figure(report);
+    let runs = report.results.spec.runs;
+    fig.title = format!("{}, {runs} runs", task_title(report.scoring.task));
+    (fig.x_desc, fig.y_desc) = match report.scoring.task {
+        Task::Pendulum => ("time step".into(), "reward per step".into()),
+        Task::MountainCar | Task::Robot(_) => ("episode".into(), "return per episode".into()),
+    };
+    fig
+}
+
+/// `md` with a section showing `figure1.png` (this sweep beside `other`,
+/// the sweep `label`) after the learning curves.
+pub fn with_figure1(md: &str, other: &Report, label: &str) -> String {
+    let section = format!(
+        "### Both tasks, as the paper's Fig. 1 (top)\n\nBeside the {} sweep `{label}` (its best \
+         configurations chosen on its own runs, as in its own report). Each point is the mean \
+         of the previous 10 episodes (mountain car) or of 10,000 steps (pendulum), ± one \
+         standard error over runs.\n\n\
+         ![Fig. 1](figure1.png)\n\n([SVG](figure1.svg))\n\n",
+        task_title(other.scoring.task)
+    );
+    md.replacen(
+        "## Best parameters (Fig. 1, bottom)",
+        &format!("{section}## Best parameters (Fig. 1, bottom)"),
+        1,
+    )
+}
+
 /// The sensitivity figure of `report`.
 pub fn sensitivity_figure(report: &Report) -> SensitivityFigure<'_> {
     SensitivityFigure {

@@ -108,6 +108,12 @@ pub struct ReportArgs {
     #[arg(long, value_name = "WxH", value_parser = FigureSize::parse_size)]
     pub figure_size: Option<(f64, f64)>,
 
+    /// Also draw figure1.png/.svg, the paper's Fig. 1 (top) layout: this
+    /// sweep's learning curves beside those of the other task's finished
+    /// sweep in DIR (mountain car left, pendulum right).
+    #[arg(long, value_name = "DIR")]
+    pub figure1_with: Option<PathBuf>,
+
     /// The PNG figures' resolution, pixels per inch.
     #[arg(long, value_name = "DPI", default_value_t = 200, value_parser = clap::value_parser!(u32).range(30..=1200))]
     pub dpi: u32,
@@ -267,8 +273,28 @@ pub fn write(
     source_label: &str,
     size: &FigureSize,
 ) -> Result<Vec<PathBuf>, CliError> {
+    write_with(report, None, out, source_label, size)
+}
+
+/// [`write`], with `figure1.png`/`.svg` drawn from `report` and `other`
+/// (the other task's report, labelled `other.1`) when given.
+pub fn write_with(
+    report: &Report,
+    other: Option<(&Report, &str)>,
+    out: &Path,
+    source_label: &str,
+    size: &FigureSize,
+) -> Result<Vec<PathBuf>, CliError> {
     let dir = OutputDir::create(out, "report.md")?;
     let mut written = Vec::new();
+    if let Some((o, _)) = other {
+        let mut panels = vec![markdown::figure1_panel(report), markdown::figure1_panel(o)];
+        // The paper's order: mountain car left, the pendulum right.
+        if report.scoring.task == Task::Pendulum {
+            panels.reverse();
+        }
+        written.extend(figures::write_figure1(out, &panels, size)?);
+    }
     written.extend(figures::write_curves(
         out,
         &markdown::curves_figure(report),
@@ -321,7 +347,11 @@ pub fn write(
         )?;
     }
     put(&dir, tidy::FINDINGS_JSON, tidy::findings_json(report))?;
-    put(&dir, "report.md", markdown::render(report, source_label))?;
+    let mut md = markdown::render(report, source_label);
+    if let Some((o, label)) = other {
+        md = markdown::with_figure1(&md, o, label);
+    }
+    put(&dir, "report.md", md)?;
     Ok(written)
 }
 
@@ -355,7 +385,31 @@ pub fn main(args: &ReportArgs) -> Result<(), CliError> {
         let c = confirm::apply(&report, n, runs)?;
         report.confirm(c);
     }
-    let written = write(&report, &out, &label, &size)?;
+    let other = match &args.figure1_with {
+        Some(d) => {
+            let o = analyse(read::read(d)?)?;
+            if o.scoring.task == report.scoring.task {
+                return Err(CliError::flag(
+                    "--figure1-with",
+                    format!(
+                        "`{}` is a {} sweep like `{}`: Fig. 1 sets two tasks side by side",
+                        d.display(),
+                        o.scoring.task.name(),
+                        args.dir.display()
+                    ),
+                ));
+            }
+            Some((o, d.display().to_string()))
+        }
+        None => None,
+    };
+    let written = write_with(
+        &report,
+        other.as_ref().map(|(o, l)| (o, l.as_str())),
+        &out,
+        &label,
+        &size,
+    )?;
     print!("{}", markdown::text(&report));
     let names: Vec<String> = written
         .iter()
