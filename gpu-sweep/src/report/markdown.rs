@@ -329,11 +329,13 @@ fn sensitivity_lines(report: &Report, f: &Finding) -> String {
             if mean_sig != iqm_sig {
                 let _ = writeln!(
                     s,
-                    "  - {}: the IQM difference's interval {} zero while the test of means {}: \
-                     the result rests on a few runs (diverged runs pull the mean).",
-                    c.claim_text(),
+                    "  - {} against {}: the IQM difference's interval {} zero while the test of \
+                     means is {}significant: the result rests on a few runs (diverged runs pull \
+                     the mean).",
+                    c.x.label,
+                    c.y.label,
                     if iqm_sig { "excludes" } else { "includes" },
-                    if mean_sig { "is significant" } else { "is not" }
+                    if mean_sig { "" } else { "not " }
                 );
             }
         }
