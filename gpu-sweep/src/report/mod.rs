@@ -276,7 +276,7 @@ pub fn write(
     write_with(report, None, out, source_label, size)
 }
 
-/// [`write`], with `figure1.png`/`.svg` drawn from `report` and `other`
+/// [`write()`], with `figure1.png`/`.svg` drawn from `report` and `other`
 /// (the other task's report, labelled `other.1`) when given.
 pub fn write_with(
     report: &Report,
