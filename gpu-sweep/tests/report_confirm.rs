@@ -368,4 +368,24 @@ fn too_few_confirmation_runs_are_refused_before_anything_is_written() {
     }
     let o = report_confirm(&results, &out, "x");
     assert_eq!(o.status.code(), Some(2));
+    let (r, o_dir) = (results.to_str().unwrap(), out.to_str().unwrap());
+    let o = acrl(&[
+        "report",
+        r,
+        "--out",
+        o_dir,
+        "--confirm",
+        "3",
+        "--threads",
+        "0",
+    ]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("--threads"), "{e}");
+    // --threads is for the confirmation runs only.
+    let o = acrl(&["report", r, "--out", o_dir, "--threads", "1"]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("--confirm"), "{e}");
+    assert!(!out.exists(), "a refused report wrote {}", out.display());
 }

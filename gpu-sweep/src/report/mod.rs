@@ -95,11 +95,11 @@ pub struct ReportArgs {
     pub confirm: Option<u32>,
 
     /// CPU threads for the confirmation runs [default: every core].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", requires = "confirm")]
     pub threads: Option<usize>,
 
     /// No progress bar for the confirmation runs.
-    #[arg(long)]
+    #[arg(long, requires = "confirm")]
     pub no_progress: bool,
 
     /// Each figure's size in inches, WIDTHxHEIGHT (PNG at --dpi; SVG in
@@ -370,6 +370,19 @@ pub fn main(args: &ReportArgs) -> Result<(), CliError> {
         .unwrap_or_else(|| args.dir.display().to_string());
     if let Some(n) = args.confirm {
         confirm::check_n(&report, n)?;
+        match args.threads {
+            Some(0) => return Err(CliError::flag("--threads", "must be at least 1, got 0")),
+            Some(t) if t > crate::sweep::limits::max_threads() => {
+                return Err(CliError::flag(
+                    "--threads",
+                    format!(
+                        "at most {} on this machine (four per core), got {t}",
+                        crate::sweep::limits::max_threads()
+                    ),
+                ));
+            }
+            _ => {}
+        }
         // An earlier report.md must not outlive a confirmation that fails
         // or is killed: it would pass for this invocation's.
         if out.is_dir() {
