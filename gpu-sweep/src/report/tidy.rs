@@ -139,6 +139,7 @@ fn comparison(c: &Comparison) -> Value {
         "note": c.note,
         "welch": welch,
         "iqm_difference": interval(c.iqm_diff),
+        "what_would_change": c.sensitivity_text(&|x| format!("{x:.6}")),
     })
 }
 
