@@ -509,6 +509,20 @@ fn figures_have_the_size_asked_for_and_ticks_at_the_grid_values() {
         assert!(labels.contains(&want), "no tick label {want}: {labels:?}");
     }
     // A bad size is refused, naming the flag.
+    let out = acrl(&[
+        "report",
+        dir.to_str().unwrap(),
+        "--out",
+        tmp.path().join("bad").to_str().unwrap(),
+        "--figure-size",
+        "40x40",
+        "--dpi",
+        "1200",
+    ]);
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{e}");
+    assert!(e.contains("million pixels"), "{e}");
+    assert!(!tmp.path().join("bad").exists());
     for bad in ["0x3", "7", "7xabc", "50x4"] {
         let out = acrl(&[
             "report",

@@ -102,9 +102,9 @@ pub struct ReportArgs {
     #[arg(long, requires = "confirm")]
     pub no_progress: bool,
 
-    /// Each figure's size in inches, WIDTHxHEIGHT (PNG at --dpi; SVG in
-    /// physical units) [default: 7x4.2 for the curves, 7 wide for the
-    /// sensitivity panels].
+    /// Every figure's size in inches, WIDTHxHEIGHT, 1 to 40 each (PNG at
+    /// --dpi; SVG in physical units) [default: learning curves 7x4.2,
+    /// figure1 7x3, sensitivity 7 wide and 2.4 high per row of panels].
     #[arg(long, value_name = "WxH", value_parser = FigureSize::parse_size)]
     pub figure_size: Option<(f64, f64)>,
 
@@ -355,12 +355,31 @@ pub fn write_with(
     Ok(written)
 }
 
+/// The most pixels a PNG figure may have (a 7 × 4.2 in figure at 200 dpi
+/// has 1.2 million).
+pub const MAX_PIXELS: f64 = 100e6;
+
 /// `acrl report`.
 pub fn main(args: &ReportArgs) -> Result<(), CliError> {
     let size = FigureSize {
         inches: args.figure_size,
         dpi: args.dpi,
     };
+    let pixels = |(w, h): (f64, f64)| w * h * f64::from(size.dpi).powi(2);
+    let largest = size.inches.unwrap_or((figures::SENSITIVITY_WIDTH, 5.4));
+    if pixels(largest) > MAX_PIXELS {
+        return Err(CliError::flag(
+            "--figure-size",
+            format!(
+                "{}x{} in at --dpi {} is {:.0} million pixels per PNG, more than {:.0} million",
+                largest.0,
+                largest.1,
+                size.dpi,
+                pixels(largest) / 1e6,
+                MAX_PIXELS / 1e6
+            ),
+        ));
+    }
     let results = read::read(&args.dir)?;
     let mut report = analyse(results)?;
     let out = args.out.clone().unwrap_or_else(|| args.dir.join("report"));
