@@ -208,6 +208,8 @@ pub fn sweep(
         out: Some(out.clone()),
         shard: None,
         no_progress: !progress,
+        plan: false,
+        pilot_seconds: 20.0,
     };
     py.detach(|| std::panic::catch_unwind(|| acrl_gpu_sweep::sweep::command::main(&args)))
         .map_err(|_| {
