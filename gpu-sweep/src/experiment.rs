@@ -30,7 +30,7 @@ use acrl_reference::agent::{
 use acrl_reference::algorithm::Setting;
 use acrl_reference::fast::FastAgent;
 use acrl_reference::policy::Gaussian;
-use acrl_reference::rng::{DrawKey, Stream, gaussian};
+use acrl_reference::rng::{BLOCK, DrawKey, Stream, gaussian, gaussian_block};
 use acrl_reference::{Real, TileCoder};
 
 /// The paper's tasks.
@@ -394,9 +394,27 @@ pub fn learning_step<R: Real, E: Environment<R> + ?Sized>(
     run: u32,
     t: u64,
 ) -> StepDone<R> {
+    let z = gaussian::<R>(DrawKey::new(seed, run, t as u32, Stream::Action));
+    learning_step_drawn(agent, env, tiles, x, x_next, seed, run, t, z)
+}
+
+/// [`learning_step`] with its action noise `z` = `gaussian(seed, run, t,
+/// Stream::Action)` already drawn (by [`ActionDraws`], a block ahead).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn learning_step_drawn<R: Real, E: Environment<R> + ?Sized>(
+    agent: &mut impl Learner<R>,
+    env: &mut E,
+    tiles: &TileCoder<R>,
+    x: &[u32],
+    x_next: &mut Vec<u32>,
+    seed: u32,
+    run: u32,
+    t: u64,
+    z: R,
+) -> StepDone<R> {
     let policy = agent.policy(x);
-    let key = DrawKey::new(seed, run, t as u32, Stream::Action);
-    let action = policy.sample(gaussian::<R>(key));
+    let action = policy.sample(z);
     let ctx = StepContext {
         seed,
         run,
@@ -417,6 +435,41 @@ pub fn learning_step<R: Real, E: Environment<R> + ?Sized>(
         action,
         outcome,
         report,
+    }
+}
+
+/// A run's action noise, drawn [`BLOCK`] steps at a time
+/// ([`gaussian_block`]: the same bits as [`gaussian`] step by step).
+#[derive(Clone, Debug)]
+pub struct ActionDraws<R> {
+    seed: u32,
+    run: u32,
+    /// The first step of `z`, or `None` before the first draw.
+    start: Option<u64>,
+    z: [R; BLOCK],
+}
+
+impl<R: Real> ActionDraws<R> {
+    /// No draws yet for run `run` of sweep `seed`.
+    pub fn new(seed: u32, run: u32) -> Self {
+        Self {
+            seed,
+            run,
+            start: None,
+            z: [R::ZERO; BLOCK],
+        }
+    }
+
+    /// `gaussian(seed, run, t, Stream::Action)`, from the block holding `t`
+    /// (drawn now if it is not the current one).
+    #[inline]
+    pub fn at(&mut self, t: u64) -> R {
+        let start = t - t % BLOCK as u64;
+        if self.start != Some(start) {
+            self.z = gaussian_block(self.seed, self.run, start as u32, Stream::Action);
+            self.start = Some(start);
+        }
+        self.z[(t - start) as usize]
     }
 }
 
@@ -510,6 +563,7 @@ fn run_loop<R: Real, E: Environment<R> + ?Sized>(
     let (mut episode_reward, mut episode_steps) = (R::ZERO, 0u64);
     let mut bin_reward = R::ZERO;
 
+    let mut draws = ActionDraws::new(spec.seed, spec.run);
     let mut t: u64 = 0;
     loop {
         let done = match spec.length {
@@ -519,7 +573,7 @@ fn run_loop<R: Real, E: Environment<R> + ?Sized>(
         if done {
             break;
         }
-        let step = learning_step(
+        let step = learning_step_drawn(
             &mut agent,
             env,
             tiles,
@@ -528,6 +582,7 @@ fn run_loop<R: Real, E: Environment<R> + ?Sized>(
             spec.seed,
             spec.run,
             t,
+            draws.at(t),
         );
         if let Some(cause) = step.report.diverged {
             out.diverged = Some(Divergence { step: t, cause });
@@ -577,4 +632,28 @@ fn run_loop<R: Real, E: Environment<R> + ?Sized>(
         w.r_bar.to_f64(),
     ];
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Draws a block ahead are the draws step by step, in the loop's order
+    /// and in any other: forwards across blocks, back into an earlier
+    /// block, within one block out of order, and near the u32 wrap of the
+    /// step key.
+    #[test]
+    fn action_draws_are_the_step_by_step_draws() {
+        let (seed, run) = (3, 11);
+        let mut draws = ActionDraws::<f32>::new(seed, run);
+        let wrap = u64::from(u32::MAX) - 2;
+        let order = (0..40)
+            .chain([7, 3, 31, 8, 8, 0, 15, 9])
+            .chain(wrap..wrap + 12)
+            .chain([1 << 40, 5]);
+        for t in order {
+            let want = gaussian::<f32>(DrawKey::new(seed, run, t as u32, Stream::Action));
+            assert_eq!(draws.at(t).to_bits(), want.to_bits(), "step {t}");
+        }
+    }
 }

@@ -158,6 +158,52 @@ pub const TWO_PI: f64 = std::f64::consts::TAU;
 #[inline]
 pub fn gaussian<R: Real>(key: DrawKey) -> R {
     let [w0, w1] = draw_u32x2(key);
+    box_muller(w0, w1)
+}
+
+/// The steps a [`gaussian_block`] covers.
+pub const BLOCK: usize = 8;
+
+/// `[gaussian(DrawKey { seed, run, step: step + l, stream }) for l in
+/// 0..BLOCK]` (the step wrapping as a u32), bit for bit: the Threefry rounds
+/// run in lanes, one per step (vectorised with AVX2 where the machine has
+/// it: each lane's integer operations are those of [`threefry2x32`]), then
+/// the eight Box–Muller chains one after the other, which the processor
+/// overlaps. The learning loop draws its actions a block ahead with it.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+pub fn gaussian_block<R: Real>(seed: u32, run: u32, step: u32, stream: Stream) -> [R; BLOCK] {
+    let ks = [seed, run, THREEFRY_PARITY32 ^ seed ^ run];
+    let mut x0 = [0u32; BLOCK];
+    let mut x1 = [0u32; BLOCK];
+    for l in 0..BLOCK {
+        x0[l] = step.wrapping_add(l as u32).wrapping_add(ks[0]);
+        x1[l] = (stream as u32).wrapping_add(ks[1]);
+    }
+    for r in 0..ROUNDS {
+        let rot = ROTATIONS_2X32[(r % 8) as usize];
+        for l in 0..BLOCK {
+            x0[l] = x0[l].wrapping_add(x1[l]);
+            x1[l] = x1[l].rotate_left(rot) ^ x0[l];
+        }
+        if (r + 1) % 4 == 0 {
+            let s = (r + 1) / 4;
+            let (a, b) = (ks[(s % 3) as usize], ks[((s + 1) % 3) as usize]);
+            for l in 0..BLOCK {
+                x0[l] = x0[l].wrapping_add(a);
+                x1[l] = x1[l].wrapping_add(b).wrapping_add(s);
+            }
+        }
+    }
+    let mut z = [R::ZERO; BLOCK];
+    for l in 0..BLOCK {
+        z[l] = box_muller(x0[l], x1[l]);
+    }
+    z
+}
+
+/// [`gaussian`]'s Box–Muller step from the draw's two words.
+#[inline]
+fn box_muller<R: Real>(w0: u32, w1: u32) -> R {
     let u1 = R::unit_open(w0);
     let u2 = R::unit_open(w1);
     let l = u1.ln();
@@ -277,6 +323,40 @@ impl SeedableRng for ThreefryRng {
 mod tests {
     use super::*;
     use rand_core::Rng;
+
+    /// A block of draws is the draws one by one, bit for bit: f32 and f64,
+    /// both streams, seeds and runs with high bits set, blocks at step 0, in
+    /// the middle, and across the u32 wrap.
+    #[test]
+    fn a_gaussian_block_is_the_draws_one_by_one() {
+        fn check<R: Real>(seed: u32, run: u32, step: u32, stream: Stream) {
+            let block = gaussian_block::<R>(seed, run, step, stream);
+            for (l, z) in block.iter().enumerate() {
+                let key = DrawKey::new(seed, run, step.wrapping_add(l as u32), stream);
+                assert_eq!(
+                    z.bits(),
+                    gaussian::<R>(key).bits(),
+                    "seed {seed}, run {run}, step {step} + {l}, {stream:?}"
+                );
+            }
+        }
+        for (seed, run) in [
+            (0, 0),
+            (1, 7),
+            (0xdead_beef, 0x8000_0001),
+            (u32::MAX, u32::MAX),
+        ] {
+            for step in (0..4000)
+                .step_by(37)
+                .chain([u32::MAX - 3, u32::MAX, 1 << 31])
+            {
+                for stream in [Stream::Action, Stream::Env] {
+                    check::<f32>(seed, run, step, stream);
+                    check::<f64>(seed, run, step, stream);
+                }
+            }
+        }
+    }
 
     /// Random123's known-answer vectors, the `threefry2x32` lines of
     /// `examples/kat_vectors` in Random123 1.07 (lines 45–50 there), as
