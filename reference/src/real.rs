@@ -89,6 +89,14 @@ pub trait Real:
     /// [`Real::trunc_to_i64`] clamped into it, for every input; and it
     /// vectorises on AVX2, where the conversion to i64 does not.
     fn trunc_to_i32(self) -> i32;
+    /// `trunc(x)` as an integer for x in [0, 2²²] (f32; [0, 2⁵¹] for f64),
+    /// by float operations that vectorise: truncate, add 2²³ (2⁵²), read
+    /// the integer from the low bits of the sum. Every x in (−1, 0) gives 0
+    /// and every x in (−2²³, −1] a negative value (so clamping into [0, r)
+    /// gives 0, as for `trunc_to_i32`), every x from 2²³ on, +∞ included,
+    /// one at least 2²³. NaN and x ≤ −2²³ give meaningless values: callers exclude them
+    /// (the tile coder clamps its input into a finite range first).
+    fn trunc_small(self) -> i64;
 
     /// `if a > b { a } else { b }`: the larger of two values, written out so that
     /// WGSL evaluates the same thing (`b` when either is NaN, `b` on a tie).
@@ -178,6 +186,11 @@ impl Real for f32 {
     fn trunc_to_i32(self) -> i32 {
         self as i32
     }
+    #[inline]
+    fn trunc_small(self) -> i64 {
+        let shifted = self.trunc() + 8_388_608.0;
+        i64::from((shifted.to_bits() as i32).wrapping_sub(0x4b00_0000))
+    }
 }
 
 impl Real for f64 {
@@ -247,11 +260,49 @@ impl Real for f64 {
     fn trunc_to_i32(self) -> i32 {
         self as i32
     }
+    #[inline]
+    fn trunc_small(self) -> i64 {
+        let shifted = self.trunc() + 4_503_599_627_370_496.0;
+        (shifted.to_bits() as i64).wrapping_sub(0x4330_0000_0000_0000)
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::Real;
+
+    /// `trunc_small` is the truncation on its range, and on the values
+    /// around it as documented, for both types.
+    #[test]
+    fn trunc_small_truncates_where_documented() {
+        let top = (1u32 << 22) as f32;
+        for b in (0..=top.to_bits())
+            .step_by(101)
+            .chain([0, 1, top.to_bits()])
+        {
+            let x = f32::from_bits(b);
+            assert_eq!(x.trunc_small(), i64::from(x.trunc_to_i32()), "{x:e}");
+        }
+        for x in [-0.0f32, -1e-30, -0.5, -0.999_999_94] {
+            assert_eq!(x.trunc_small(), 0, "{x:e}");
+        }
+        for x in [-1.0f32, -1.5, -1000.0, -8_388_607.0] {
+            assert!(x.trunc_small() < 0, "{x:e}");
+        }
+        for x in [8_388_608.0f32, 1e9, f32::MAX, f32::INFINITY] {
+            assert!(x.trunc_small() >= 1 << 23, "{x:e}");
+        }
+        for x in [0.0f64, 0.5, 1.0, 2.999, 1e6 + 0.25, (1u64 << 51) as f64] {
+            assert_eq!(x.trunc_small(), x.trunc_to_i64(), "{x:e}");
+        }
+        for x in [-0.0f64, -0.75] {
+            assert_eq!(x.trunc_small(), 0);
+        }
+        for x in [-1.0f64, -1e12] {
+            assert!(x.trunc_small() < 0);
+        }
+        assert!(f64::INFINITY.trunc_small() >= 1 << 52);
+    }
 
     #[test]
     fn unit_open_never_reaches_zero_or_one() {

@@ -158,6 +158,10 @@ impl<R: Real> GroupColumns<R> {
     }
 }
 
+/// Resolutions up to which [`add_coordinates`] truncates with
+/// [`Real::trunc_small`] (2²², where its f32 version is still exact).
+const SMALL_RESOLUTION: u32 = 1 << 22;
+
 /// `out[k] += stride · c_k(x)` for each tiling k, c_k being
 /// [`Partition::coordinate`]'s tile coordinate computed from the columns:
 /// the same clamp, subtraction, division and truncation, in a loop over the
@@ -174,10 +178,23 @@ fn add_coordinates<R: Real>(
 ) {
     let n = out.len();
     let (lo, hi, min, width) = (&lo[..n], &hi[..n], &min[..n], &width[..n]);
-    let top = resolution as i32 - 1;
+    if resolution > SMALL_RESOLUTION {
+        let top = resolution as i32 - 1;
+        for k in 0..n {
+            let bounded = x.clamp_to(lo[k], hi[k]);
+            let c = ((bounded - min[k]) / width[k]).trunc_to_i32();
+            out[k] = out[k].wrapping_add(stride.wrapping_mul(c.clamp(0, top) as u32));
+        }
+        return;
+    }
+    // The clamp maps every x (±∞ and NaN included) into the finite
+    // [lo_k, hi_k] ⊂ [min_k, max_k], so the quotient lies in [0, r] up to
+    // rounding: inside `trunc_small`'s exact range, whose truncation then
+    // equals the i32 one.
+    let top = i64::from(resolution) - 1;
     for k in 0..n {
         let bounded = x.clamp_to(lo[k], hi[k]);
-        let c = ((bounded - min[k]) / width[k]).trunc_to_i32();
+        let c = ((bounded - min[k]) / width[k]).trunc_small();
         out[k] = out[k].wrapping_add(stride.wrapping_mul(c.clamp(0, top) as u32));
     }
 }
