@@ -1,37 +1,50 @@
 //! `acrl sweep --backend wgpu --adapter fallback` (lavapipe) writes the CPU
 //! backend's result files byte for byte; with passthrough forbidden it says
 //! it cannot promise that and records the measured gap in `timing.json`.
+//! `ACRL_TEST_ADAPTER` (`--adapter`'s spelling) runs them on another adapter
+//! (scripts/device-check.sh).
 
 mod sweep_support;
 mod wgpu_support;
 
 use sweep_support::*;
 
-fn wgpu_args<'a>(spec: &'a str, out: &'a str) -> Vec<&'a str> {
-    let mut args = sweep_args(spec, out, &["--adapter", "fallback"]);
+fn wgpu_args<'a>(spec: &'a str, out: &'a str, adapter: &'a str) -> Vec<&'a str> {
+    let mut args = sweep_args(spec, out, &["--adapter", adapter]);
     args[3] = "wgpu";
     args
 }
 
-/// Sweeps `spec` on the CPU backend into `dir/cpu` and on lavapipe into
-/// `dir/gpu`, checks that the result files are byte-identical, and returns
-/// the lavapipe directory.
+/// Sweeps `spec` on the CPU backend into `dir/cpu` and on the test adapter
+/// (lavapipe unless `ACRL_TEST_ADAPTER` names another) into `dir/gpu`,
+/// checks that the result files are byte-identical, and returns the wgpu
+/// directory.
 fn lavapipe_equals_cpu(dir: &std::path::Path, spec: &std::path::Path) -> std::path::PathBuf {
+    let name = wgpu_support::test_device()
+        .expect("the caller checked the device")
+        .info
+        .name;
+    let (adapter, _) = wgpu_support::test_adapter();
     let (cpu, gpu) = (dir.join("cpu"), dir.join("gpu"));
     acrl_ok(&sweep_args(
         spec.to_str().unwrap(),
         cpu.to_str().unwrap(),
         &[],
     ));
-    let out = acrl_ok(&wgpu_args(spec.to_str().unwrap(), gpu.to_str().unwrap()));
-    assert!(String::from_utf8_lossy(&out.stdout).contains("llvmpipe"));
+    let out = acrl_ok(&wgpu_args(
+        spec.to_str().unwrap(),
+        gpu.to_str().unwrap(),
+        &adapter,
+    ));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains(&name), "`{name}` not in stdout: {stdout}");
     assert_same_results(&cpu, &gpu);
     gpu
 }
 
 #[test]
 fn lavapipe_sweep_files_equal_the_cpu_sweep_files() {
-    if wgpu_support::fallback_device().is_none() {
+    if wgpu_support::test_device().is_none() {
         return;
     }
     let dir = temp();
@@ -43,13 +56,18 @@ fn lavapipe_sweep_files_equal_the_cpu_sweep_files() {
 
 #[test]
 fn without_passthrough_the_gap_is_measured_and_reported() {
-    if wgpu_support::fallback_device().is_none() {
+    if wgpu_support::test_device().is_none() {
         return;
     }
     let dir = temp();
     let spec = write_spec(dir.path(), "s.toml", &small_spec(3000));
     let gpu = dir.path().join("gpu");
-    let mut cmd = acrl_command(&wgpu_args(spec.to_str().unwrap(), gpu.to_str().unwrap()));
+    let (adapter, _) = wgpu_support::test_adapter();
+    let mut cmd = acrl_command(&wgpu_args(
+        spec.to_str().unwrap(),
+        gpu.to_str().unwrap(),
+        &adapter,
+    ));
     let out = cmd.env("ACRL_WGPU_NO_PASSTHROUGH", "1").output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "stderr: {stderr}");
@@ -88,7 +106,7 @@ fn robot_spec(runs: u32, ground_after: u64, episodes: u32) -> String {
 
 #[test]
 fn lavapipe_robot_sweep_files_equal_the_cpu_sweep_files() {
-    if wgpu_support::fallback_device().is_none() {
+    if wgpu_support::test_device().is_none() {
         return;
     }
     let dir = temp();
@@ -99,14 +117,19 @@ fn lavapipe_robot_sweep_files_equal_the_cpu_sweep_files() {
 
 #[test]
 fn a_robot_switch_beyond_the_kernels_counters_is_refused_naming_the_instance() {
-    if wgpu_support::fallback_device().is_none() {
+    if wgpu_support::test_device().is_none() {
         return;
     }
     let dir = temp();
     let text = robot_spec(1, 5_000_000_000, 3);
     let spec = write_spec(dir.path(), "robot.toml", &text);
     let gpu = dir.path().join("gpu");
-    let out = acrl(&wgpu_args(spec.to_str().unwrap(), gpu.to_str().unwrap()));
+    let (adapter, _) = wgpu_support::test_adapter();
+    let out = acrl(&wgpu_args(
+        spec.to_str().unwrap(),
+        gpu.to_str().unwrap(),
+        &adapter,
+    ));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_ne!(out.status.code(), Some(0), "stderr: {stderr}");
     assert!(

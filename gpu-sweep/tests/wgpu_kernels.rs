@@ -52,7 +52,7 @@ fn sweep(lo: u32, hi: u32, stride: usize) -> Vec<u32> {
 
 #[test]
 fn detmath_matches_bit_for_bit_on_dense_inputs() {
-    let Some(ctx) = common::fallback_device() else {
+    let Some(ctx) = common::test_device() else {
         return;
     };
     let prober = Prober::new(&ctx).unwrap();
@@ -99,7 +99,7 @@ fn detmath_matches_bit_for_bit_on_dense_inputs() {
 
 #[test]
 fn threefry_and_gaussian_match_on_many_keys() {
-    let Some(ctx) = common::fallback_device() else {
+    let Some(ctx) = common::test_device() else {
         return;
     };
     let prober = Prober::new(&ctx).unwrap();
@@ -133,7 +133,7 @@ fn threefry_and_gaussian_match_on_many_keys() {
 
 #[test]
 fn tile_coder_matches_on_edge_cases() {
-    let Some(ctx) = common::fallback_device() else {
+    let Some(ctx) = common::test_device() else {
         return;
     };
     let prober = Prober::new(&ctx).unwrap();
@@ -188,7 +188,7 @@ fn tile_coder_matches_on_edge_cases() {
 
 #[test]
 fn environment_dynamics_match() {
-    let Some(ctx) = common::fallback_device() else {
+    let Some(ctx) = common::test_device() else {
         return;
     };
     let prober = Prober::new(&ctx).unwrap();

@@ -63,7 +63,7 @@ fn instances() -> Vec<RunSpec<f32>> {
 
 #[test]
 fn every_robot_instance_equals_the_cpu_run_bit_for_bit() {
-    let Some(ctx) = common::fallback_device() else {
+    let Some(ctx) = common::test_device() else {
         return;
     };
     let batch: Vec<Instance> = instances()

@@ -1,5 +1,6 @@
 //! The wgpu backend against `experiment::run` (the CPU path), every bit of
-//! every instance's `RunResult`, on the fallback adapter (lavapipe): all
+//! every instance's `RunResult`, on the fallback adapter (lavapipe, or the
+//! adapter `ACRL_TEST_ADAPTER` names, as `--adapter` spells it): all
 //! five algorithms, both tasks in their settings, dense and thresholded
 //! traces, step sizes that learn and step sizes that diverge, and runs that
 //! cross the per-dispatch loop budget many times.
@@ -129,7 +130,7 @@ fn env_u64(name: &str, default: u64) -> u64 {
 
 #[test]
 fn every_instance_equals_the_cpu_run_bit_for_bit() {
-    let Some(ctx) = common::fallback_device() else {
+    let Some(ctx) = common::test_device() else {
         return;
     };
     let steps = env_u64("ACRL_WGPU_TEST_STEPS", 4000);
@@ -138,12 +139,11 @@ fn every_instance_equals_the_cpu_run_bit_for_bit() {
     assert!(batch.len() >= 256);
     assert!(long_steps > 10 * steps_per_dispatch() as u64);
 
+    let adapter = ctx.info.name.clone();
     let mut backend = WgpuBackend::on(ctx).expect("backend");
-    assert_eq!(
-        backend.guarantee(),
-        Guarantee::BitExact,
-        "lavapipe with passthrough must be bit-exact"
-    );
+    // Asserted after the count below, so that a hardware adapter
+    // (ACRL_TEST_ADAPTER) still reports how many instances match.
+    let guarantee = backend.guarantee();
     let (gpu, gpu_time) = common::run_indexed(&mut backend, &batch);
 
     let start = std::time::Instant::now();
@@ -167,7 +167,7 @@ fn every_instance_equals_the_cpu_run_bit_for_bit() {
     }
     let cpu_time = start.elapsed();
     println!(
-        "{} instances ({} diverged, {} thresholded, {} longer than 10 dispatches): {} bit-identical; gpu {:.1?}, cpu (1 thread) {:.1?}",
+        "{adapter} ({guarantee:?}): {} instances ({} diverged, {} thresholded, {} longer than 10 dispatches): {} bit-identical; gpu {:.1?}, cpu (1 thread) {:.1?}",
         batch.len(),
         diverged,
         thresholded,
@@ -175,6 +175,11 @@ fn every_instance_equals_the_cpu_run_bit_for_bit() {
         batch.len() - mismatches.len(),
         gpu_time,
         cpu_time
+    );
+    assert_eq!(
+        guarantee,
+        Guarantee::BitExact,
+        "{adapter}: the self-check must find the kernel bit-exact (passthrough with NoContraction, probes equal)"
     );
     assert!(diverged > 0, "the batch must include diverging runs");
     assert!(long > 0, "the batch must include long runs");

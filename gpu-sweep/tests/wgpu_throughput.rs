@@ -29,7 +29,7 @@ fn env_u64(name: &str, default: u64) -> u64 {
 #[test]
 #[ignore = "a measurement; run with --ignored --nocapture"]
 fn pendulum_acs_instance_steps_per_second() {
-    let Some(ctx) = common::fallback_device() else {
+    let Some(ctx) = common::test_device() else {
         return;
     };
     let n = env_u64("ACRL_BENCH_INSTANCES", 256) as usize;
