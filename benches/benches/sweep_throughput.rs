@@ -147,7 +147,9 @@ fn main() {
         if !w.on_gpu || no_gpu {
             continue;
         }
-        match acrl_gpu_sweep::sweep::open_wgpu(Some("fallback")) {
+        // ACRL_TEST_ADAPTER (`--adapter`'s spelling) for a hardware adapter.
+        let adapter = std::env::var("ACRL_TEST_ADAPTER").unwrap_or_else(|_| "fallback".into());
+        match acrl_gpu_sweep::sweep::open_wgpu(Some(&adapter)) {
             Ok(mut gpu) => {
                 let name = gpu.name();
                 // The learner compiles on its first batch (seconds on
@@ -164,6 +166,10 @@ fn main() {
                     "  {name}: {lavapipe:>12.0} instance-steps/s  ({:.2}× the 2-thread CPU backend)",
                     lavapipe / two,
                 );
+            }
+            Err(e) if std::env::var_os("ACRL_TEST_ADAPTER").is_some() => {
+                eprintln!("ACRL_TEST_ADAPTER={adapter}: {e}");
+                std::process::exit(2);
             }
             Err(e) => println!("  wgpu fallback adapter: not measured ({e})"),
         }
