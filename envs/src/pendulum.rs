@@ -36,6 +36,10 @@ pub const PAPER_RESET_PERIOD: u64 = 1000;
 #[derive(Clone, Debug)]
 pub struct Pendulum<R> {
     state: [R; 2],
+    /// sin θ of `state`, when [`Environment::step`] computed it with the
+    /// reward's cos θ (one argument reduction for both); `None` after a
+    /// reset or `set_observation`.
+    sin_theta: Option<R>,
     reset_period: Option<u64>,
     steps: u64,
 }
@@ -64,6 +68,7 @@ impl<R: Real> Pendulum<R> {
     pub fn new(reset_period: Option<u64>) -> Self {
         Self {
             state: Self::start(),
+            sin_theta: None,
             reset_period,
             steps: 0,
         }
@@ -84,12 +89,17 @@ impl<R: Real> Pendulum<R> {
     /// coefficient `friction` (RLPark: the time step, 0.01): semi-implicit
     /// Euler, ω first, then θ with the new ω.
     pub fn integrate(state: [R; 2], torque: R, friction: R) -> [R; 2] {
+        Self::integrate_with_sin(state, state[0].sin(), torque, friction)
+    }
+
+    /// [`Pendulum::integrate`] with sin θ of `state` already computed.
+    fn integrate_with_sin(state: [R; 2], sin_theta: R, torque: R, friction: R) -> [R; 2] {
         let [theta, omega] = state;
         let dt = R::from_f64(0.01);
         let mgl = R::from_f64(9.8);
         let pi = R::from_f64(std::f64::consts::PI);
         let two_pi = R::from_f64(std::f64::consts::TAU);
-        let acc = (-friction * omega + mgl * theta.sin()) + torque;
+        let acc = (-friction * omega + mgl * sin_theta) + torque;
         let omega = (omega + acc).clamp_to(-Self::max_velocity(), Self::max_velocity());
         let mut theta = theta + omega * dt;
         if theta >= pi {
@@ -121,6 +131,7 @@ impl<R: Real> Environment<R> for Pendulum<R> {
     }
     fn reset(&mut self) {
         self.state = Self::start();
+        self.sin_theta = None;
     }
     fn step(&mut self, a: R, _ctx: StepContext) -> StepOutcome<R> {
         let reinit = self
@@ -130,10 +141,15 @@ impl<R: Real> Environment<R> for Pendulum<R> {
         self.state = if reinit {
             Self::start()
         } else {
-            Self::dynamics(self.state, a)
+            // `dynamics`, with the sin θ the previous step computed.
+            let torque = a.clamp_to(-Self::u_max(), Self::u_max());
+            let sin_theta = self.sin_theta.unwrap_or_else(|| self.state[0].sin());
+            Self::integrate_with_sin(self.state, sin_theta, torque, R::from_f64(0.01))
         };
+        let (sin_theta, cos_theta) = self.state[0].sin_cos();
+        self.sin_theta = Some(sin_theta);
         StepOutcome {
-            reward: self.state[0].cos(),
+            reward: cos_theta,
             terminal: false,
             truncated: false,
         }
@@ -141,6 +157,49 @@ impl<R: Real> Environment<R> for Pendulum<R> {
     fn set_observation(&mut self, obs: &[R]) -> Result<(), String> {
         expect_len(obs, 2, "pendulum")?;
         self.state = [obs[0], obs[1]];
+        self.sin_theta = None;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ctx(step: u32) -> StepContext {
+        StepContext {
+            seed: 0,
+            run: 0,
+            step,
+        }
+    }
+
+    /// Stepping reuses the sin θ the previous step computed; it must be the
+    /// sin of the state stepped from, whatever moved the state in between:
+    /// each step equals `dynamics` from the state before it, bit for bit,
+    /// across re-initialisations, `set_observation` and `reset`.
+    #[test]
+    fn steps_follow_the_dynamics_from_the_current_state() {
+        let mut env = Pendulum::<f32>::new(Some(50));
+        for t in 0..400u32 {
+            match t {
+                120 => env.set_observation(&[-2.5, 3.0]).unwrap(),
+                260 => env.reset(),
+                _ => {}
+            }
+            let before = env.state();
+            let a = ((t * 37) % 9) as f32 - 4.0;
+            let out = env.step(a, ctx(t));
+            let want = if u64::from(t).is_multiple_of(50) {
+                Pendulum::<f32>::start()
+            } else {
+                Pendulum::dynamics(before, a)
+            };
+            let bits = |s: [f32; 2]| s.map(f32::to_bits);
+            assert_eq!(bits(env.state()), bits(want), "step {t}");
+            // Real::cos (detmath's), not the inherent f32::cos (the libm's).
+            let cos = <f32 as Real>::cos(want[0]);
+            assert_eq!(out.reward.to_bits(), cos.to_bits(), "step {t}");
+        }
     }
 }

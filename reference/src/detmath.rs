@@ -580,6 +580,31 @@ pub fn cos(x: f32) -> f32 {
     }
 }
 
+/// (sin x, cos x): [`sin`] and [`cos`] bit for bit, from one argument
+/// reduction (the pendulum needs cos θ for its reward and sin θ for the next
+/// step's dynamics).
+pub fn sin_cos(x: f32) -> (f32, f32) {
+    let ix = x.to_bits();
+    let ia = ix & ABS_MASK;
+    if ia >= INF_BITS {
+        return (NAN, NAN);
+    }
+    let sign = ix & SIGN_MASK;
+    let (r, rlo, q) = reduce_pio2(f32::from_bits(ia));
+    let (s, c) = (sin_kernel(r, rlo), cos_kernel(r, rlo));
+    // As in `sin` and `cos`, by k mod 4.
+    let (sin_a, cos_a) = if q == 0 {
+        (s, c)
+    } else if q == 1 {
+        (c, -s)
+    } else if q == 2 {
+        (-s, -c)
+    } else {
+        (-c, s)
+    };
+    (f32::from_bits(sin_a.to_bits() ^ sign), cos_a)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1043,6 +1068,33 @@ mod tests {
                 0
             };
             assert_eq!(exp(f32::from_bits(b)).to_bits(), want, "exp(0x{b:08x})");
+        }
+    }
+
+    /// `sin_cos` is `sin` and `cos` bit for bit: on a stride of every bit
+    /// pattern (NaN, ±∞, ±0 included) and at every float of [−2π, 2π] on a
+    /// finer one.
+    #[test]
+    fn sin_cos_is_sin_and_cos() {
+        let check = |b: u32| {
+            let x = f32::from_bits(b);
+            let (s, c) = sin_cos(x);
+            assert_eq!(
+                (s.to_bits(), c.to_bits()),
+                (sin(x).to_bits(), cos(x).to_bits()),
+                "sin_cos(0x{b:08x})"
+            );
+        };
+        for b in (0..=u32::MAX)
+            .step_by(1009)
+            .chain([0, SIGN_MASK, INF_BITS, QNAN])
+        {
+            check(b);
+        }
+        let two_pi = core::f32::consts::TAU.to_bits();
+        for b in (0..two_pi).step_by(13) {
+            check(b);
+            check(b | SIGN_MASK);
         }
     }
 

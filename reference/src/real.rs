@@ -72,6 +72,11 @@ pub trait Real:
     fn sin(self) -> Self;
     /// cos x (f32: [`crate::detmath::cos`]).
     fn cos(self) -> Self;
+    /// (sin x, cos x), the same bits as [`Real::sin`] and [`Real::cos`]
+    /// (f32: [`crate::detmath::sin_cos`], one argument reduction for both).
+    fn sin_cos(self) -> (Self, Self) {
+        (self.sin(), self.cos())
+    }
     /// √x, correctly rounded (IEEE 754; WGSL's `sqrt` on lavapipe agrees).
     fn sqrt(self) -> Self;
     /// ⌊x⌋.
@@ -157,6 +162,10 @@ impl Real for f32 {
     #[inline]
     fn cos(self) -> Self {
         crate::detmath::cos(self)
+    }
+    #[inline]
+    fn sin_cos(self) -> (Self, Self) {
+        crate::detmath::sin_cos(self)
     }
     #[inline]
     fn sqrt(self) -> Self {
