@@ -228,3 +228,54 @@ fn environment_dynamics_match() {
     }
     check(&prober, &ctx, Probe::EnvStep, &input);
 }
+
+/// The self-check (`acrl devices`, the backend's guarantee) runs every named
+/// check, and on the test adapter (lavapipe with passthrough) finds each
+/// equal to the reference: subnormal products kept, no contraction, no
+/// reassociation, division and sqrt correctly rounded, detmath and the
+/// Gaussian. (With `ACRL_WGPU_NO_PASSTHROUGH=1` it fails on lavapipe:
+/// Mesa rewrites `(a + b) − a` to `b`, and detmath differs by 1 ULP.)
+#[test]
+fn the_self_check_names_each_check_and_finds_all_equal() {
+    let Some(ctx) = common::test_device() else {
+        return;
+    };
+    let checks = acrl_gpu_sweep::wgpu_backend::probe::self_check_report(&ctx).expect("self-check");
+    for c in &checks {
+        println!("{}: {:?}", c.name, c.difference);
+    }
+    for name in [
+        "subnormals",
+        "contraction",
+        "reassociation",
+        "division",
+        "sqrt",
+        "exp",
+        "Gaussian",
+    ] {
+        assert!(
+            checks.iter().any(|c| c.name.contains(name)),
+            "no self-check names `{name}`"
+        );
+    }
+    let differ: Vec<_> = checks.iter().filter(|c| c.difference.is_some()).collect();
+    assert!(differ.is_empty(), "{}: {differ:#?}", ctx.info.name);
+}
+
+/// The arithmetic probe's inputs of the self-check are what it says: the
+/// products of the subnormal check are subnormal in Rust, and the
+/// contraction check's a·b − fl(a·b) is 0 unfused and not 0 fused.
+#[test]
+fn the_arithmetic_probe_inputs_show_what_they_name() {
+    let mut g = Lcg(11);
+    for _ in 0..1000 {
+        let a = (1.0 + (g.next() >> 8) as f32 / 16_777_216.0) * 2f32.powi(-70);
+        let b = (1.0 + (g.next() >> 8) as f32 / 16_777_216.0) * 2f32.powi(-60);
+        assert!((a * b).is_subnormal() && (a * b) != 0.0, "{a:e} × {b:e}");
+    }
+    // a = b = 1 + 2⁻¹²: fl(a·b) = 1 + 2⁻¹¹, the fused a·b − fl(a·b) = 2⁻²⁴.
+    let a = 1.0f32 + 2f32.powi(-12);
+    let c = a * a;
+    assert_eq!(a * a - c, 0.0);
+    assert_eq!(a.mul_add(a, -c), 2f32.powi(-24));
+}

@@ -21,6 +21,8 @@ pub struct AdapterReport {
     pub subgroups: Option<(u32, u32)>,
     /// The backend's promise on it, or why it could not be determined.
     pub guarantee: Result<Guarantee, String>,
+    /// The self-check, check by check (run with or without passthrough).
+    pub checks: Vec<super::probe::CheckResult>,
 }
 
 /// Every Vulkan adapter, with its guarantee (a device is created on each and
@@ -31,7 +33,11 @@ pub fn reports() -> Vec<AdapterReport> {
         .into_iter()
         .map(|adapter| {
             let info = adapter.get_info();
-            let guarantee = GpuContext::on(&adapter).and_then(|ctx| super::guarantee_of(&ctx));
+            let mut checks = Vec::new();
+            let guarantee = GpuContext::on(&adapter).and_then(|ctx| {
+                checks = super::probe::self_check_report(&ctx)?;
+                Ok(super::guarantee_from(&ctx, &checks))
+            });
             AdapterReport {
                 fallback: fallback
                     .as_ref()
@@ -45,6 +51,7 @@ pub fn reports() -> Vec<AdapterReport> {
                     .contains(wgpu::Features::SUBGROUP)
                     .then_some((info.subgroup_min_size, info.subgroup_max_size)),
                 guarantee,
+                checks,
             }
         })
         .collect()
@@ -84,6 +91,15 @@ pub fn render(reports: &[AdapterReport]) -> String {
                 Err(e) => format!("unavailable ({e})"),
             }
         );
+        if !r.checks.is_empty() {
+            let _ = writeln!(s, "    self-check:");
+        }
+        for c in &r.checks {
+            let _ = match &c.difference {
+                None => writeln!(s, "      {}: equal", c.name),
+                Some(d) => writeln!(s, "      {}: differs ({d})", c.name),
+            };
+        }
     }
     s
 }

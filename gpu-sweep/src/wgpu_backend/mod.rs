@@ -213,11 +213,18 @@ pub fn guarantee_of(ctx: &GpuContext) -> Result<Guarantee, String> {
     if ctx.loading != spirv::Loading::Passthrough {
         return Ok(Guarantee::Measured);
     }
-    Ok(if probe::self_check(ctx)?.is_empty() {
+    Ok(guarantee_from(ctx, &probe::self_check_report(ctx)?))
+}
+
+/// The guarantee on `ctx` given its self-check `checks`
+/// ([`probe::self_check_report`]): [`Guarantee::BitExact`] with passthrough
+/// and every check equal.
+pub fn guarantee_from(ctx: &GpuContext, checks: &[probe::CheckResult]) -> Guarantee {
+    if ctx.loading == spirv::Loading::Passthrough && checks.iter().all(|c| c.difference.is_none()) {
         Guarantee::BitExact
     } else {
         Guarantee::Measured
-    })
+    }
 }
 
 impl Backend for WgpuBackend {

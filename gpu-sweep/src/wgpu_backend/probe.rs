@@ -27,6 +27,9 @@ pub enum Probe {
     Tiles = 6,
     /// Environment step: (task, s0, s1, a, counter) in, 4 words out.
     EnvStep = 7,
+    /// Arithmetic: (a, b, c) in; a·b, a·b − c, a / b, sqrt(|a|), (a + b) − a
+    /// out.
+    Arith = 8,
 }
 
 impl Probe {
@@ -35,7 +38,7 @@ impl Probe {
         match self {
             Self::Exp | Self::Ln | Self::Sin | Self::Cos => 1,
             Self::Threefry | Self::Gaussian => 4,
-            Self::Tiles => 3,
+            Self::Tiles | Self::Arith => 3,
             Self::EnvStep => 5,
         }
     }
@@ -46,6 +49,7 @@ impl Probe {
             Self::Threefry => 2,
             Self::Tiles => 11,
             Self::EnvStep => 4,
+            Self::Arith => 5,
         }
     }
 }
@@ -215,6 +219,12 @@ pub fn reference(probe: Probe, input: &[u32]) -> Vec<u32> {
                 };
                 out.extend(task.tile_coder::<f32>().active(&[f(item[1]), f(item[2])]));
             }
+            Probe::Arith => {
+                let (a, b, c) = (f(item[0]), f(item[1]), f(item[2]));
+                out.extend(
+                    [a * b, (a * b) - c, a / b, a.abs().sqrt(), (a + b) - a].map(f32::to_bits),
+                );
+            }
             Probe::EnvStep => {
                 let ctx = StepContext {
                     seed: 0,
@@ -264,11 +274,61 @@ pub fn reference(probe: Probe, input: &[u32]) -> Vec<u32> {
     out
 }
 
-/// The backend's self-check: a sample of every probe, compared with the
-/// reference. Returns the probes that disagree (empty: all equal).
-pub fn self_check(ctx: &GpuContext) -> Result<Vec<Probe>, String> {
+/// One named check of the self-check and what it found.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct CheckResult {
+    /// What it checks, as `acrl devices` prints it.
+    pub name: &'static str,
+    /// `None` when every output equals the reference; else the first
+    /// differing item: its input words and both outputs, in hex.
+    pub difference: Option<String>,
+}
+
+/// The probes that find the driver's own changes to the arithmetic, each
+/// on inputs that show exactly one (the `Arith` probe's output word).
+fn named_arith(next: &mut dyn FnMut() -> u32) -> Vec<(&'static str, usize, Vec<u32>)> {
+    let unit = |next: &mut dyn FnMut() -> u32| (next() >> 8) as f32 / 16_777_216.0;
+    let mut subnormal = Vec::new();
+    let mut contraction = Vec::new();
+    let mut division = Vec::new();
+    for _ in 0..1024 {
+        // Two normals in [2⁻⁷⁰, 2⁻⁶⁹) × [2⁻⁶⁰, 2⁻⁵⁹): a product in the
+        // subnormal range, [2⁻¹³⁰, 2⁻¹²⁸).
+        let a = (1.0 + unit(next)) * 2f32.powi(-70);
+        let b = (1.0 + unit(next)) * 2f32.powi(-60);
+        subnormal.extend([a.to_bits(), b.to_bits(), 0]);
+        // a·b − fl(a·b): 0 unfused; the product's rounding error (non-zero
+        // for almost every pair of 24-bit mantissas) when fused.
+        let a = 1.0 + unit(next);
+        let b = 1.0 + unit(next);
+        contraction.extend([a.to_bits(), b.to_bits(), (a * b).to_bits()]);
+        // Division and sqrt on operands spread over many binades.
+        let a = (1.0 + unit(next)) * 2f32.powi((next() % 64) as i32 - 32);
+        let b = (1.0 + unit(next)) * 2f32.powi((next() % 64) as i32 - 32);
+        division.extend([a.to_bits(), b.to_bits(), 0]);
+    }
+    vec![
+        (
+            "f32 subnormals kept (a·b into the subnormal range; denormPreserve)",
+            0,
+            subnormal,
+        ),
+        (
+            "no contraction (a·b − fl(a·b) = 0; NoContraction honoured)",
+            1,
+            contraction.clone(),
+        ),
+        ("division correctly rounded (a / b)", 2, division.clone()),
+        ("sqrt correctly rounded", 3, division.clone()),
+        ("no reassociation ((a + b) − a as written)", 4, division),
+    ]
+}
+
+/// The self-check, check by check: the library functions (detmath,
+/// the Gaussian) and the named arithmetic probes, each compared with the
+/// reference bit for bit.
+pub fn self_check_report(ctx: &GpuContext) -> Result<Vec<CheckResult>, String> {
     let prober = Prober::new(ctx)?;
-    let mut bad = Vec::new();
     let mut lcg = 0x2545_f491_4f6c_dd1du64;
     let mut next = move || {
         lcg = lcg
@@ -281,20 +341,84 @@ pub fn self_check(ctx: &GpuContext) -> Result<Vec<Probe>, String> {
             .map(|_| (lo + (hi - lo) * (next() as f32 / 4_294_967_296.0)).to_bits())
             .collect()
     };
-    let cases: Vec<(Probe, Vec<u32>)> = vec![
-        (Probe::Exp, floats(-104.0, 89.0, 4096, &mut next)),
-        (
-            Probe::Ln,
-            (0..4096).map(|_| 1 + next() % 0x7f7f_ffff).collect(),
-        ),
-        (Probe::Sin, floats(-100.0, 100.0, 4096, &mut next)),
-        (Probe::Cos, floats(-100.0, 100.0, 4096, &mut next)),
-        (Probe::Gaussian, (0..4 * 2048).map(|_| next()).collect()),
-    ];
-    for (probe, input) in cases {
-        if prober.run(ctx, probe, &input)? != reference(probe, &input) {
-            bad.push(probe);
-        }
+    let mut out = Vec::new();
+    let mut compare = |name: &'static str,
+                       probe: Probe,
+                       word: Option<usize>,
+                       input: &[u32]|
+     -> Result<(), String> {
+        let got = prober.run(ctx, probe, input)?;
+        let want = reference(probe, input);
+        let (iw, ow) = (probe.in_words(), probe.out_words());
+        let differs = |i: usize| match word {
+            Some(w) => got[i * ow + w] != want[i * ow + w],
+            None => got[i * ow..(i + 1) * ow] != want[i * ow..(i + 1) * ow],
+        };
+        let hex = |w: &[u32]| {
+            w.iter()
+                .map(|x| format!("{x:#010x}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        let difference = (0..input.len() / iw).find(|&i| differs(i)).map(|i| {
+            let (g, r) = match word {
+                Some(w) => (&got[i * ow + w..][..1], &want[i * ow + w..][..1]),
+                None => (&got[i * ow..][..ow], &want[i * ow..][..ow]),
+            };
+            format!(
+                "input {}: device {}, reference {}",
+                hex(&input[i * iw..][..iw]),
+                hex(g),
+                hex(r)
+            )
+        });
+        out.push(CheckResult { name, difference });
+        Ok(())
+    };
+    compare(
+        "detmath exp",
+        Probe::Exp,
+        None,
+        &floats(-104.0, 89.0, 4096, &mut next),
+    )?;
+    compare(
+        "detmath ln",
+        Probe::Ln,
+        None,
+        &(0..4096)
+            .map(|_| 1 + next() % 0x7f7f_ffff)
+            .collect::<Vec<_>>(),
+    )?;
+    compare(
+        "detmath sin",
+        Probe::Sin,
+        None,
+        &floats(-100.0, 100.0, 4096, &mut next),
+    )?;
+    compare(
+        "detmath cos",
+        Probe::Cos,
+        None,
+        &floats(-100.0, 100.0, 4096, &mut next),
+    )?;
+    compare(
+        "Gaussian draws",
+        Probe::Gaussian,
+        None,
+        &(0..4 * 2048).map(|_| next()).collect::<Vec<_>>(),
+    )?;
+    for (name, word, input) in named_arith(&mut next) {
+        compare(name, Probe::Arith, Some(word), &input)?;
     }
-    Ok(bad)
+    Ok(out)
+}
+
+/// The backend's self-check ([`self_check_report`]): the names of the
+/// checks that disagree with the reference (empty: all equal).
+pub fn self_check(ctx: &GpuContext) -> Result<Vec<&'static str>, String> {
+    Ok(self_check_report(ctx)?
+        .into_iter()
+        .filter(|c| c.difference.is_some())
+        .map(|c| c.name)
+        .collect())
 }

@@ -79,6 +79,22 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             output[4u * i + 3u] = select(0u, 1u, e.terminal) | (select(0u, 1u, e.truncated) << 1u)
                 | (e.counter << 2u);
         }
+        // 8: the arithmetic a real driver may change (probe.rs
+        // `named_arith`): (a, b, c) in, (a·b, a·b − c, a / b, sqrt(|a|),
+        // (a + b) − a) out. With c = fl(a·b), a·b − c is 0 unless the
+        // driver fuses it into a multiply-add; a·b of two small normals is
+        // subnormal unless the driver flushes it to 0; (a + b) − a is b
+        // only if the driver reassociates it.
+        case 8u: {
+            let a = f(3u * i);
+            let b = f(3u * i + 1u);
+            let c = f(3u * i + 2u);
+            output[5u * i] = bitcast<u32>(a * b);
+            output[5u * i + 1u] = bitcast<u32>((a * b) - c);
+            output[5u * i + 2u] = bitcast<u32>(a / b);
+            output[5u * i + 3u] = bitcast<u32>(sqrt(abs(a)));
+            output[5u * i + 4u] = bitcast<u32>((a + b) - a);
+        }
         default: {}
     }
 }
