@@ -109,8 +109,18 @@ fn read<T>(
     buffers: &[&wgpu::Buffer],
     f: impl FnOnce(&[&[u8]]) -> T,
 ) -> Result<T, String> {
-    for b in buffers {
-        b.slice(..).map_async(wgpu::MapMode::Read, |r| {
+    let whole: Vec<(&wgpu::Buffer, u64)> = buffers.iter().map(|b| (*b, b.size())).collect();
+    read_prefixes(ctx, &whole, f)
+}
+
+/// [`read`] of the first `bytes` of each buffer.
+fn read_prefixes<T>(
+    ctx: &GpuContext,
+    buffers: &[(&wgpu::Buffer, u64)],
+    f: impl FnOnce(&[&[u8]]) -> T,
+) -> Result<T, String> {
+    for (b, bytes) in buffers {
+        b.slice(..*bytes).map_async(wgpu::MapMode::Read, |r| {
             if let Err(e) = r {
                 eprintln!("acrl wgpu: mapping a readback buffer failed: {e}");
             }
@@ -119,12 +129,16 @@ fn read<T>(
     ctx.wait()?;
     let views = buffers
         .iter()
-        .map(|b| b.slice(..).get_mapped_range().map_err(|e| e.to_string()))
+        .map(|(b, bytes)| {
+            b.slice(..*bytes)
+                .get_mapped_range()
+                .map_err(|e| e.to_string())
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let slices: Vec<&[u8]> = views.iter().map(|v| &v[..]).collect();
     let out = f(&slices);
     drop(views);
-    for b in buffers {
+    for (b, _) in buffers {
         b.unmap();
     }
     Ok(out)
@@ -352,17 +366,33 @@ fn run_plan(
             pass.dispatch_workgroups(n as u32, 1, 1);
         }
         enc.copy_buffer_to_buffer(&states_buf, 0, &states_back, 0, state_bytes);
-        enc.copy_buffer_to_buffer(&records_buf, 0, &records_back, 0, record_bytes);
         enc.copy_buffer_to_buffer(&counts_buf, 0, &counts_back, 0, count_bytes);
         ctx.queue.submit([enc.finish()]);
-        let (states, counts, records) =
-            read(ctx, &[&states_back, &counts_back, &records_back], |b| {
-                (
-                    loop_states(b[0], plan.state_size),
-                    bytemuck::cast_slice::<u8, u32>(b[1]).to_vec(),
-                    bytemuck::cast_slice::<u8, [u32; 4]>(b[2]).to_vec(),
-                )
-            })?;
+        let (states, counts) = read(ctx, &[&states_back, &counts_back], |b| {
+            (
+                loop_states(b[0], plan.state_size),
+                bytemuck::cast_slice::<u8, u32>(b[1]).to_vec(),
+            )
+        })?;
+        // Records are record-major (row j holds every instance's j-th
+        // record): only the rows some instance filled come back, not the
+        // whole n × RECORD_CAP buffer (docs/gpu.md, "Host side").
+        let rows = u64::from(counts.iter().copied().max().unwrap_or(0).min(RECORD_CAP));
+        let records: Vec<[u32; 4]> = if rows == 0 {
+            Vec::new()
+        } else {
+            let bytes = rows * n as u64 * RECORD_BYTES;
+            let mut enc = ctx
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("acrl records readback"),
+                });
+            enc.copy_buffer_to_buffer(&records_buf, 0, &records_back, 0, bytes);
+            ctx.queue.submit([enc.finish()]);
+            read_prefixes(ctx, &[(&records_back, bytes)], |b| {
+                bytemuck::cast_slice::<u8, [u32; 4]>(b[0]).to_vec()
+            })?
+        };
         let mut advanced = 0u64;
         for i in 0..n {
             let held = counts[i] as usize;
@@ -372,7 +402,7 @@ fn run_plan(
                     batch[i].index
                 ));
             }
-            for r in &records[i * RECORD_CAP as usize..][..held] {
+            for r in (0..held).map(|j| &records[j * n + i]) {
                 match r[0] {
                     REC_BIN => results[i].reward_bins.push(f32::from_bits(r[1]) as f64),
                     REC_EPISODE => results[i].episodes.push(Episode {

@@ -79,7 +79,9 @@ struct InstState {
 @group(0) @binding(3) var<storage, read_write> states: array<InstState>;
 // Binding 4: vecs[(instance·NVEC + vector)·NQ + j / 4][j % 4], the VEC_* vectors.
 @group(0) @binding(4) var<storage, read_write> vecs: array<vec4<f32>>;
-// Binding 5: records[instance·record_cap + i] = (kind, value bits, steps, terminal).
+// Binding 5: records[i·n + instance] = (kind, value bits, steps, terminal), n
+// instances (the length of record_counts): record-major, so that the host
+// reads back only the rows some instance filled (batch.rs).
 @group(0) @binding(5) var<storage, read_write> records: array<vec4<u32>>;
 // Binding 6: records held per instance (the host clears them after reading).
 @group(0) @binding(6) var<storage, read_write> record_counts: array<u32>;
@@ -142,6 +144,8 @@ var<private> start1: f32;
 var<private> start_x: array<u32, 11>;
 var<private> record_cap: u32;
 var<private> rec_count: u32;
+// The batch's instance count: the stride of a record row.
+var<private> n_inst: u32;
 
 // The five weights of one feature.
 struct Five {
@@ -302,7 +306,7 @@ fn slot_features(s: u32) -> vec4<u32> {
 
 fn record(b: u32, kind: u32, value: f32, steps: u32, terminal: bool) {
     if (lane == 0u) {
-        records[b * record_cap + rec_count] =
+        records[rec_count * n_inst + b] =
             vec4<u32>(kind, bitcast<u32>(value), steps, select(0u, 1u, terminal));
     }
     rec_count = rec_count + 1u;
@@ -415,6 +419,7 @@ fn main(
     st = states[b];
     rec_count = record_counts[b];
     record_cap = dparams.record_cap;
+    n_inst = arrayLength(&record_counts);
     if (st.lp.status != STATUS_RUNNING || rec_count + 2u > record_cap) {
         return;
     }

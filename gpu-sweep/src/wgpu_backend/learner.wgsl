@@ -8,7 +8,8 @@
 
 // Binding 0: this dispatch's step budget and record capacity.
 @group(0) @binding(0) var<uniform> dparams: DispatchParams;
-// Binding 5: records[instance·record_cap + i] = (kind, value bits, steps, terminal).
+// Binding 5: records[i·n + instance] = (kind, value bits, steps, terminal), n
+// instances (the length of record_counts): record-major (batch.rs).
 @group(0) @binding(5) var<storage, read_write> records: array<vec4<u32>>;
 // Binding 6: records held per instance (the host clears them after reading).
 @group(0) @binding(6) var<storage, read_write> record_counts: array<u32>;
@@ -29,7 +30,7 @@ var<private> record_cap: u32;
 var<private> rec_count: u32;
 
 fn record(b: u32, kind: u32, value: f32, steps: u32, terminal: bool) {
-    records[b * record_cap + rec_count] =
+    records[rec_count * arrayLength(&record_counts) + b] =
         vec4<u32>(kind, bitcast<u32>(value), steps, select(0u, 1u, terminal));
     rec_count = rec_count + 1u;
 }
