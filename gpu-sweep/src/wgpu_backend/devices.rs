@@ -83,10 +83,10 @@ pub fn render(reports: &[AdapterReport]) -> String {
                     "bit-exact (passthrough with NoContraction; self-check equal to the reference)"
                         .to_string(),
                 Ok(Guarantee::Measured) =>
-                    if r.passthrough {
+                    if r.checks.iter().any(|c| c.difference.is_some()) {
                         "measured (the self-check differs from the reference: the sweep reports the largest ULP difference from the CPU backend)".to_string()
                     } else {
-                        "measured (no passthrough: the sweep reports the largest ULP difference from the CPU backend)".to_string()
+                        "measured (no passthrough, or ACRL_WGPU_NO_PASSTHROUGH=1: the sweep reports the largest ULP difference from the CPU backend)".to_string()
                     },
                 Err(e) => format!("unavailable ({e})"),
             }
