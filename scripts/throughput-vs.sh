@@ -25,22 +25,32 @@ work="$(mktemp -d)"
 cleanup() { git worktree remove --force "$work/old" >/dev/null 2>&1 || true; rm -rf "$work"; }
 trap cleanup EXIT
 
-# Builds the bench in directory $1 and copies the binary to $2.
+# Builds the bench in directory $1 into target directory $2 and copies the
+# binary to $3. REV builds into a target directory of its own: sharing this
+# tree's would leave REV's workspace crates there under the same names,
+# newer than this tree's sources, and cargo would then take them as fresh
+# for this tree's next build.
 build() {
   local exe
-  exe="$(cd "$1" && CARGO_TARGET_DIR="$root/target" cargo bench -p acrl-benches --bench sweep_throughput --no-run 2>&1 \
+  exe="$(cd "$1" && CARGO_TARGET_DIR="$2" cargo bench -p acrl-benches --bench sweep_throughput --no-run 2>&1 \
     | tee "$work/build.log" | sed -n 's/.*Executable .*(\(.*\)).*/\1/p' | tail -1)"
   if [ -z "$exe" ]; then cat "$work/build.log" >&2; echo "throughput-vs: build in $1 failed" >&2; exit 1; fi
-  case "$exe" in /*) ;; *) exe="$root/$exe" ;; esac
-  cp "$exe" "$2"
+  case "$exe" in /*) ;; *) exe="$1/$exe" ;; esac
+  cp "$exe" "$3"
 }
 
 git worktree add --detach --quiet "$work/old" "$rev"
 cp benches/benches/sweep_throughput.rs "$work/old/benches/benches/sweep_throughput.rs"
 echo "building the bench against $rev ($(git log -1 --format=%s "$rev" | cut -c1-60)…)" >&2
-build "$work/old" "$work/bench-old"
+old_target="$root/target/throughput-vs"
+if [ ! -d "$old_target/release" ] && [ -d "$root/target/release" ]; then
+  # The dependencies are the same builds: start from this tree's (REV's own
+  # crates are rebuilt, their sources being newer).
+  mkdir -p "$old_target" && cp -a "$root/target/release" "$old_target/release"
+fi
+build "$work/old" "$old_target" "$work/bench-old"
 echo "building the bench against this tree ($(git rev-parse --short HEAD)$(git diff --quiet HEAD || echo ', with uncommitted changes'))" >&2
-build "$root" "$work/bench-new"
+build "$root" "$root/target" "$work/bench-new"
 
 echo "$(date -u '+%Y-%m-%d %H:%M UTC'), $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg), bench args: ${bench_args[*]}"
 # "name: …" starts a workload; "cpu, 2 threads: RATE" is its figure.
