@@ -28,11 +28,9 @@ use super::Report;
 use super::findings::{self, Finding};
 use super::score::{RunScore, pad_and_score};
 use super::select::{ConfigStats, config_stats_of};
-use crate::backend::{Backend, Instance, InstanceF64};
 use crate::cli_error::CliError;
 use crate::experiment::RunResult;
 use crate::output_dir::OutputDir;
-use crate::run_args::Precision;
 use crate::sweep::CpuBackend;
 use crate::sweep::configs;
 use crate::sweep::dir_lock::DirLock;
@@ -301,36 +299,16 @@ pub fn run(report: &Report, plan: &RunPlan) -> Result<BTreeMap<usize, Vec<RunSco
             progress: &mut progress,
             error: None,
         });
-        let outcome = match spec.precision {
-            Precision::F32 => {
-                let batch: Vec<Instance> = todo
-                    .iter()
-                    .map(|&(c, r)| Instance {
-                        index: index(c, r),
-                        spec: all[c].run_spec::<f32>(spec, r),
-                    })
-                    .collect();
-                backend.run(
-                    &batch,
-                    &mut |i, res| sink.borrow_mut().finished(i.index, &res),
-                    &mut |n| sink.borrow_mut().progress.steps(n),
-                )
-            }
-            Precision::F64 => {
-                let batch: Vec<InstanceF64> = todo
-                    .iter()
-                    .map(|&(c, r)| InstanceF64 {
-                        index: index(c, r),
-                        spec: all[c].run_spec::<f64>(spec, r),
-                    })
-                    .collect();
-                backend.run_f64(
-                    &batch,
-                    &mut |i, res| sink.borrow_mut().finished(i.index, &res),
-                    &mut |n| sink.borrow_mut().progress.steps(n),
-                )
-            }
-        };
+        let items: Vec<(u64, usize, u32)> =
+            todo.iter().map(|&(c, r)| (index(c, r), c, r)).collect();
+        let outcome = crate::sweep::run_instances(
+            &mut backend,
+            spec,
+            &all,
+            &items,
+            &mut |i, res| sink.borrow_mut().finished(i, &res),
+            &mut |n| sink.borrow_mut().progress.steps(n),
+        );
         if let Some(e) = sink.into_inner().error {
             return Err(e);
         }

@@ -5,8 +5,6 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use acrl_reference::Real;
-
 use super::admit::Rules;
 use super::args::SweepArgs;
 use super::configs::{self, SweepConfig, config_and_run};
@@ -19,9 +17,8 @@ use super::shard::Shard;
 use super::spec::{self, SweepSpec};
 use super::sweep_dir::SweepDir;
 use super::{DEFAULT_SPEC, DEFAULT_SPEC_NAME, make_backend};
-use crate::backend::{Backend, Guarantee, Instance, InstanceF64};
+use crate::backend::Guarantee;
 use crate::cli_error::CliError;
-use crate::experiment::RunSpec;
 use crate::run_args::Precision;
 
 /// A spec's text and the names it goes by.
@@ -136,7 +133,7 @@ pub fn main(args: &SweepArgs) -> Result<(), CliError> {
     let mut progress = Progress::new(expected, resumed, !args.no_progress);
     let backend_name = backend.name();
     let ran = {
-        let mut sink = Sink {
+        let sink = Sink {
             sweep: rules.fingerprint(),
             journal: &mut journal,
             done: &mut done,
@@ -144,11 +141,27 @@ pub fn main(args: &SweepArgs) -> Result<(), CliError> {
             bit_exact: backend.guarantee() == Guarantee::BitExact,
             error: None,
         };
-        let outcome = match spec.precision {
-            Precision::F32 => run_all::<f32>(backend.as_mut(), &spec, &configs, &todo, &mut sink),
-            Precision::F64 => run_all::<f64>(backend.as_mut(), &spec, &configs, &todo, &mut sink),
+        let items: Vec<(u64, usize, u32)> = todo
+            .iter()
+            .map(|&index| {
+                let (config, run) = config_and_run(&spec, index);
+                (index, config as usize, run)
+            })
+            .collect();
+        let sink = std::cell::RefCell::new(sink);
+        let outcome = if items.is_empty() {
+            Ok(())
+        } else {
+            super::run_instances(
+                backend.as_mut(),
+                &spec,
+                &configs,
+                &items,
+                &mut |index, r| sink.borrow_mut().finished(index, &r),
+                &mut |n| sink.borrow_mut().progress.steps(n),
+            )
         };
-        if let Some(e) = sink.error.take() {
+        if let Some(e) = sink.into_inner().error {
             return Err(e);
         }
         outcome.map_err(|e| {
@@ -240,80 +253,6 @@ impl Sink<'_> {
             Err(e) => self.error = Some(e),
         }
     }
-}
-
-/// The arithmetic a sweep runs in, and how its instances reach a backend.
-trait Arithmetic: Real {
-    fn run(
-        backend: &mut dyn Backend,
-        batch: Vec<(u64, RunSpec<Self>)>,
-        sink: &mut Sink<'_>,
-    ) -> Result<(), crate::backend::BackendError>;
-}
-
-impl Arithmetic for f32 {
-    fn run(
-        backend: &mut dyn Backend,
-        batch: Vec<(u64, RunSpec<f32>)>,
-        sink: &mut Sink<'_>,
-    ) -> Result<(), crate::backend::BackendError> {
-        let batch: Vec<Instance> = batch
-            .into_iter()
-            .map(|(index, spec)| Instance { index, spec })
-            .collect();
-        let sink = std::cell::RefCell::new(sink);
-        backend.run(
-            &batch,
-            &mut |i, r| sink.borrow_mut().finished(i.index, &r),
-            &mut |n| sink.borrow_mut().progress.steps(n),
-        )
-    }
-}
-
-impl Arithmetic for f64 {
-    fn run(
-        backend: &mut dyn Backend,
-        batch: Vec<(u64, RunSpec<f64>)>,
-        sink: &mut Sink<'_>,
-    ) -> Result<(), crate::backend::BackendError> {
-        let batch: Vec<InstanceF64> = batch
-            .into_iter()
-            .map(|(index, spec)| InstanceF64 { index, spec })
-            .collect();
-        let sink = std::cell::RefCell::new(sink);
-        backend.run_f64(
-            &batch,
-            &mut |i, r| sink.borrow_mut().finished(i.index, &r),
-            &mut |n| sink.borrow_mut().progress.steps(n),
-        )
-    }
-}
-
-fn run_all<R: Arithmetic>(
-    backend: &mut dyn Backend,
-    spec: &SweepSpec,
-    configs: &[SweepConfig],
-    todo: &[u64],
-    sink: &mut Sink<'_>,
-) -> Result<(), crate::backend::BackendError> {
-    if todo.is_empty() {
-        return Ok(());
-    }
-    let base: Vec<RunSpec<R>> = configs.iter().map(|c| c.run_spec::<R>(spec, 0)).collect();
-    let batch = todo
-        .iter()
-        .map(|&index| {
-            let (config, run) = config_and_run(spec, index);
-            (
-                index,
-                RunSpec {
-                    run,
-                    ..base[config as usize]
-                },
-            )
-        })
-        .collect();
-    R::run(backend, batch, sink)
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -36,11 +36,14 @@ pub mod spec;
 pub mod spec_toml;
 pub mod sweep_dir;
 
-use crate::backend::{Backend, BackendError};
+use crate::backend::{Backend, BackendError, Instance, InstanceF64};
 use crate::cli_error::CliError;
+use crate::experiment::{RunResult, RunSpec};
 use crate::run_args::Precision;
 pub use args::BackendChoice;
+use configs::SweepConfig;
 pub use cpu_backend::CpuBackend;
+use spec::SweepSpec;
 
 /// The built-in spec (`specs/default.toml`), run by `acrl sweep` without SPEC.
 pub const DEFAULT_SPEC: &str = include_str!("../../../specs/default.toml");
@@ -183,5 +186,45 @@ pub fn make_backend(
                 }
             }
         }
+    }
+}
+
+/// Runs instances of `spec` on `backend` in the spec's precision: each
+/// `(index, config, run)` of `todo` is `configs[config]`'s run `run`, and
+/// `done(index, result)` is called as each finishes, `progress(steps)` as
+/// [`Backend::run`] reports (`acrl sweep`, its `--plan` pilot and `acrl
+/// report --confirm` all run their instances through this).
+pub fn run_instances(
+    backend: &mut dyn Backend,
+    spec: &SweepSpec,
+    configs: &[SweepConfig],
+    todo: &[(u64, usize, u32)],
+    done: &mut dyn FnMut(u64, RunResult),
+    progress: &mut dyn FnMut(u64),
+) -> Result<(), BackendError> {
+    fn batch<R: acrl_reference::Real, I>(
+        spec: &SweepSpec,
+        configs: &[SweepConfig],
+        todo: &[(u64, usize, u32)],
+        make: fn(u64, RunSpec<R>) -> I,
+    ) -> Vec<I> {
+        todo.iter()
+            .map(|&(index, config, run)| make(index, configs[config].run_spec(spec, run)))
+            .collect()
+    }
+    match spec.precision {
+        Precision::F32 => backend.run(
+            &batch(spec, configs, todo, |index, spec| Instance { index, spec }),
+            &mut |i, r| done(i.index, r),
+            progress,
+        ),
+        Precision::F64 => backend.run_f64(
+            &batch(spec, configs, todo, |index, spec| InstanceF64 {
+                index,
+                spec,
+            }),
+            &mut |i, r| done(i.index, r),
+            progress,
+        ),
     }
 }

@@ -29,10 +29,9 @@ use super::configs::{SweepConfig, config_and_run};
 use super::journal;
 use super::shard::Shard;
 use super::spec::SweepSpec;
-use crate::backend::{Backend, Instance, InstanceF64};
+use crate::backend::Backend;
 use crate::cli_error::CliError;
-use crate::experiment::{Length, RunResult, RunSpec};
-use crate::run_args::Precision;
+use crate::experiment::Length;
 
 /// The pilot's sizes: at least this many instances (or all of them)…
 const PILOT_MIN: usize = 48;
@@ -99,55 +98,37 @@ fn systematic(todo: &[u64], n: usize, offset: usize) -> Vec<u64> {
         .collect()
 }
 
-/// Runs the `indices` on `backend` in `spec`'s precision, returning each
-/// one's steps and divergence, and the wall time.
+/// Runs the `indices` on `backend`, returning each one's steps and
+/// divergence, and the wall time.
 fn run_sample(
     backend: &mut dyn Backend,
     spec: &SweepSpec,
     configs: &[SweepConfig],
     indices: &[u64],
 ) -> Result<(Vec<PilotRun>, f64), CliError> {
-    let run_spec = |index: u64| {
-        let (config, run) = config_and_run(spec, index);
-        (config as usize, run)
-    };
-    let mut runs = Vec::with_capacity(indices.len());
-    let mut keep = |r: RunResult| {
-        runs.push(PilotRun {
-            steps: r.steps,
-            diverged: r.diverged.is_some(),
+    let items: Vec<(u64, usize, u32)> = indices
+        .iter()
+        .map(|&index| {
+            let (config, run) = config_and_run(spec, index);
+            (index, config as usize, run)
         })
-    };
-    let failed = |e: crate::backend::BackendError| CliError::Io(format!("the pilot failed: {e}"));
+        .collect();
+    let mut runs = Vec::with_capacity(indices.len());
     let start = Instant::now();
-    match spec.precision {
-        Precision::F32 => {
-            let batch: Vec<Instance> = indices
-                .iter()
-                .map(|&index| {
-                    let (c, run) = run_spec(index);
-                    let spec: RunSpec<f32> = configs[c].run_spec(spec, run);
-                    Instance { index, spec }
-                })
-                .collect();
-            backend
-                .run(&batch, &mut |_, r| keep(r), &mut |_| {})
-                .map_err(failed)?;
-        }
-        Precision::F64 => {
-            let batch: Vec<InstanceF64> = indices
-                .iter()
-                .map(|&index| {
-                    let (c, run) = run_spec(index);
-                    let spec: RunSpec<f64> = configs[c].run_spec(spec, run);
-                    InstanceF64 { index, spec }
-                })
-                .collect();
-            backend
-                .run_f64(&batch, &mut |_, r| keep(r), &mut |_| {})
-                .map_err(failed)?;
-        }
-    }
+    super::run_instances(
+        backend,
+        spec,
+        configs,
+        &items,
+        &mut |_, r| {
+            runs.push(PilotRun {
+                steps: r.steps,
+                diverged: r.diverged.is_some(),
+            })
+        },
+        &mut |_| {},
+    )
+    .map_err(|e| CliError::Io(format!("the pilot failed: {e}")))?;
     Ok((runs, start.elapsed().as_secs_f64()))
 }
 
