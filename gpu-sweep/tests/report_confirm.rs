@@ -8,7 +8,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use acrl_gpu_sweep::experiment;
 use acrl_gpu_sweep::report::confirm::{self, CONFIRM_DIR, CONFIRM_SUMMARY};
@@ -16,6 +16,10 @@ use acrl_gpu_sweep::report::findings::{Verdict, compared_configs};
 use acrl_gpu_sweep::report::score::{RunScore, pad_and_score};
 use acrl_gpu_sweep::report::{self, Report};
 use acrl_gpu_sweep::sweep::configs;
+
+mod sweep_support;
+
+use sweep_support::{acrl, acrl_ok, journal_line};
 
 /// All five algorithms; α_u = 5 diverges.
 const SPEC: &str = r#"task = "pendulum"
@@ -37,29 +41,12 @@ tau = [1, 4]
 bin_steps = 500
 "#;
 
-fn acrl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_acrl"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn ok(args: &[&str]) -> Output {
-    let out = acrl(args);
-    assert!(
-        out.status.success(),
-        "acrl {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
-
 /// A finished tiny sweep in `tmp/results`.
 fn swept(tmp: &Path) -> PathBuf {
     let spec = tmp.join("tiny.toml");
     fs::write(&spec, SPEC).unwrap();
     let results = tmp.join("results");
-    ok(&[
+    acrl_ok(&[
         "sweep",
         spec.to_str().unwrap(),
         "--backend",
@@ -308,16 +295,6 @@ fn an_interrupted_confirmation_resumes_to_the_same_files() {
     assert!(cdir.join(CONFIRM_SUMMARY).is_file());
 }
 
-/// A journal line for `record` (checksum and all), as the sweep writes it.
-fn line(json: &serde_json::Value) -> String {
-    let text = serde_json::to_string(json).unwrap();
-    // FNV-1a 64, as the journal's checksum.
-    let sum = text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    });
-    format!("{sum:016x} {text}\n")
-}
-
 #[test]
 fn a_journal_line_naming_a_sweep_run_or_another_sweep_is_refused() {
     let tmp = tempfile::tempdir().unwrap();
@@ -333,7 +310,7 @@ fn a_journal_line_naming_a_sweep_run_or_another_sweep_is_refused() {
     // Run 0 of config c: one of the sweep's own runs.
     let mut forged = first.clone();
     forged["index"] = confirm::index(c, 0).into();
-    fs::write(&path, format!("{journal}{}", line(&forged))).unwrap();
+    fs::write(&path, format!("{journal}{}", journal_line(&forged))).unwrap();
     let o = report_confirm(&results, &out, "2");
     let e = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{e}");
@@ -347,7 +324,7 @@ fn a_journal_line_naming_a_sweep_run_or_another_sweep_is_refused() {
     // A line of another sweep.
     let mut other = first.clone();
     other["sweep"] = "0123456789abcdef-confirm".into();
-    fs::write(&path, format!("{journal}{}", line(&other))).unwrap();
+    fs::write(&path, format!("{journal}{}", journal_line(&other))).unwrap();
     let o = report_confirm(&results, &out, "2");
     let e = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{e}");

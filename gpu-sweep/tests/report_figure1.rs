@@ -4,7 +4,10 @@
 
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+
+mod sweep_support;
+
+use sweep_support::acrl;
 
 const PENDULUM: &str = r#"task = "pendulum"
 algorithms = ["A", "AC", "AC-S", "INAC", "INAC-S"]
@@ -39,13 +42,6 @@ alpha_v = [0.5]
 alpha_u = [0.005]
 tau = [1, 4]
 "#;
-
-fn acrl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_acrl"))
-        .args(args)
-        .output()
-        .unwrap()
-}
 
 fn sweep(dir: &Path, name: &str, spec: &str) -> PathBuf {
     let path = dir.join(format!("{name}.toml"));

@@ -17,6 +17,10 @@ use std::process::Command;
 
 use acrl_gpu_sweep::report;
 
+mod sweep_support;
+
+use sweep_support::acrl_ok;
+
 /// All five algorithms; α_u = 5 diverges.
 const SPEC: &str = r#"task = "pendulum"
 algorithms = ["A", "AC", "AC-S", "INAC", "INAC-S"]
@@ -42,18 +46,6 @@ fn workspace() -> PathBuf {
         .parent()
         .unwrap()
         .to_path_buf()
-}
-
-fn acrl(args: &[&str]) {
-    let out = Command::new(env!("CARGO_BIN_EXE_acrl"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "acrl {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
 }
 
 /// The README's example: the ```python block that reads `scores.csv`.
@@ -174,7 +166,7 @@ fn the_readme_pandas_example_gives_the_reports_numbers_on_a_sweep_with_diverged_
     fs::write(&spec, SPEC).unwrap();
     let results = tmp.path().join("results");
     let r_dir = results.to_str().unwrap();
-    acrl(&[
+    acrl_ok(&[
         "sweep",
         spec.to_str().unwrap(),
         "--backend",
@@ -185,7 +177,7 @@ fn the_readme_pandas_example_gives_the_reports_numbers_on_a_sweep_with_diverged_
         r_dir,
         "--no-progress",
     ]);
-    acrl(&["report", r_dir]);
+    acrl_ok(&["report", r_dir]);
     let r = report::analyse(report::read::read(&results).unwrap()).unwrap();
     let diverged: usize = r.stats.iter().map(|s| s.diverged).sum();
     assert!(diverged > 0, "the sweep should have diverged runs");
