@@ -222,7 +222,7 @@ pub fn main(
 ) -> Result<(), CliError> {
     let total = configs.len() as u64 * u64::from(spec.runs);
     let rules = Rules::new(spec, spec_text, total, shard);
-    let journal_path = dir.join("journal.jsonl");
+    let journal_path = dir.join(journal::JOURNAL);
     let done = if journal_path.exists() {
         let recovered = journal::read(&journal_path)?;
         rules.admit(&journal_path, recovered.records)?
