@@ -35,6 +35,7 @@ enum Command {
     Sweep(sweep::args::SweepArgs),
     Merge(sweep::args::MergeArgs),
     Report(acrl_gpu_sweep::report::ReportArgs),
+    Compact(acrl_gpu_sweep::report::compact::CompactArgs),
     Robot(acrl_gpu_sweep::robot::RobotArgs),
     /// List the Vulkan adapters and the guarantee the wgpu backend gives on each.
     Devices,
@@ -67,6 +68,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => sweep::command::main(args),
         Command::Merge(args) => sweep::merge::main(args),
         Command::Report(args) => acrl_gpu_sweep::report::main(args),
+        Command::Compact(args) => acrl_gpu_sweep::report::compact::main(args),
         Command::Robot(args) => acrl_gpu_sweep::robot::main(args),
         #[cfg(feature = "wgpu")]
         Command::Devices => acrl_gpu_sweep::wgpu_backend::devices::main().map_err(CliError::Io),

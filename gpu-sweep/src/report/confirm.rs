@@ -26,7 +26,7 @@ use std::path::{Path, PathBuf};
 
 use super::Report;
 use super::findings::{self, Finding};
-use super::score::{RunScore, pad_and_score};
+use super::score::{RunScore, pad_and_score, result_points};
 use super::select::{ConfigStats, config_stats_of};
 use crate::cli_error::CliError;
 use crate::experiment::RunResult;
@@ -100,23 +100,11 @@ pub fn check_n(report: &Report, n: u32) -> Result<(), CliError> {
     Ok(())
 }
 
-/// One run's curve points, cut at the first non-finite one (as `curves.csv`
-/// leaves a non-finite point empty and the reader stops there).
-fn points(result: &RunResult, binned: bool) -> Vec<f64> {
-    let all: Vec<f64> = if binned {
-        result.reward_bins.clone()
-    } else {
-        result.episodes.iter().map(|e| e.total_reward).collect()
-    };
-    let end = all.iter().position(|v| !v.is_finite()).unwrap_or(all.len());
-    all[..end].to_vec()
-}
-
 /// Scores a confirmation run as the sweep's runs are scored; an error names
 /// the journal when the run's shape is not the spec's.
 fn score(report: &Report, run: u32, result: &RunResult, at: &str) -> Result<RunScore, CliError> {
     let sc = &report.scoring;
-    let pts = points(result, report.results.spec.bin_steps.is_some());
+    let pts = result_points(result, report.results.spec.bin_steps.is_some());
     let diverged = result.diverged.is_some();
     let bad = if diverged {
         pts.len() > sc.planned

@@ -546,7 +546,7 @@ pub fn text(report: &Report) -> String {
         report.results.configs.len(),
         report.results.spec.runs,
         report.stats.iter().map(|c| c.diverged).sum::<usize>(),
-        report.results.instances.len()
+        report.runs.iter().map(Vec::len).sum::<usize>()
     );
     let _ = writeln!(
         s,

@@ -21,6 +21,7 @@
 //! an output directory without it is unfinished.
 
 pub mod bootstrap;
+pub mod compact;
 pub mod confirm;
 pub mod curves;
 pub mod edges;
@@ -94,12 +95,13 @@ pub struct ReportArgs {
     #[arg(long, value_name = "N")]
     pub confirm: Option<u32>,
 
-    /// CPU threads for the confirmation runs [default: every core].
-    #[arg(long, value_name = "N", requires = "confirm")]
+    /// CPU threads for the confirmation runs and, for compact results, the reruns of the
+    /// best configurations [default: every core].
+    #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
 
-    /// No progress bar for the confirmation runs.
-    #[arg(long, requires = "confirm")]
+    /// No progress bar for the confirmation runs and the reruns.
+    #[arg(long)]
     pub no_progress: bool,
 
     /// Every figure's size in inches, WIDTHxHEIGHT, 1 to 40 each (PNG at
@@ -189,6 +191,13 @@ impl Report {
 pub fn analyse(results: SweepResults) -> Result<Report, CliError> {
     let scoring = score::scoring(&results)?;
     let runs = score::score_runs(&results, &scoring)?;
+    Ok(analyse_scored(results, scoring, runs))
+}
+
+/// Analyses a sweep whose runs are already scored (`runs[config]`, in run
+/// order); the learning curves are drawn from the best configurations'
+/// padded curves.
+pub fn analyse_scored(results: SweepResults, scoring: Scoring, runs: Vec<Vec<RunScore>>) -> Report {
     let stats = select::config_stats(&runs);
     let configs = &results.configs;
     let mut best = Vec::new();
@@ -248,7 +257,7 @@ pub fn analyse(results: SweepResults) -> Result<Report, CliError> {
         .filter_map(|b| Some((b.algorithm, b.config?)))
         .collect();
     let edges = edges::flags(configs, &bests);
-    Ok(Report {
+    Report {
         results,
         scoring,
         runs,
@@ -261,7 +270,25 @@ pub fn analyse(results: SweepResults) -> Result<Report, CliError> {
         iqm_confirm: BTreeMap::new(),
         edges,
         confirmation: None,
-    })
+    }
+}
+
+/// Reads and analyses `dir`: a finished sweep's results directory, or
+/// compact results ([`compact`]), whose best configurations are then rerun
+/// on `threads` (every core if `None`) for their learning curves.
+pub fn load(dir: &Path, threads: Option<usize>, progress: bool) -> Result<Report, CliError> {
+    if compact::is_compact(dir) {
+        let mut c = compact::read(dir)?;
+        eprintln!(
+            "acrl report: compact results ({} shards); rerunning the best configurations for \
+             their learning curves",
+            c.shards()
+        );
+        c.rerun_best(threads, progress)?;
+        Ok(analyse_scored(c.results, c.scoring, c.runs))
+    } else {
+        analyse(read::read(dir)?)
+    }
 }
 
 /// Writes into `out` (created if needed) the pictures, the tidy files and,
@@ -380,8 +407,30 @@ pub fn main(args: &ReportArgs) -> Result<(), CliError> {
             ),
         ));
     }
-    let results = read::read(&args.dir)?;
-    let mut report = analyse(results)?;
+    match args.threads {
+        Some(0) => return Err(CliError::flag("--threads", "must be at least 1, got 0")),
+        Some(t) if t > crate::sweep::limits::max_threads() => {
+            return Err(CliError::flag(
+                "--threads",
+                format!(
+                    "at most {} on this machine (four per core), got {t}",
+                    crate::sweep::limits::max_threads()
+                ),
+            ));
+        }
+        _ => {}
+    }
+    if args.threads.is_some() && args.confirm.is_none() && !compact::is_compact(&args.dir) {
+        return Err(CliError::flag(
+            "--threads",
+            format!(
+                "runs nothing here: it is for --confirm's runs and for the reruns of compact \
+                 results, and `{}` is a sweep directory",
+                args.dir.display()
+            ),
+        ));
+    }
+    let mut report = load(&args.dir, args.threads, !args.no_progress)?;
     let out = args.out.clone().unwrap_or_else(|| args.dir.join("report"));
     let label = args
         .source_label
@@ -389,19 +438,6 @@ pub fn main(args: &ReportArgs) -> Result<(), CliError> {
         .unwrap_or_else(|| args.dir.display().to_string());
     if let Some(n) = args.confirm {
         confirm::check_n(&report, n)?;
-        match args.threads {
-            Some(0) => return Err(CliError::flag("--threads", "must be at least 1, got 0")),
-            Some(t) if t > crate::sweep::limits::max_threads() => {
-                return Err(CliError::flag(
-                    "--threads",
-                    format!(
-                        "at most {} on this machine (four per core), got {t}",
-                        crate::sweep::limits::max_threads()
-                    ),
-                ));
-            }
-            _ => {}
-        }
         // An earlier report.md must not outlive a confirmation that fails
         // or is killed: it would pass for this invocation's.
         if out.is_dir() {
@@ -419,7 +455,7 @@ pub fn main(args: &ReportArgs) -> Result<(), CliError> {
     }
     let other = match &args.figure1_with {
         Some(d) => {
-            let o = analyse(read::read(d)?)?;
+            let o = load(d, args.threads, !args.no_progress)?;
             if o.scoring.task == report.scoring.task {
                 return Err(CliError::flag(
                     "--figure1-with",

@@ -42,16 +42,24 @@ pub struct ConfigRow {
 /// One row of `instances.csv`, the columns the report uses.
 #[derive(Clone, Debug, PartialEq)]
 pub struct InstanceRow {
+    /// The instance's number, `config × runs + run`.
+    pub instance: u64,
     /// The configuration.
     pub config: u64,
     /// The run number.
     pub run: u32,
+    /// The steps it ran.
+    pub steps: u64,
     /// Completed curve points (bins or episodes).
     pub curve_points: u64,
     /// The mean of those points (`None`: no point, or not finite).
     pub curve_mean: Option<f64>,
+    /// `curve_final` (`None`: an empty cell).
+    pub curve_final: Option<f64>,
     /// Whether the run stopped because it diverged.
     pub diverged: bool,
+    /// The step it diverged at.
+    pub divergence_step: Option<u64>,
 }
 
 /// A finished sweep, read back.
@@ -167,6 +175,12 @@ fn line_of(rec: &csv::StringRecord) -> u64 {
 /// (an unfinished sweep), or a shard, are usage errors (exit status 2)
 /// naming the path; unreadable or malformed files name the file and line.
 pub fn read(dir: &Path) -> Result<SweepResults, CliError> {
+    read_finished(dir, false)
+}
+
+/// [`read()`], also of a finished shard's directory when `shards` (its
+/// instances are then a slice of the sweep's).
+pub fn read_finished(dir: &Path, shards: bool) -> Result<SweepResults, CliError> {
     if !dir.is_dir() {
         return Err(usage(format!(
             "results directory `{}` does not exist (run `acrl sweep SPEC --out {}` first)",
@@ -187,7 +201,7 @@ pub fn read(dir: &Path) -> Result<SweepResults, CliError> {
     }
     let summary: Summary = serde_json::from_str(&read_text(&summary_path)?)
         .map_err(|e| usage(format!("{}: {e}", summary_path.display())))?;
-    if let Some(shard) = summary.shard {
+    if let Some(shard) = summary.shard.filter(|_| !shards) {
         return Err(usage(format!(
             "`{}` holds only shard {} of a sweep: merge the shards first (`acrl merge`)",
             dir.display(),
@@ -294,6 +308,7 @@ fn read_instances(path: &Path, configs: u64) -> Result<Vec<InstanceRow>, CliErro
         "curve_mean",
         "curve_final",
         "diverged",
+        "divergence_step",
     ];
     let (mut r, _) = csv_reader(path, &cols)?;
     let mut out = Vec::new();
@@ -319,11 +334,15 @@ fn read_instances(path: &Path, configs: u64) -> Result<Vec<InstanceRow>, CliErro
         };
         let curve_mean: Option<f64> = cell(path, line, &rec, 6, "curve_mean")?;
         out.push(InstanceRow {
+            instance: required(path, line, &rec, 0, "instance")?,
             config,
             run: required(path, line, &rec, 2, "run")?,
+            steps: required(path, line, &rec, 3, "steps")?,
             curve_points: required(path, line, &rec, 5, "curve_points")?,
             curve_mean: curve_mean.filter(|m| m.is_finite()),
+            curve_final: cell::<f64>(path, line, &rec, 7, "curve_final")?.filter(|m| m.is_finite()),
             diverged,
+            divergence_step: cell(path, line, &rec, 9, "divergence_step")?,
         });
     }
     Ok(out)

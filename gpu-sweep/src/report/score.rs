@@ -20,9 +20,11 @@
 
 use acrl_envs::mountain_car::PAPER_MAX_STEPS;
 
-use super::read::SweepResults;
+use std::path::Path;
+
+use super::read::{InstanceRow, SweepResults};
 use crate::cli_error::CliError;
-use crate::experiment::{Length, RobotTask, Task};
+use crate::experiment::{Length, RobotTask, RunResult, Task};
 use crate::sweep::results::{CURVES_CSV, INSTANCES_CSV};
 
 /// The worst possible bin mean on the pendulum (reward cos θ).
@@ -125,6 +127,54 @@ pub fn pad_and_score(points: &[f64], planned: usize, worst: f64) -> (Vec<f64>, f
     (curve, score)
 }
 
+/// Scores one instance from its completed curve points (read from
+/// `curves_path`, which an error names): a run that did not diverge must
+/// have every planned point, a diverged one at most that many.
+pub fn score_instance(
+    inst: &InstanceRow,
+    points: &[f64],
+    scoring: &Scoring,
+    curves_path: &Path,
+) -> Result<RunScore, CliError> {
+    let bad = if inst.diverged {
+        points.len() > scoring.planned
+    } else {
+        points.len() != scoring.planned
+    };
+    if bad {
+        return Err(CliError::Usage(format!(
+            "{}: config {} run {} has {} curve points, expected {}{}",
+            curves_path.display(),
+            inst.config,
+            inst.run,
+            points.len(),
+            if inst.diverged { "at most " } else { "" },
+            scoring.planned
+        )));
+    }
+    let (curve, score) = pad_and_score(points, scoring.planned, scoring.worst);
+    Ok(RunScore {
+        run: inst.run,
+        diverged: inst.diverged,
+        completed: points.len(),
+        curve,
+        score,
+    })
+}
+
+/// A finished run's curve points, cut at the first non-finite one (as
+/// `curves.csv` leaves a non-finite point empty and the reader stops
+/// there): its reward bins when `binned`, else its episodes' returns.
+pub fn result_points(result: &RunResult, binned: bool) -> Vec<f64> {
+    let all: Vec<f64> = if binned {
+        result.reward_bins.clone()
+    } else {
+        result.episodes.iter().map(|e| e.total_reward).collect()
+    };
+    let end = all.iter().position(|v| !v.is_finite()).unwrap_or(all.len());
+    all[..end].to_vec()
+}
+
 /// Every run of every configuration, scored: `out[config]` holds its runs in
 /// run order.
 ///
@@ -164,30 +214,7 @@ pub fn score_runs(
             .curves
             .get(&(inst.config, inst.run))
             .map_or(&[], Vec::as_slice);
-        let bad = if inst.diverged {
-            points.len() > scoring.planned
-        } else {
-            points.len() != scoring.planned
-        };
-        if bad {
-            return Err(CliError::Usage(format!(
-                "{}: config {} run {} has {} curve points, expected {}{}",
-                curves_path.display(),
-                inst.config,
-                inst.run,
-                points.len(),
-                if inst.diverged { "at most " } else { "" },
-                scoring.planned
-            )));
-        }
-        let (curve, score) = pad_and_score(points, scoring.planned, scoring.worst);
-        *slot = Some(RunScore {
-            run: inst.run,
-            diverged: inst.diverged,
-            completed: points.len(),
-            curve,
-            score,
-        });
+        *slot = Some(score_instance(inst, points, scoring, &curves_path)?);
     }
     out.into_iter()
         .enumerate()

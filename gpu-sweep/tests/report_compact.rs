@@ -1,0 +1,371 @@
+//! `acrl compact` and `acrl report` on compact results: a sharded sweep kept
+//! as one small file per shard reports exactly what the merged sweep
+//! reports (the best configurations' curves rerun and checked bit for bit),
+//! the files are the same bytes whoever makes them, and damaged, forged,
+//! missing or foreign results are refused with a message naming them.
+
+use std::fs;
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+
+use flate2::Compression;
+use flate2::read::GzDecoder;
+use flate2::write::GzEncoder;
+
+mod sweep_support;
+
+use sweep_support::{acrl, acrl_ok, assert_refused, temp};
+
+/// All five algorithms; α_u = 5 diverges.
+const PENDULUM: &str = r#"task = "pendulum"
+algorithms = ["A", "AC", "AC-S", "INAC", "INAC-S"]
+runs = 4
+seed = 7
+precision = "f32"
+
+[length]
+steps = 2000
+
+[grid]
+alpha_v = [0.1, 0.5]
+alpha_u = [0.005, 5.0]
+alpha_r = [0.001]
+tau = [1, 4]
+
+[record]
+bin_steps = 500
+"#;
+
+/// Mountain car, episodes cut short by divergence at α_u = 5.
+const MOUNTAIN_CAR: &str = r#"task = "mountain-car"
+algorithms = ["AC", "INAC"]
+runs = 3
+seed = 3
+precision = "f32"
+
+[length]
+episodes = 2
+
+[grid]
+alpha_v = [0.5]
+alpha_u = [0.01, 5.0]
+tau = [1, 4]
+"#;
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Sweeps `spec` in `shards` shards under `tmp/sweep`; returns that directory.
+fn sharded(tmp: &Path, spec: &str, shards: u64) -> PathBuf {
+    let spec_path = tmp.join("spec.toml");
+    fs::write(&spec_path, spec).unwrap();
+    let dir = tmp.join("sweep");
+    for k in 0..shards {
+        acrl_ok(&[
+            "sweep",
+            s(&spec_path),
+            "--backend",
+            "cpu",
+            "--threads",
+            "2",
+            "--out",
+            s(&dir),
+            "--shard",
+            &format!("{k}/{shards}"),
+            "--no-progress",
+        ]);
+    }
+    dir
+}
+
+/// `acrl report DIR --out OUT`; `--threads 2` for compact results (the
+/// reruns), refused on a sweep directory without `--confirm`.
+fn report(dir: &Path, out: &Path) {
+    let mut args = vec![
+        "report",
+        s(dir),
+        "--out",
+        s(out),
+        "--source-label",
+        "the sweep",
+    ];
+    if !dir.join("summary.json").exists() {
+        args.extend(["--threads", "2", "--no-progress"]);
+    }
+    acrl_ok(&args);
+}
+
+fn gunzip(path: &Path) -> String {
+    let mut t = String::new();
+    GzDecoder::new(fs::File::open(path).unwrap())
+        .read_to_string(&mut t)
+        .unwrap();
+    t
+}
+
+fn gzip_to(path: &Path, text: &str) {
+    let mut e = GzEncoder::new(Vec::new(), Compression::default());
+    e.write_all(text.as_bytes()).unwrap();
+    fs::write(path, e.finish().unwrap()).unwrap();
+}
+
+/// `dir`'s `padded_curves.csv` rows of configuration `config`.
+fn curve_rows(dir: &Path, config: &str) -> Vec<String> {
+    fs::read_to_string(dir.join("padded_curves.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').next() == Some(config))
+        .map(String::from)
+        .collect()
+}
+
+/// The sharded sweep reported from its compact files equals the merged
+/// sweep's report: scores, findings, the words and the pictures.
+fn compact_equals_merged(spec: &str, shards: u64) {
+    let tmp = temp();
+    let sweep = sharded(tmp.path(), spec, shards);
+    let merged = tmp.path().join("merged");
+    acrl_ok(&["merge", s(&sweep), "--out", s(&merged)]);
+    let full_report = tmp.path().join("full-report");
+    report(&merged, &full_report);
+
+    let compact = tmp.path().join("compact");
+    acrl_ok(&["compact", s(&sweep), "--into", s(&compact)]);
+    let compact_report = tmp.path().join("compact-report");
+    report(&compact, &compact_report);
+
+    for f in [
+        "report.md",
+        "scores.csv",
+        "findings.json",
+        "learning-curves.svg",
+        "sensitivity.svg",
+    ] {
+        assert_eq!(
+            fs::read(full_report.join(f)).unwrap(),
+            fs::read(compact_report.join(f)).unwrap(),
+            "{f} differs between the merged sweep's report and the compact one's"
+        );
+    }
+    // padded_curves.csv: the best configurations' runs, rerun, equal to the
+    // sweep's own rows.
+    let findings: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(compact_report.join("findings.json")).unwrap())
+            .unwrap();
+    let best = findings["best"].as_array().unwrap();
+    assert!(!best.is_empty());
+    for b in best {
+        let c = b["config"].to_string();
+        let rows = curve_rows(&compact_report, &c);
+        assert!(!rows.is_empty(), "no curve of best config {c}");
+        assert_eq!(rows, curve_rows(&full_report, &c), "config {c}");
+    }
+
+    // The same bytes when made again, from the shards one by one.
+    let again = tmp.path().join("again");
+    let mut args = vec!["compact".to_string()];
+    for k in 0..shards {
+        args.push(s(&sweep.join(format!("shard-{k}-of-{shards}"))).into());
+    }
+    args.extend(["--into".into(), s(&again).into()]);
+    acrl_ok(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    for k in 0..shards {
+        let name = format!("shard-{k}-of-{shards}.csv.gz");
+        assert_eq!(
+            fs::read(compact.join(&name)).unwrap(),
+            fs::read(again.join(&name)).unwrap(),
+            "{name}"
+        );
+    }
+}
+
+#[test]
+fn a_compact_pendulum_sweep_reports_as_the_merged_one() {
+    compact_equals_merged(PENDULUM, 3);
+}
+
+#[test]
+fn a_compact_mountain_car_sweep_reports_as_the_merged_one() {
+    compact_equals_merged(MOUNTAIN_CAR, 2);
+}
+
+/// A compact directory of the pendulum sweep in 3 shards, and the sweep.
+fn compacted(tmp: &Path) -> (PathBuf, PathBuf) {
+    let sweep = sharded(tmp, PENDULUM, 3);
+    let compact = tmp.join("compact");
+    acrl_ok(&["compact", s(&sweep), "--into", s(&compact)]);
+    (sweep, compact)
+}
+
+fn report_fails(compact: &Path, needle: &str) -> String {
+    let out = acrl(&[
+        "report",
+        s(compact),
+        "--out",
+        s(&compact.join("r")),
+        "--threads",
+        "2",
+        "--no-progress",
+    ]);
+    let msg = assert_refused(&out, needle);
+    assert!(
+        !compact.join("r").join("report.md").exists(),
+        "a refused report left report.md"
+    );
+    msg
+}
+
+#[test]
+fn damaged_or_incomplete_compact_results_are_refused() {
+    let tmp = temp();
+    let (_, compact) = compacted(tmp.path());
+    let file = compact.join("shard-1-of-3.csv.gz");
+    let text = gunzip(&file);
+    let rows: Vec<&str> = text.lines().collect();
+
+    // A missing shard.
+    let held = tmp.path().join("held");
+    fs::rename(&file, &held).unwrap();
+    report_fails(&compact, "1 of 3 shards missing: shard-1-of-3.csv.gz");
+    fs::rename(&held, &file).unwrap();
+
+    let with = |lines: &[String]| gzip_to(&file, &(lines.join("\n") + "\n"));
+    let orig: Vec<String> = rows.iter().map(|r| r.to_string()).collect();
+
+    // A row of another spec.
+    let mut bad = orig.clone();
+    bad[3] = bad[3].replacen(&bad[3][..16], "0123456789abcdef", 1);
+    with(&bad);
+    report_fails(
+        &compact,
+        "shard-1-of-3.csv.gz:4: the row belongs to the spec `0123456789abcdef`",
+    );
+
+    // A row listed twice, and a row missing.
+    let mut bad = orig.clone();
+    bad[5] = bad[4].clone();
+    with(&bad);
+    report_fails(&compact, "shard-1-of-3.csv.gz:6: instance");
+    let mut bad = orig.clone();
+    bad.remove(7);
+    with(&bad);
+    report_fails(&compact, "shard-1-of-3.csv.gz`:");
+
+    // An instance of another shard.
+    let mut bad = orig.clone();
+    let at = (1..bad.len())
+        .find(|&i| bad[i].split(',').nth(3) != Some("0"))
+        .unwrap();
+    let cells: Vec<&str> = bad[at].split(',').collect();
+    let (inst, run): (u64, u64) = (cells[1].parse().unwrap(), cells[3].parse().unwrap());
+    let moved = format!(
+        "{},{},{},{},{}",
+        cells[0],
+        inst - 1,
+        cells[2],
+        run - 1,
+        cells[4..].join(",")
+    );
+    bad[at] = moved;
+    with(&bad);
+    report_fails(&compact, "is not in shard 1/3");
+
+    // A run that did not diverge with points missing; a score below the worst.
+    let mut bad = orig.clone();
+    let i = bad.iter().position(|r| r.contains(",false,,")).unwrap();
+    bad[i] = bad[i].replacen(",false,,4,", ",false,,3,", 1);
+    with(&bad);
+    report_fails(
+        &compact,
+        "3 completed points; the spec plans 4 for a run that did not diverge",
+    );
+    let mut bad = orig.clone();
+    let mut cells: Vec<String> = bad[1].split(',').map(String::from).collect();
+    cells[8] = "-1.5".into();
+    bad[1] = cells.join(",");
+    with(&bad);
+    report_fails(&compact, "score -1.5 is below the task's worst value -1");
+
+    // Not gzip at all.
+    fs::write(&file, text.as_bytes()).unwrap();
+    report_fails(&compact, "shard-1-of-3.csv.gz");
+
+    // A stray file that looks like results but is not a shard's name.
+    gzip_to(&file, &text);
+    fs::write(compact.join("shard-3-of-3.csv.gz"), b"").unwrap();
+    report_fails(&compact, "not a compact results name");
+}
+
+/// A score raised so that its configuration wins is caught by the rerun of
+/// the best configurations: the report refuses, naming the file and run.
+#[test]
+fn a_forged_winning_score_is_caught_by_the_rerun() {
+    let tmp = temp();
+    let (_, compact) = compacted(tmp.path());
+    // First, untouched, the report goes through.
+    report(&compact, &tmp.path().join("ok"));
+    let findings: serde_json::Value = serde_json::from_str(
+        &fs::read_to_string(tmp.path().join("ok").join("findings.json")).unwrap(),
+    )
+    .unwrap();
+    let best: Vec<u64> = findings["best"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| b["config"].as_u64().unwrap())
+        .collect();
+    // A's configurations come first; config 1 of A is not its best
+    // (or config 0 is not): raise every run of one that is not to 0.9.
+    let loser = (0..4).find(|c| !best.contains(c)).unwrap();
+    for k in 0..3 {
+        let file = compact.join(format!("shard-{k}-of-3.csv.gz"));
+        let text = gunzip(&file);
+        let forged: Vec<String> = text
+            .lines()
+            .map(|l| {
+                let mut cells: Vec<String> = l.split(',').map(String::from).collect();
+                if cells[2] == loser.to_string() {
+                    cells[5] = "false".into();
+                    cells[6] = String::new();
+                    cells[7] = "4".into();
+                    cells[8] = "0.9".into();
+                }
+                cells.join(",")
+            })
+            .collect();
+        gzip_to(&file, &(forged.join("\n") + "\n"));
+    }
+    let msg = report_fails(&compact, "rerunning it gives score");
+    assert!(
+        msg.contains(&format!("(config {loser}, run ")) && msg.contains("the file says score 0.9"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn compact_refuses_foreign_and_skips_unfinished_shards() {
+    let tmp = temp();
+    let (sweep, compact) = compacted(tmp.path());
+    // Another spec's shard into the same directory.
+    let other = tmp.path().join("other");
+    fs::create_dir_all(&other).unwrap();
+    let other_sweep = sharded(&other, &PENDULUM.replace("seed = 7", "seed = 8"), 1);
+    let out = acrl(&[
+        "compact",
+        s(&other_sweep.join("shard-0-of-1")),
+        "--into",
+        s(&compact),
+    ]);
+    assert_refused(&out, "holds compact results of another spec");
+    // An unfinished shard is named and skipped; the finished ones are written.
+    fs::remove_file(sweep.join("shard-2-of-3").join("summary.json")).unwrap();
+    let fresh = tmp.path().join("fresh");
+    let out = acrl_ok(&["compact", s(&sweep), "--into", s(&fresh)]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("skipped 1 unfinished shard(s)") && stderr.contains("shard-2-of-3"));
+    assert!(fresh.join("shard-0-of-3.csv.gz").is_file());
+    assert!(!fresh.join("shard-2-of-3.csv.gz").exists());
+    report_fails(&fresh, "1 of 3 shards missing: shard-2-of-3.csv.gz");
+}
