@@ -11,7 +11,9 @@
 #   already has it.
 # - python3-venv where the interpreter cannot make a virtual environment.
 # Then `cargo test --workspace --release --no-fail-fast` (every test binary
-# runs even when one fails; extra arguments go to `cargo test`), and then the
+# runs even when one fails; extra arguments go to `cargo test`), wgpu_runs
+# once more with the hardware layout forced (ACRL_WGPU_LAYOUT=32-workgroup),
+# and then the
 # Python package's suite: a virtual environment in target/pyenv (never the
 # system Python) gets maturin, gymnasium, pandas and pytest from PyPI, the
 # wheel of python/ is built with maturin and installed into it, and pytest
@@ -74,6 +76,10 @@ fi
 cargo_status=0
 started=$SECONDS
 cargo test --workspace --release --no-fail-fast "$@" || cargo_status=$?
+# The hardware adapters' learner layout (32 invocations per instance,
+# docs/gpu.md layout D) forced on lavapipe, gathering through workgroup
+# memory: every wgpu_runs instance bit for bit again (about 100 s here).
+ACRL_WGPU_LAYOUT=32-workgroup cargo test --release -p acrl-gpu-sweep --test wgpu_runs || cargo_status=$?
 cargo_seconds=$((SECONDS - started))
 
 # The Python package (python/): wheel, install, pytest. Every step's failure

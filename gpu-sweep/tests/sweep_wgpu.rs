@@ -54,6 +54,57 @@ fn lavapipe_sweep_files_equal_the_cpu_sweep_files() {
     assert!(timing.contains("\"measured_gap_vs_cpu\": null"), "{timing}");
 }
 
+/// The hardware layout (layout D of docs/gpu.md: 32 invocations per
+/// instance), forced on the test adapter with its workgroup-memory gather,
+/// writes the CPU backend's files byte for byte; `acrl devices` names it.
+#[test]
+fn the_hardware_layout_forced_on_lavapipe_writes_the_cpu_sweep_files() {
+    if wgpu_support::test_device().is_none() {
+        return;
+    }
+    let dir = temp();
+    let spec = write_spec(dir.path(), "s.toml", &small_spec(3000));
+    let (cpu, gpu) = (dir.path().join("cpu"), dir.path().join("gpu"));
+    acrl_ok(&sweep_args(
+        spec.to_str().unwrap(),
+        cpu.to_str().unwrap(),
+        &[],
+    ));
+    let (adapter, _) = wgpu_support::test_adapter();
+    let run = |args: &[&str]| {
+        let out = acrl_command(args)
+            .env("ACRL_WGPU_LAYOUT", "32-workgroup")
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {stderr}");
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    run(&wgpu_args(
+        spec.to_str().unwrap(),
+        gpu.to_str().unwrap(),
+        &adapter,
+    ));
+    assert_same_results(&cpu, &gpu);
+    let devices = run(&["devices"]);
+    assert!(
+        devices.contains("layout 32-workgroup, 32 invocations per instance, 8 slots each"),
+        "{devices}"
+    );
+    // A shuffle layout wider than lavapipe's subgroups is refused, naming why.
+    let out = acrl_command(&wgpu_args(
+        spec.to_str().unwrap(),
+        dir.path().join("refused").to_str().unwrap(),
+        &adapter,
+    ))
+    .env("ACRL_WGPU_LAYOUT", "32")
+    .output()
+    .unwrap();
+    if wgpu_support::test_adapter().0 == "fallback" {
+        assert_refused(&out, "the layout 32 needs at least 32");
+    }
+}
+
 #[test]
 fn without_passthrough_the_gap_is_measured_and_reported() {
     if wgpu_support::test_device().is_none() {

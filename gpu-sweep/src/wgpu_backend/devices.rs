@@ -19,6 +19,9 @@ pub struct AdapterReport {
     pub passthrough: bool,
     /// Its subgroup sizes (min, max), or `None` without subgroup operations.
     pub subgroups: Option<(u32, u32)>,
+    /// The Section V learner's layout there (`ACRL_WGPU_LAYOUT` applied), or
+    /// why the learner cannot run.
+    pub layout: Result<super::learner_layout::LearnerLayout, String>,
     /// The backend's promise on it, or why it could not be determined.
     pub guarantee: Result<Guarantee, String>,
     /// The self-check, check by check (run with or without passthrough).
@@ -33,6 +36,10 @@ pub fn reports() -> Vec<AdapterReport> {
         .into_iter()
         .map(|adapter| {
             let info = adapter.get_info();
+            let layout = super::learner_layout::LearnerLayout::for_adapter(
+                &info,
+                adapter.features().contains(wgpu::Features::SUBGROUP),
+            );
             let mut checks = Vec::new();
             let guarantee = GpuContext::on(&adapter).and_then(|ctx| {
                 checks = super::probe::self_check_report(&ctx)?;
@@ -50,6 +57,7 @@ pub fn reports() -> Vec<AdapterReport> {
                     .features()
                     .contains(wgpu::Features::SUBGROUP)
                     .then_some((info.subgroup_min_size, info.subgroup_max_size)),
+                layout,
                 guarantee,
                 checks,
             }
@@ -77,7 +85,7 @@ pub fn render(reports: &[AdapterReport]) -> String {
             r.device_type,
             r.driver.trim(),
             if r.passthrough { "yes" } else { "no" },
-            subgroup_text(r.subgroups),
+            subgroup_text(r.subgroups, &r.layout),
             match &r.guarantee {
                 Ok(Guarantee::BitExact) =>
                     "bit-exact (passthrough with NoContraction; self-check equal to the reference)"
@@ -104,17 +112,24 @@ pub fn render(reports: &[AdapterReport]) -> String {
     s
 }
 
-/// The subgroups line: the sizes, and whether the Section V learner runs.
-fn subgroup_text(subgroups: Option<(u32, u32)>) -> String {
+/// The subgroups line: the sizes, and the Section V learner's layout or why
+/// it cannot run.
+fn subgroup_text(
+    subgroups: Option<(u32, u32)>,
+    layout: &Result<super::learner_layout::LearnerLayout, String>,
+) -> String {
     let sizes = match subgroups {
         None => "none".to_string(),
         Some((min, max)) if min == max => format!("{min} invocations"),
         Some((min, max)) => format!("{min}–{max} invocations"),
     };
-    let min = subgroups.map_or(0, |(min, _)| min);
-    match super::kernel::subgroup_shortfall(subgroups.is_some(), min) {
-        None => format!("{sizes} (the pendulum and mountain-car learner runs)"),
-        Some(why) => format!("{sizes}: pendulum and mountain car cannot run here ({why})"),
+    match layout {
+        Ok(l) => format!(
+            "{sizes} (the pendulum and mountain-car learner runs: layout {}, {})",
+            l.name(),
+            l.describe()
+        ),
+        Err(why) => format!("{sizes}: pendulum and mountain car cannot run here ({why})"),
     }
 }
 

@@ -1,6 +1,7 @@
 //! The learner kernel (kernel.wgsl): its source, pipeline and loop budget.
 
 use super::context::GpuContext;
+use super::learner_layout::LearnerLayout;
 use super::spirv::{ShaderError, create_module};
 
 /// The WGSL of the shared functions, in dependency order: comparisons,
@@ -186,30 +187,12 @@ pub fn build_pipeline(
     Ok(Pipeline { pipeline, layout })
 }
 
-/// The subgroup size the learner needs at least: its workgroup of
-/// [`super::layout::WG`] invocations exchanges the active features' weights
-/// with `subgroupShuffle`, so it must lie in one subgroup.
-pub const LEARNER_MIN_SUBGROUP: u32 = super::layout::WG;
-
-/// Why the learner cannot run on a device with subgroup operations or not
-/// (`subgroups`) whose subgroups have at least `min_size` invocations, if it
-/// cannot.
-pub fn subgroup_shortfall(subgroups: bool, min_size: u32) -> Option<String> {
-    if !subgroups {
-        return Some("the adapter offers no subgroup operations (use --backend cpu)".into());
-    }
-    (min_size < LEARNER_MIN_SUBGROUP).then(|| {
-        format!(
-            "its subgroups may have {min_size} invocations; the learner needs at least {LEARNER_MIN_SUBGROUP} (use --backend cpu)"
-        )
-    })
-}
-
-/// Why the learner cannot run on `ctx`'s device, if it cannot.
-pub fn learner_unsupported(ctx: &GpuContext) -> Option<String> {
-    subgroup_shortfall(
+/// The learner's layout on `ctx`'s device ([`LearnerLayout::for_adapter`]),
+/// or why the learner cannot run there.
+pub fn learner_layout(ctx: &GpuContext) -> Result<LearnerLayout, String> {
+    LearnerLayout::for_adapter(
+        &ctx.info,
         ctx.device.features().contains(wgpu::Features::SUBGROUP),
-        ctx.info.subgroup_min_size,
     )
 }
 
@@ -246,15 +229,17 @@ impl LearnerVariant {
         self as usize
     }
 
-    /// The learner's module: the library, the variant's constants, kernel.wgsl.
-    pub fn module(self) -> String {
+    /// The learner's module: the library, the variant's constants, kernel.wgsl
+    /// written for `layout`.
+    pub fn module(self, layout: LearnerLayout) -> String {
         let (critic, natural) = match self {
             Self::Actor => (false, false),
             Self::ActorCritic => (true, false),
             Self::Natural => (true, true),
         };
         with_library(&format!(
-            "const CRITIC: bool = {critic};\nconst NATURAL: bool = {natural};\n{KERNEL_WGSL}"
+            "const CRITIC: bool = {critic};\nconst NATURAL: bool = {natural};\n{}",
+            layout.kernel_source()
         ))
     }
 }
@@ -262,15 +247,13 @@ impl LearnerVariant {
 /// The learner pipeline of `variant`.
 pub fn learner(ctx: &GpuContext, variant: LearnerVariant) -> Result<Pipeline, ShaderError> {
     let label = "acrl learner kernel";
-    if let Some(message) = learner_unsupported(ctx) {
-        return Err(ShaderError::Adapter {
-            label: label.into(),
-            adapter: ctx.info.name.clone(),
-            message,
-        });
-    }
+    let layout = learner_layout(ctx).map_err(|message| ShaderError::Adapter {
+        label: label.into(),
+        adapter: ctx.info.name.clone(),
+        message,
+    })?;
     let types = BINDINGS.map(|(_, t)| t);
-    build_pipeline(ctx, label, &variant.module(), super::layout::WG, &types)
+    build_pipeline(ctx, label, &variant.module(layout), layout.wg, &types)
 }
 
 /// The robot learner pipeline.
@@ -297,7 +280,12 @@ mod tests {
     #[test]
     fn every_learner_variant_compiles_to_spirv() {
         for v in LearnerVariant::ALL {
-            super::super::spirv::wgsl_to_spirv("learner", &v.module(), "main").unwrap();
+            super::super::spirv::wgsl_to_spirv(
+                "learner",
+                &v.module(LearnerLayout::LAVAPIPE),
+                "main",
+            )
+            .unwrap();
         }
     }
 
@@ -316,83 +304,6 @@ mod tests {
     fn the_robot_learner_compiles_to_spirv() {
         super::super::spirv::wgsl_to_spirv("robot", &learner_module(ROBOT_KERNEL_WGSL), "main")
             .unwrap();
-    }
-
-    /// kernel.wgsl writes out where each tiling's features lie and which
-    /// tilings each slot overlaps; both must follow from the layout (slot s
-    /// holds features 32s..32s+31) and the tile coder (tiling k: features
-    /// 100k..100k+99, the constant feature 1000).
-    #[test]
-    fn the_written_out_slot_ranges_follow_from_the_layout() {
-        use acrl_reference::tiles::TileCoder;
-        let per_slot = 4 * super::super::layout::WG as usize;
-        let slots = super::super::layout::NP / per_slot;
-        let (tilings, tiles) = (10, 100);
-        let bias = tilings * tiles;
-        // The reference's coder puts tiling k's active feature in
-        // 100k..100k+99 and the constant feature last, at 1000.
-        let coder = TileCoder::<f64>::paper_2d([(0.0, 1.0), (-1.0, 1.0)]);
-        assert_eq!(coder.n_features(), bias + 1);
-        for i in 0..=40 {
-            let obs = [i as f64 / 40.0, (i as f64 / 20.0) - 1.0];
-            let x = coder.active(&obs);
-            for (k, &f) in x[..tilings].iter().enumerate() {
-                assert!((k * tiles..(k + 1) * tiles).contains(&(f as usize)));
-            }
-            assert_eq!(x[tilings] as usize, bias);
-        }
-        for k in 0..=tilings {
-            let (first, last) = if k < tilings {
-                (k * tiles, k * tiles + tiles - 1)
-            } else {
-                (bias, bias)
-            };
-            // Four candidate slots from `base`, the last one ending the vectors.
-            let base = (first / per_slot).min(slots - 4);
-            assert!(
-                last / per_slot <= base + 3,
-                "tiling {k} spans more than four slots"
-            );
-            let five = format!(
-                "pick5(x[{k}], {base}u, s{base}, s{}, s{}, s{})",
-                base + 1,
-                base + 2,
-                base + 3
-            );
-            let v = format!(
-                "pickv(x[{k}], {base}u, s{base}.v, s{}.v, s{}.v, s{}.v)",
-                base + 1,
-                base + 2,
-                base + 3
-            );
-            assert!(KERNEL_WGSL.contains(&five), "kernel.wgsl lacks `{five}`");
-            assert!(KERNEL_WGSL.contains(&v), "kernel.wgsl lacks `{v}`");
-        }
-        let tiling_of = |f: usize| if f >= bias { tilings } else { f / tiles };
-        for s in 0..slots {
-            let lo = tiling_of(s * per_slot);
-            let hi = tiling_of((s * per_slot + per_slot - 1).min(bias));
-            assert!(hi <= lo + 1, "slot {s} overlaps more than two tilings");
-            let call = if lo == hi {
-                format!("s{s} = dense_step1({s}u, s{s}, c, x_cur[{lo}]);")
-            } else {
-                format!("s{s} = dense_step({s}u, s{s}, c, x_cur[{lo}], x_cur[{hi}]);")
-            };
-            assert!(KERNEL_WGSL.contains(&call), "kernel.wgsl lacks `{call}`");
-        }
-    }
-
-    #[test]
-    fn the_learner_needs_subgroups_of_eight() {
-        assert_eq!(subgroup_shortfall(true, 8), None);
-        assert_eq!(subgroup_shortfall(true, 32), None);
-        let small = subgroup_shortfall(true, 4).unwrap();
-        assert!(small.contains("may have 4 invocations") && small.contains("at least 8"));
-        assert!(
-            subgroup_shortfall(false, 32)
-                .unwrap()
-                .contains("no subgroup operations")
-        );
     }
 
     #[test]

@@ -4,7 +4,12 @@
 // reference/src/agent.rs `Agent::update` (online), bit for bit in f32.
 //
 // CRITIC and NATURAL (bool) are constants that kernel.rs puts before this
-// file, one pipeline per algorithm family (LearnerVariant).
+// file, one pipeline per algorithm family (LearnerVariant). This file is a
+// template: learner_layout.rs replaces each `//@ NAME` line with the code of
+// the layout it builds (the workgroup width WG and its SLOTS = 256 / WG
+// slots per invocation, written out), and `/*@ WG */8` in the entry point's
+// attribute. The comments below describe the layout for WG = 8 (lavapipe's;
+// on a hardware adapter WG is its subgroup size: docs/gpu.md, layout D).
 //
 // Layout (see layout.rs, whose Rust structs mirror these byte for byte):
 // - workgroup size WG = 8, one SIMD group on llvmpipe (its subgroup size);
@@ -44,8 +49,8 @@
 // Threefry rounds and the reduction of sin/cos are written out. kernel.rs
 // (`steps_per_dispatch`) keeps a margin of 64: 65,471 steps per dispatch.
 
-const WG: u32 = 8u;
-// vec4 entries per vector: NQ = WG · SLOTS, SLOTS = 32 per invocation.
+//@ CONSTS
+// vec4 entries per vector: NQ = WG · SLOTS.
 const NQ: u32 = 256u;
 // The eight vectors of an instance (NVEC, VEC_*): agent.wgsl.
 
@@ -85,42 +90,12 @@ struct InstState {
 @group(0) @binding(5) var<storage, read_write> records: array<vec4<u32>>;
 // Binding 6: records held per instance (the host clears them after reading).
 @group(0) @binding(6) var<storage, read_write> record_counts: array<u32>;
-// This invocation's lane: its subgroup invocation id, 0..7 (the workgroup
-// is one subgroup, or part of one: kernel.rs requires subgroups of ≥ 8).
+// This invocation's lane, 0..WG − 1: its subgroup invocation id when the
+// gather shuffles (the workgroup is one subgroup, or part of one: the layout
+// requires subgroups of ≥ WG), else its local invocation index.
 var<private> lane: u32;
 // The invocation's slots: slot s holds entry q = s·WG + lane of each vector.
-var<private> s0: Slot;
-var<private> s1: Slot;
-var<private> s2: Slot;
-var<private> s3: Slot;
-var<private> s4: Slot;
-var<private> s5: Slot;
-var<private> s6: Slot;
-var<private> s7: Slot;
-var<private> s8: Slot;
-var<private> s9: Slot;
-var<private> s10: Slot;
-var<private> s11: Slot;
-var<private> s12: Slot;
-var<private> s13: Slot;
-var<private> s14: Slot;
-var<private> s15: Slot;
-var<private> s16: Slot;
-var<private> s17: Slot;
-var<private> s18: Slot;
-var<private> s19: Slot;
-var<private> s20: Slot;
-var<private> s21: Slot;
-var<private> s22: Slot;
-var<private> s23: Slot;
-var<private> s24: Slot;
-var<private> s25: Slot;
-var<private> s26: Slot;
-var<private> s27: Slot;
-var<private> s28: Slot;
-var<private> s29: Slot;
-var<private> s30: Slot;
-var<private> s31: Slot;
+//@ SLOT_VARS
 
 // The scalars of one step's update (agent.rs Agent::update).
 struct StepScalars {
@@ -157,24 +132,10 @@ struct Five {
 }
 
 // This invocation's candidate for feature f of a tiling whose features lie
-// in the four slots base..base+3 (a, b, c, d): the entry of f's slot and
-// component among its own. Only the owner's candidate is f's weight.
-fn pick5(f: u32, base: u32, a: Slot, b: Slot, c: Slot, d: Slot) -> Five {
-    let s = f >> 5u;
-    let j = f & 3u;
-    let v = select(select(select(a.v, b.v, s == base + 1u), c.v, s == base + 2u), d.v, s == base + 3u);
-    let um = select(select(select(a.um, b.um, s == base + 1u), c.um, s == base + 2u), d.um, s == base + 3u);
-    let us = select(select(select(a.us, b.us, s == base + 1u), c.us, s == base + 2u), d.us, s == base + 3u);
-    let wm = select(select(select(a.wm, b.wm, s == base + 1u), c.wm, s == base + 2u), d.wm, s == base + 3u);
-    let ws = select(select(select(a.ws, b.ws, s == base + 1u), c.ws, s == base + 2u), d.ws, s == base + 3u);
-    return Five(v[j], um[j], us[j], wm[j], ws[j]);
-}
-
-fn pickv(f: u32, base: u32, a: vec4<f32>, b: vec4<f32>, c: vec4<f32>, d: vec4<f32>) -> f32 {
-    let s = f >> 5u;
-    let v = select(select(select(a, b, s == base + 1u), c, s == base + 2u), d, s == base + 3u);
-    return v[f & 3u];
-}
+// in the slots from `base` (pick5: all five weights; pickv: one vector):
+// the entry of f's slot and component among its own. Only the owner's
+// candidate is f's weight.
+//@ PICKS
 
 // Feature f's owner: the lane of entry f / 4.
 fn owner(f: u32) -> u32 {
@@ -193,39 +154,9 @@ fn owned_v(f: u32, c: f32) -> f32 {
     return subgroupShuffle(c, owner(f));
 }
 
-// The five weights of the active features x, in tiling order.
-fn weights_at(x: array<u32, 11>) -> array<Five, 11> {
-    return array<Five, 11>(
-        owned(x[0], pick5(x[0], 0u, s0, s1, s2, s3)),
-        owned(x[1], pick5(x[1], 3u, s3, s4, s5, s6)),
-        owned(x[2], pick5(x[2], 6u, s6, s7, s8, s9)),
-        owned(x[3], pick5(x[3], 9u, s9, s10, s11, s12)),
-        owned(x[4], pick5(x[4], 12u, s12, s13, s14, s15)),
-        owned(x[5], pick5(x[5], 15u, s15, s16, s17, s18)),
-        owned(x[6], pick5(x[6], 18u, s18, s19, s20, s21)),
-        owned(x[7], pick5(x[7], 21u, s21, s22, s23, s24)),
-        owned(x[8], pick5(x[8], 25u, s25, s26, s27, s28)),
-        owned(x[9], pick5(x[9], 28u, s28, s29, s30, s31)),
-        owned(x[10], pick5(x[10], 28u, s28, s29, s30, s31))
-    );
-}
-
-// v at the active features x, in tiling order.
-fn v_at(x: array<u32, 11>) -> array<f32, 11> {
-    return array<f32, 11>(
-        owned_v(x[0], pickv(x[0], 0u, s0.v, s1.v, s2.v, s3.v)),
-        owned_v(x[1], pickv(x[1], 3u, s3.v, s4.v, s5.v, s6.v)),
-        owned_v(x[2], pickv(x[2], 6u, s6.v, s7.v, s8.v, s9.v)),
-        owned_v(x[3], pickv(x[3], 9u, s9.v, s10.v, s11.v, s12.v)),
-        owned_v(x[4], pickv(x[4], 12u, s12.v, s13.v, s14.v, s15.v)),
-        owned_v(x[5], pickv(x[5], 15u, s15.v, s16.v, s17.v, s18.v)),
-        owned_v(x[6], pickv(x[6], 18u, s18.v, s19.v, s20.v, s21.v)),
-        owned_v(x[7], pickv(x[7], 21u, s21.v, s22.v, s23.v, s24.v)),
-        owned_v(x[8], pickv(x[8], 25u, s25.v, s26.v, s27.v, s28.v)),
-        owned_v(x[9], pickv(x[9], 28u, s28.v, s29.v, s30.v, s31.v)),
-        owned_v(x[10], pickv(x[10], 28u, s28.v, s29.v, s30.v, s31.v))
-    );
-}
+// The five weights of the active features x, and v at them, in tiling
+// order, each read from its owner.
+//@ GATHER
 
 // Σ_k w[x[k]] from 0, in tiling order, the constant feature last
 // (agent.rs `dot_active`).
@@ -286,18 +217,9 @@ fn store_slot(a: u32, s: u32, x: Slot) {
     vecs[a + VEC_E_SIGMA * NQ + q] = x.es;
 }
 
-// One step's update of slot s (agent.wgsl `dense_update`); fa and fb are
-// the active features of the two tilings the slot overlaps.
-fn dense_step(s: u32, x: Slot, c: Dense, fa: u32, fb: u32) -> Slot {
-    let f = slot_features(s);
-    let act = (f == vec4<u32>(fa)) | (f == vec4<u32>(fb));
-    return dense_update(x, act, c);
-}
-
-// The same for a slot within one tiling, whose active feature is fa.
-fn dense_step1(s: u32, x: Slot, c: Dense, fa: u32) -> Slot {
-    return dense_update(x, slot_features(s) == vec4<u32>(fa), c);
-}
+// Which entries of slot s are active: those equal to the active feature of
+// a tiling the slot overlaps (one to four of them: act1..act4).
+//@ ACTS
 
 // The features of this invocation's slot s.
 fn slot_features(s: u32) -> vec4<u32> {
@@ -409,13 +331,14 @@ fn scalar_step(b: u32, p: InstParams) -> StepScalars {
     return sh;
 }
 
-@compute @workgroup_size(8, 1, 1)
+@compute @workgroup_size(/*@ WG */8, 1, 1)
 fn main(
     @builtin(subgroup_invocation_id) sid: u32,
+    @builtin(local_invocation_index) lid: u32,
     @builtin(workgroup_id) wid: vec3<u32>,
 ) {
     let b = wid.x;
-    lane = sid;
+//@ LANE
     st = states[b];
     rec_count = record_counts[b];
     record_cap = dparams.record_cap;
@@ -432,38 +355,7 @@ fn main(
 
     // Load: this invocation's slots to registers.
     let a = b * NVEC * NQ;
-    s0 = load_slot(a, 0u);
-    s1 = load_slot(a, 1u);
-    s2 = load_slot(a, 2u);
-    s3 = load_slot(a, 3u);
-    s4 = load_slot(a, 4u);
-    s5 = load_slot(a, 5u);
-    s6 = load_slot(a, 6u);
-    s7 = load_slot(a, 7u);
-    s8 = load_slot(a, 8u);
-    s9 = load_slot(a, 9u);
-    s10 = load_slot(a, 10u);
-    s11 = load_slot(a, 11u);
-    s12 = load_slot(a, 12u);
-    s13 = load_slot(a, 13u);
-    s14 = load_slot(a, 14u);
-    s15 = load_slot(a, 15u);
-    s16 = load_slot(a, 16u);
-    s17 = load_slot(a, 17u);
-    s18 = load_slot(a, 18u);
-    s19 = load_slot(a, 19u);
-    s20 = load_slot(a, 20u);
-    s21 = load_slot(a, 21u);
-    s22 = load_slot(a, 22u);
-    s23 = load_slot(a, 23u);
-    s24 = load_slot(a, 24u);
-    s25 = load_slot(a, 25u);
-    s26 = load_slot(a, 26u);
-    s27 = load_slot(a, 27u);
-    s28 = load_slot(a, 28u);
-    s29 = load_slot(a, 29u);
-    s30 = load_slot(a, 30u);
-    s31 = load_slot(a, 31u);
+//@ LOAD
 
     // The pipeline's algorithm family (kernel.rs LearnerVariant), which the
     // host matched to these instances' flags.
@@ -478,74 +370,12 @@ fn main(
         }
         c.clear = sh.clear;
         c.u = sh.u;
-        s0 = dense_step1(0u, s0, c, x_cur[0]);
-        s1 = dense_step1(1u, s1, c, x_cur[0]);
-        s2 = dense_step1(2u, s2, c, x_cur[0]);
-        s3 = dense_step(3u, s3, c, x_cur[0], x_cur[1]);
-        s4 = dense_step1(4u, s4, c, x_cur[1]);
-        s5 = dense_step1(5u, s5, c, x_cur[1]);
-        s6 = dense_step(6u, s6, c, x_cur[1], x_cur[2]);
-        s7 = dense_step1(7u, s7, c, x_cur[2]);
-        s8 = dense_step1(8u, s8, c, x_cur[2]);
-        s9 = dense_step(9u, s9, c, x_cur[2], x_cur[3]);
-        s10 = dense_step1(10u, s10, c, x_cur[3]);
-        s11 = dense_step1(11u, s11, c, x_cur[3]);
-        s12 = dense_step(12u, s12, c, x_cur[3], x_cur[4]);
-        s13 = dense_step1(13u, s13, c, x_cur[4]);
-        s14 = dense_step1(14u, s14, c, x_cur[4]);
-        s15 = dense_step(15u, s15, c, x_cur[4], x_cur[5]);
-        s16 = dense_step1(16u, s16, c, x_cur[5]);
-        s17 = dense_step1(17u, s17, c, x_cur[5]);
-        s18 = dense_step(18u, s18, c, x_cur[5], x_cur[6]);
-        s19 = dense_step1(19u, s19, c, x_cur[6]);
-        s20 = dense_step1(20u, s20, c, x_cur[6]);
-        s21 = dense_step(21u, s21, c, x_cur[6], x_cur[7]);
-        s22 = dense_step1(22u, s22, c, x_cur[7]);
-        s23 = dense_step1(23u, s23, c, x_cur[7]);
-        s24 = dense_step1(24u, s24, c, x_cur[7]);
-        s25 = dense_step1(25u, s25, c, x_cur[8]);
-        s26 = dense_step1(26u, s26, c, x_cur[8]);
-        s27 = dense_step1(27u, s27, c, x_cur[8]);
-        s28 = dense_step(28u, s28, c, x_cur[8], x_cur[9]);
-        s29 = dense_step1(29u, s29, c, x_cur[9]);
-        s30 = dense_step1(30u, s30, c, x_cur[9]);
-        s31 = dense_step(31u, s31, c, x_cur[9], x_cur[10]);
+//@ DENSE
         x_cur = x_new;
     }
 
     // Store.
-    store_slot(a, 0u, s0);
-    store_slot(a, 1u, s1);
-    store_slot(a, 2u, s2);
-    store_slot(a, 3u, s3);
-    store_slot(a, 4u, s4);
-    store_slot(a, 5u, s5);
-    store_slot(a, 6u, s6);
-    store_slot(a, 7u, s7);
-    store_slot(a, 8u, s8);
-    store_slot(a, 9u, s9);
-    store_slot(a, 10u, s10);
-    store_slot(a, 11u, s11);
-    store_slot(a, 12u, s12);
-    store_slot(a, 13u, s13);
-    store_slot(a, 14u, s14);
-    store_slot(a, 15u, s15);
-    store_slot(a, 16u, s16);
-    store_slot(a, 17u, s17);
-    store_slot(a, 18u, s18);
-    store_slot(a, 19u, s19);
-    store_slot(a, 20u, s20);
-    store_slot(a, 21u, s21);
-    store_slot(a, 22u, s22);
-    store_slot(a, 23u, s23);
-    store_slot(a, 24u, s24);
-    store_slot(a, 25u, s25);
-    store_slot(a, 26u, s26);
-    store_slot(a, 27u, s27);
-    store_slot(a, 28u, s28);
-    store_slot(a, 29u, s29);
-    store_slot(a, 30u, s30);
-    store_slot(a, 31u, s31);
+//@ STORE
     if (lane == 0u) {
         st.x = x_cur;
         states[b] = st;

@@ -13,7 +13,8 @@ use crate::experiment::{Length, RunSpec, Task};
 pub const N_FEATURES: usize = 1001;
 /// Active features per state.
 pub const N_ACTIVE: usize = 11;
-/// Invocations per workgroup (kernel.wgsl `WG`).
+/// Invocations per workgroup of lavapipe's layout (kernel.wgsl `WG` at 8);
+/// other widths (learner_layout.rs) keep the same vectors, [`NP`] long.
 pub const WG: u32 = 8;
 /// Features each invocation owns: 32 slots of a vec4 (kernel.wgsl).
 pub const FEATURES_PER_INVOCATION: u32 = 128;

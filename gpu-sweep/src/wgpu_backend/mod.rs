@@ -27,6 +27,7 @@ pub mod context;
 pub mod devices;
 pub mod kernel;
 pub mod layout;
+pub mod learner_layout;
 pub mod probe;
 pub mod robot_layout;
 pub mod runtime_dir;
