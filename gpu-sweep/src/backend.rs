@@ -66,6 +66,11 @@ pub trait Backend {
     fn name(&self) -> String;
     /// What this backend promises.
     fn guarantee(&self) -> Guarantee;
+    /// Why it cannot promise bit-exact results, when it cannot: which of
+    /// the threats it checks for broke the promise.
+    fn why_measured(&self) -> Option<String> {
+        None
+    }
     /// Runs every instance of `batch`, calling `done` once per instance as it
     /// finishes (in any order) and `progress(steps)` with the number of
     /// instance-steps completed since the previous call, at least every few

@@ -123,6 +123,18 @@ fn without_passthrough_the_gap_is_measured_and_reported() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "stderr: {stderr}");
     assert!(stderr.contains("cannot promise"), "stderr: {stderr}");
+    // It says which threat broke the promise: passthrough forbidden, and on
+    // lavapipe Mesa's rewrite of (a + b) − a, named by its check.
+    assert!(
+        stderr.contains("SPIR-V passthrough forbidden (ACRL_WGPU_NO_PASSTHROUGH=1)"),
+        "stderr: {stderr}"
+    );
+    if wgpu_support::test_adapter().0 == "fallback" {
+        assert!(
+            stderr.contains("`no reassociation ((a + b) − a as written)` (input "),
+            "stderr: {stderr}"
+        );
+    }
     assert!(
         stderr.contains("sampled instances rerun on the CPU"),
         "stderr: {stderr}"

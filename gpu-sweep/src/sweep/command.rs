@@ -182,7 +182,10 @@ pub fn main(args: &SweepArgs) -> Result<(), CliError> {
 
     let gap = if backend.guarantee() == Guarantee::Measured && spec.precision == Precision::F32 {
         eprintln!(
-            "note: {backend_name} cannot promise results equal to the CPU backend's bit for bit; measuring the gap on a sample"
+            "note: {backend_name} cannot promise results equal to the CPU backend's bit for bit ({}); measuring the gap on a sample",
+            backend
+                .why_measured()
+                .unwrap_or_else(|| "no reason given".into())
         );
         let gap = super::gap::measure(&spec, &configs, &done, &todo)?;
         eprintln!("note: {gap}");

@@ -47,6 +47,7 @@ pub struct WgpuBackend {
     /// The robot learner, compiled on the first robot batch.
     robot_learner: std::cell::OnceCell<kernel::Pipeline>,
     guarantee: Guarantee,
+    why_measured: Option<String>,
     max_batch: usize,
 }
 
@@ -66,13 +67,16 @@ impl WgpuBackend {
 
     /// The backend on an existing device.
     pub fn on(ctx: GpuContext) -> Result<Self, BackendError> {
-        let guarantee = guarantee_of(&ctx).map_err(failed)?;
+        let checks = probe::self_check_report(&ctx).map_err(failed)?;
+        let guarantee = guarantee_from(&ctx, &checks);
+        let why_measured = why_measured(&ctx, &checks);
         let max_batch = batch::max_batch(&ctx.limits);
         Ok(Self {
             ctx,
             learners: Default::default(),
             robot_learner: std::cell::OnceCell::new(),
             guarantee,
+            why_measured,
             max_batch,
         })
     }
@@ -208,15 +212,6 @@ impl WgpuBackend {
     }
 }
 
-/// [`Guarantee::BitExact`] when `ctx` loads through passthrough and the
-/// self-check agrees with the reference.
-pub fn guarantee_of(ctx: &GpuContext) -> Result<Guarantee, String> {
-    if ctx.loading != spirv::Loading::Passthrough {
-        return Ok(Guarantee::Measured);
-    }
-    Ok(guarantee_from(ctx, &probe::self_check_report(ctx)?))
-}
-
 /// The guarantee on `ctx` given its self-check `checks`
 /// ([`probe::self_check_report`]): [`Guarantee::BitExact`] with passthrough
 /// and every check equal.
@@ -228,6 +223,35 @@ pub fn guarantee_from(ctx: &GpuContext, checks: &[probe::CheckResult]) -> Guaran
     }
 }
 
+/// Why `ctx` with self-check `checks` gets no bit-exact promise, if it does
+/// not: passthrough missing or forbidden, and each self-check that differs
+/// from the reference, by name.
+pub fn why_measured(ctx: &GpuContext, checks: &[probe::CheckResult]) -> Option<String> {
+    let mut why = Vec::new();
+    if ctx.loading != spirv::Loading::Passthrough {
+        why.push(
+            if std::env::var("ACRL_WGPU_NO_PASSTHROUGH").as_deref() == Ok("1") {
+                "SPIR-V passthrough forbidden (ACRL_WGPU_NO_PASSTHROUGH=1)"
+            } else {
+                "the adapter offers no SPIR-V passthrough"
+            }
+            .to_string()
+                + ": the driver compiles the kernels itself, without NoContraction",
+        );
+    }
+    let differ: Vec<String> = checks
+        .iter()
+        .filter_map(|c| Some(format!("`{}` ({})", c.name, c.difference.as_ref()?)))
+        .collect();
+    if !differ.is_empty() {
+        why.push(format!(
+            "the self-check differs from the reference: {}",
+            differ.join("; ")
+        ));
+    }
+    (!why.is_empty()).then(|| why.join("; "))
+}
+
 impl Backend for WgpuBackend {
     fn name(&self) -> String {
         format!("wgpu: {}", self.ctx.info.name)
@@ -235,6 +259,10 @@ impl Backend for WgpuBackend {
 
     fn guarantee(&self) -> Guarantee {
         self.guarantee
+    }
+
+    fn why_measured(&self) -> Option<String> {
+        self.why_measured.clone()
     }
 
     fn run(
