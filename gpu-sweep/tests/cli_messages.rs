@@ -304,18 +304,24 @@ fn sweep_flags_are_named_in_their_own_errors() {
     let dir = temp();
     let out = dir.path().join("out");
     let out = out.to_str().unwrap();
-    // An adapter's error was attributed to --backend.
-    for adapter in ["name:no-such-adapter-anywhere", "bogus"] {
-        let e = usage_error(&[
-            "sweep",
-            "--backend",
-            "wgpu",
-            "--adapter",
-            adapter,
-            "--out",
-            out,
-        ]);
-        assert!(e.starts_with("error: --adapter: "), "{e}");
+    // An adapter's error was attributed to --backend; under `auto`, an
+    // adapter named but not found ran the sweep on the CPU instead.
+    for backend in ["wgpu", "auto"] {
+        for adapter in ["name:no-such-adapter-anywhere", "bogus"] {
+            let e = usage_error(&[
+                "sweep",
+                "--backend",
+                backend,
+                "--adapter",
+                adapter,
+                "--out",
+                out,
+            ]);
+            assert!(
+                e.starts_with("error: --adapter: "),
+                "{backend} {adapter}: {e}"
+            );
+        }
     }
     // Negative numbers reach the sweep's own checks.
     let e = usage_error(&["sweep", "--backend", "cpu", "--threads", "-1", "--out", out]);

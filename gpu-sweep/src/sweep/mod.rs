@@ -163,12 +163,25 @@ pub fn make_backend(
         }
         BackendChoice::Auto => {
             if cfg!(not(feature = "wgpu")) {
+                if adapter.is_some() {
+                    return Err(CliError::flag(
+                        "--adapter",
+                        "this acrl was built without the wgpu backend (cargo feature \"wgpu\")",
+                    ));
+                }
                 eprintln!(
                     "note: this acrl was built without the wgpu backend: using the CPU backend"
                 );
                 return cpu();
             }
             if precision == Precision::F64 {
+                if adapter.is_some() {
+                    return Err(CliError::flag(
+                        "--adapter",
+                        "names a wgpu adapter, but the spec says precision = \"f64\", which \
+                         only the CPU backend runs",
+                    ));
+                }
                 eprintln!("note: precision f64 runs on the CPU backend only");
                 return cpu();
             }
@@ -180,6 +193,8 @@ pub fn make_backend(
             }
             match open_wgpu(adapter) {
                 Ok(b) => Ok(b),
+                // An adapter asked for by name is never swapped for the CPU.
+                Err(e) if adapter.is_some() => Err(CliError::flag(wgpu_flag(adapter), e)),
                 Err(e) => {
                     eprintln!("note: no usable Vulkan adapter ({e}): using the CPU backend");
                     cpu()
