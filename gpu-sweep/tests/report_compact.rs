@@ -14,27 +14,10 @@ use flate2::write::GzEncoder;
 
 mod sweep_support;
 
-use sweep_support::{acrl, acrl_ok, assert_refused, temp};
+use sweep_support::{FIVE_ALGORITHMS, acrl, acrl_ok, assert_refused, temp};
 
 /// All five algorithms; α_u = 5 diverges.
-const PENDULUM: &str = r#"task = "pendulum"
-algorithms = ["A", "AC", "AC-S", "INAC", "INAC-S"]
-runs = 4
-seed = 7
-precision = "f32"
-
-[length]
-steps = 2000
-
-[grid]
-alpha_v = [0.1, 0.5]
-alpha_u = [0.005, 5.0]
-alpha_r = [0.001]
-tau = [1, 4]
-
-[record]
-bin_steps = 500
-"#;
+const PENDULUM: &str = FIVE_ALGORITHMS;
 
 /// Mountain car, episodes cut short by divergence at α_u = 5.
 const MOUNTAIN_CAR: &str = r#"task = "mountain-car"

@@ -19,27 +19,10 @@ use acrl_gpu_sweep::sweep::configs;
 
 mod sweep_support;
 
-use sweep_support::{acrl, acrl_ok, journal_line};
+use sweep_support::{FIVE_ALGORITHMS, acrl, acrl_ok, journal_line};
 
 /// All five algorithms; α_u = 5 diverges.
-const SPEC: &str = r#"task = "pendulum"
-algorithms = ["A", "AC", "AC-S", "INAC", "INAC-S"]
-runs = 4
-seed = 7
-precision = "f32"
-
-[length]
-steps = 2000
-
-[grid]
-alpha_v = [0.1, 0.5]
-alpha_u = [0.005, 5.0]
-alpha_r = [0.001]
-tau = [1, 4]
-
-[record]
-bin_steps = 500
-"#;
+const SPEC: &str = FIVE_ALGORITHMS;
 
 /// A finished tiny sweep in `tmp/results`.
 fn swept(tmp: &Path) -> PathBuf {

@@ -617,12 +617,16 @@ impl Compact {
             let result = got
                 .get(&i)
                 .ok_or_else(|| CliError::Io(format!("the rerun of instance {i} did not finish")))?;
+            let file = self.files[(i % self.files.len() as u64) as usize].display();
             let points = score::result_points(result, binned);
-            let (curve, s) =
-                score::pad_and_score(&points, self.scoring.planned, self.scoring.worst);
-            let row = &mut self.runs[c][r as usize];
             let diverged = result.diverged.is_some();
-            if s.to_bits() != row.score.to_bits()
+            let rerun = score::score_points(r, diverged, &points, &self.scoring).map_err(|e| {
+                CliError::Usage(format!(
+                    "{file}: instance {i} (config {c}, run {r}): its rerun {e}"
+                ))
+            })?;
+            let row = &mut self.runs[c][r as usize];
+            if rerun.score.to_bits() != row.score.to_bits()
                 || diverged != row.diverged
                 || points.len() != row.completed
             {
@@ -631,15 +635,15 @@ impl Compact {
                      {}, {} points, but rerunning it gives score {}, diverged {diverged}, {} \
                      points: these results are not this spec's (edited, or made by an acrl \
                      whose results differ from this one's)",
-                    self.files[(i % self.files.len() as u64) as usize].display(),
+                    file,
                     num(row.score),
                     row.diverged,
                     row.completed,
-                    num(s),
+                    num(rerun.score),
                     points.len()
                 )));
             }
-            row.curve = curve;
+            row.curve = rerun.curve;
         }
         Ok(best)
     }

@@ -26,7 +26,7 @@ use std::path::{Path, PathBuf};
 
 use super::Report;
 use super::findings::{self, Finding};
-use super::score::{RunScore, pad_and_score, result_points};
+use super::score::{RunScore, result_points, score_points};
 use super::select::{ConfigStats, config_stats_of};
 use crate::cli_error::CliError;
 use crate::experiment::RunResult;
@@ -103,29 +103,9 @@ pub fn check_n(report: &Report, n: u32) -> Result<(), CliError> {
 /// Scores a confirmation run as the sweep's runs are scored; an error names
 /// the journal when the run's shape is not the spec's.
 fn score(report: &Report, run: u32, result: &RunResult, at: &str) -> Result<RunScore, CliError> {
-    let sc = &report.scoring;
     let pts = result_points(result, report.results.spec.bin_steps.is_some());
-    let diverged = result.diverged.is_some();
-    let bad = if diverged {
-        pts.len() > sc.planned
-    } else {
-        pts.len() != sc.planned
-    };
-    if bad {
-        return Err(CliError::Usage(format!(
-            "{at}: run {run} has {} curve points, the spec plans {}",
-            pts.len(),
-            sc.planned
-        )));
-    }
-    let (curve, score) = pad_and_score(&pts, sc.planned, sc.worst);
-    Ok(RunScore {
-        run,
-        diverged,
-        completed: pts.len(),
-        curve,
-        score,
-    })
+    score_points(run, result.diverged.is_some(), &pts, &report.scoring)
+        .map_err(|e| CliError::Usage(format!("{at}: run {run} {e}")))
 }
 
 /// The confirmation of `report` from `runs` (each compared configuration's

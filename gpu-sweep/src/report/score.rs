@@ -127,38 +127,53 @@ pub fn pad_and_score(points: &[f64], planned: usize, worst: f64) -> (Vec<f64>, f
     (curve, score)
 }
 
-/// Scores one instance from its completed curve points (read from
-/// `curves_path`, which an error names): a run that did not diverge must
-/// have every planned point, a diverged one at most that many.
+/// Scores run `run` from its completed curve points: a run that did not
+/// diverge must have every planned point, a diverged one at most that many
+/// (else the error says how many it has and expects).
+pub fn score_points(
+    run: u32,
+    diverged: bool,
+    points: &[f64],
+    scoring: &Scoring,
+) -> Result<RunScore, String> {
+    let bad = if diverged {
+        points.len() > scoring.planned
+    } else {
+        points.len() != scoring.planned
+    };
+    if bad {
+        return Err(format!(
+            "has {} curve points, expected {}{}",
+            points.len(),
+            if diverged { "at most " } else { "" },
+            scoring.planned
+        ));
+    }
+    let (curve, score) = pad_and_score(points, scoring.planned, scoring.worst);
+    Ok(RunScore {
+        run,
+        diverged,
+        completed: points.len(),
+        curve,
+        score,
+    })
+}
+
+/// [`score_points`] for an instance read from `curves_path`, which an
+/// error names.
 pub fn score_instance(
     inst: &InstanceRow,
     points: &[f64],
     scoring: &Scoring,
     curves_path: &Path,
 ) -> Result<RunScore, CliError> {
-    let bad = if inst.diverged {
-        points.len() > scoring.planned
-    } else {
-        points.len() != scoring.planned
-    };
-    if bad {
-        return Err(CliError::Usage(format!(
-            "{}: config {} run {} has {} curve points, expected {}{}",
+    score_points(inst.run, inst.diverged, points, scoring).map_err(|e| {
+        CliError::Usage(format!(
+            "{}: config {} run {} {e}",
             curves_path.display(),
             inst.config,
-            inst.run,
-            points.len(),
-            if inst.diverged { "at most " } else { "" },
-            scoring.planned
-        )));
-    }
-    let (curve, score) = pad_and_score(points, scoring.planned, scoring.worst);
-    Ok(RunScore {
-        run: inst.run,
-        diverged: inst.diverged,
-        completed: points.len(),
-        curve,
-        score,
+            inst.run
+        ))
     })
 }
 

@@ -39,6 +39,27 @@ bin_steps = 500
     )
 }
 
+/// A tiny pendulum sweep of all five algorithms (4 runs of 2,000 steps,
+/// 500-step bins), α_u = 5 diverging: the report tests' sweep.
+pub const FIVE_ALGORITHMS: &str = r#"task = "pendulum"
+algorithms = ["A", "AC", "AC-S", "INAC", "INAC-S"]
+runs = 4
+seed = 7
+precision = "f32"
+
+[length]
+steps = 2000
+
+[grid]
+alpha_v = [0.1, 0.5]
+alpha_u = [0.005, 5.0]
+alpha_r = [0.001]
+tau = [1, 4]
+
+[record]
+bin_steps = 500
+"#;
+
 /// A fresh temporary directory, removed when dropped.
 pub fn temp() -> tempfile::TempDir {
     tempfile::Builder::new()
