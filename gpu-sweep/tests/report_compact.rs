@@ -342,6 +342,11 @@ fn compact_refuses_foreign_and_skips_unfinished_shards() {
         s(&compact),
     ]);
     assert_refused(&out, "holds compact results of another spec");
+    // Never into a sweep's own directory.
+    let shard0 = sweep.join("shard-0-of-3");
+    let out = acrl(&["compact", s(&shard0), "--into", s(&shard0)]);
+    assert_refused(&out, "is a sweep directory (it holds summary.json)");
+    assert!(!shard0.join("shard-0-of-3.csv.gz").exists());
     // An unfinished shard is named and skipped; the finished ones are written.
     fs::remove_file(sweep.join("shard-2-of-3").join("summary.json")).unwrap();
     let fresh = tmp.path().join("fresh");

@@ -195,6 +195,18 @@ fn gzip(text: &str) -> Vec<u8> {
 /// Runs `acrl compact` with `args`.
 pub fn main(args: &CompactArgs) -> Result<(), CliError> {
     let (dirs, unfinished) = expand(args)?;
+    for name in [SUMMARY_JSON, crate::sweep::journal::JOURNAL] {
+        if args.into.join(name).exists() {
+            return Err(CliError::flag(
+                "--into",
+                format!(
+                    "`{}` is a sweep directory (it holds {name}): compact results go into a \
+                     directory of their own",
+                    args.into.display()
+                ),
+            ));
+        }
+    }
     let _lock = DirLock::exclusive(&args.into)?;
     let out = OutputDir::existing(&args.into);
     let mut written = 0;
