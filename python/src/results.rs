@@ -84,11 +84,14 @@ fn with_config(extra: &[&'static str]) -> Vec<&'static str> {
 /// algorithm's best), `runs` (each run's score), `curves` (each run's
 /// curve, padded by the report's divergence rule), `best` (the report's
 /// table of best configurations), and `meta` (the task and the scoring).
-/// Every row carries its configuration's columns. Errors are the report's.
+/// Every row carries its configuration's columns. `dir` may also hold
+/// compact results (`acrl compact`): the report's reruns then give the
+/// curves of each algorithm's best configuration only. Errors are the
+/// report's.
 #[pyfunction]
 pub fn sweep_tables<'py>(py: Python<'py>, dir: PathBuf) -> PyResult<Bound<'py, PyDict>> {
     let report = py
-        .detach(|| std::panic::catch_unwind(|| report::read::read(&dir).and_then(report::analyse)))
+        .detach(|| std::panic::catch_unwind(|| report::load(&dir, None, false)))
         .map_err(|_| {
             pyo3::exceptions::PyRuntimeError::new_err(
                 "internal error in acrl's report (please report it)",

@@ -45,6 +45,25 @@ def finished(tmp_path_factory, acrl_bin):
     return spec, out
 
 
+def test_read_sweep_reads_compact_results_as_the_sweep(finished, acrl_bin, tmp_path):
+    import subprocess
+
+    _, out = finished
+    compact = tmp_path / "compact"
+    p = subprocess.run([str(acrl_bin), "compact", str(out), "--into", str(compact)],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    full, small = acrl.read_sweep(out), acrl.read_sweep(compact)
+    pd.testing.assert_frame_equal(full.runs, small.runs)
+    pd.testing.assert_frame_equal(full.configs, small.configs)
+    pd.testing.assert_frame_equal(full.best, small.best)
+    # The curves: the best configurations' runs only, equal to the sweep's.
+    best = set(full.best.config)
+    assert set(small.curves.config) == best
+    want = full.curves[full.curves.config.isin(best)].reset_index(drop=True)
+    pd.testing.assert_frame_equal(want, small.curves.reset_index(drop=True))
+
+
 def test_read_sweep_gives_the_reports_numbers(finished):
     _, out = finished
     s = acrl.read_sweep(out)

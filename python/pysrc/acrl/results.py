@@ -39,7 +39,11 @@ def read_sweep(dir: "os.PathLike[str] | str") -> Sweep:
     and returns a :class:`Sweep` of pandas DataFrames holding the numbers
     ``acrl report`` computes: each run's score with the divergence rule's
     padding applied, each configuration's mean and standard error, each
-    algorithm's best configuration.
+    algorithm's best configuration. ``dir`` may also be a directory of
+    compact results (``acrl compact``), as ``acrl report`` takes it: every
+    run's score is there, and ``curves`` holds the runs of each algorithm's
+    best configuration only (rerun, and checked bit for bit against the
+    scores).
 
     Errors are the report's (a directory that is not a finished sweep, a
     damaged file): :class:`acrl.SpecError` or ``OSError``, with its message.
