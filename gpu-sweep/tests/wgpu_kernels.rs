@@ -252,6 +252,8 @@ fn the_self_check_names_each_check_and_finds_all_equal() {
         "sqrt",
         "exp",
         "Gaussian",
+        "tile coder",
+        "environment steps",
     ] {
         assert!(
             checks.iter().any(|c| c.name.contains(name)),

@@ -324,10 +324,11 @@ fn named_arith(next: &mut dyn FnMut() -> u32) -> Vec<(&'static str, usize, Vec<u
     ]
 }
 
-/// The self-check, check by check: the library functions (detmath,
-/// the Gaussian) and the named arithmetic probes, each compared with the
-/// reference bit for bit.
+/// The self-check, check by check: the library functions (detmath, the
+/// Gaussian, the tile coder, one step of each environment) and the named
+/// arithmetic probes, each compared with the reference bit for bit.
 pub fn self_check_report(ctx: &GpuContext) -> Result<Vec<CheckResult>, String> {
+    use crate::experiment::Task;
     let prober = Prober::new(ctx)?;
     let mut lcg = 0x2545_f491_4f6c_dd1du64;
     let mut next = move || {
@@ -406,6 +407,46 @@ pub fn self_check_report(ctx: &GpuContext) -> Result<Vec<CheckResult>, String> {
         Probe::Gaussian,
         None,
         &(0..4 * 2048).map(|_| next()).collect::<Vec<_>>(),
+    )?;
+    // The tile coder (a division by the tile width, then truncation) on
+    // both tasks' observations over their ranges and 10 % beyond.
+    let mut tiles = Vec::new();
+    for (task_word, task) in [(0u32, Task::MountainCar), (1, Task::Pendulum)] {
+        let r = task.environment::<f32>().observation_ranges();
+        for _ in 0..2048 {
+            let a = floats(r[0].0 * 1.1, r[0].1 * 1.1, 1, &mut next)[0];
+            let b = floats(r[1].0 * 1.1, r[1].1 * 1.1, 1, &mut next)[0];
+            tiles.extend([task_word, a, b]);
+        }
+    }
+    compare("tile coder (both tasks)", Probe::Tiles, None, &tiles)?;
+    // One step of each task's dynamics: the pendulum's sin and clipping,
+    // mountain car's cos, bounds and goal (at episode step 0 or 1, so the
+    // reference replays at most one step).
+    let mut steps = Vec::new();
+    for i in 0..2048u32 {
+        let (task, s0, s1, counter) = if i % 2 == 0 {
+            (
+                0,
+                floats(-1.3, 0.7, 1, &mut next)[0],
+                floats(-0.08, 0.08, 1, &mut next)[0],
+                i % 4 / 2,
+            )
+        } else {
+            (
+                1,
+                floats(-3.2, 3.2, 1, &mut next)[0],
+                floats(-90.0, 90.0, 1, &mut next)[0],
+                1 + next() % 999,
+            )
+        };
+        steps.extend([task, s0, s1, floats(-5.0, 5.0, 1, &mut next)[0], counter]);
+    }
+    compare(
+        "environment steps (both tasks)",
+        Probe::EnvStep,
+        None,
+        &steps,
     )?;
     for (name, word, input) in named_arith(&mut next) {
         compare(name, Probe::Arith, Some(word), &input)?;
