@@ -18,8 +18,12 @@ fn wgpu_args<'a>(spec: &'a str, out: &'a str, adapter: &'a str) -> Vec<&'a str> 
 /// Sweeps `spec` on the CPU backend into `dir/cpu` and on the test adapter
 /// (lavapipe unless `ACRL_TEST_ADAPTER` names another) into `dir/gpu`,
 /// checks that the result files are byte-identical, and returns the wgpu
-/// directory.
-fn lavapipe_equals_cpu(dir: &std::path::Path, spec: &std::path::Path) -> std::path::PathBuf {
+/// directory. `env` is set for the wgpu sweep.
+fn lavapipe_equals_cpu_with(
+    dir: &std::path::Path,
+    spec: &std::path::Path,
+    env: &[(&str, &str)],
+) -> std::path::PathBuf {
     let name = wgpu_support::test_device()
         .expect("the caller checked the device")
         .info
@@ -31,15 +35,21 @@ fn lavapipe_equals_cpu(dir: &std::path::Path, spec: &std::path::Path) -> std::pa
         cpu.to_str().unwrap(),
         &[],
     ));
-    let out = acrl_ok(&wgpu_args(
-        spec.to_str().unwrap(),
-        gpu.to_str().unwrap(),
-        &adapter,
-    ));
+    let args = wgpu_args(spec.to_str().unwrap(), gpu.to_str().unwrap(), &adapter);
+    let out = acrl_command(&args)
+        .envs(env.iter().copied())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{args:?}: {stderr}");
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains(&name), "`{name}` not in stdout: {stdout}");
     assert_same_results(&cpu, &gpu);
     gpu
+}
+
+fn lavapipe_equals_cpu(dir: &std::path::Path, spec: &std::path::Path) -> std::path::PathBuf {
+    lavapipe_equals_cpu_with(dir, spec, &[])
 }
 
 #[test]
@@ -64,12 +74,7 @@ fn the_hardware_layout_forced_on_lavapipe_writes_the_cpu_sweep_files() {
     }
     let dir = temp();
     let spec = write_spec(dir.path(), "s.toml", &small_spec(3000));
-    let (cpu, gpu) = (dir.path().join("cpu"), dir.path().join("gpu"));
-    acrl_ok(&sweep_args(
-        spec.to_str().unwrap(),
-        cpu.to_str().unwrap(),
-        &[],
-    ));
+    lavapipe_equals_cpu_with(dir.path(), &spec, &[("ACRL_WGPU_LAYOUT", "32-workgroup")]);
     let (adapter, _) = wgpu_support::test_adapter();
     let run = |args: &[&str]| {
         let out = acrl_command(args)
@@ -80,12 +85,6 @@ fn the_hardware_layout_forced_on_lavapipe_writes_the_cpu_sweep_files() {
         assert_eq!(out.status.code(), Some(0), "{args:?}: {stderr}");
         String::from_utf8_lossy(&out.stdout).into_owned()
     };
-    run(&wgpu_args(
-        spec.to_str().unwrap(),
-        gpu.to_str().unwrap(),
-        &adapter,
-    ));
-    assert_same_results(&cpu, &gpu);
     let devices = run(&["devices"]);
     assert!(
         devices.contains("layout 32-workgroup, 32 invocations per instance, 8 slots each"),

@@ -394,30 +394,28 @@ impl LearnerLayout {
                      var<workgroup> gathered5: array<Five, 11>;\n\
                      var<workgroup> gathered_v: array<f32, 11>;\n"
                 );
-                let _ = writeln!(s, "fn weights_at(x: array<u32, 11>) -> array<Five, 11> {{");
-                for k in 0..=TILINGS {
+                // One gathering function: each tiling's candidate, written by
+                // its owner into `array`, read back between two barriers.
+                let mut gather_fn = |name: &str,
+                                     ty: &str,
+                                     array: &str,
+                                     pick: &dyn Fn(u32) -> String,
+                                     last: &str| {
+                    let _ = writeln!(s, "fn {name}(x: array<u32, 11>) -> array<{ty}, 11> {{");
+                    for k in 0..=TILINGS {
+                        let _ = writeln!(
+                            s,
+                            "    let c{k} = {};\n    if (lane == owner(x[{k}])) {{ {array}[{k}] = c{k}; }}",
+                            pick(k)
+                        );
+                    }
                     let _ = writeln!(
                         s,
-                        "    let c{k} = {};\n    if (lane == owner(x[{k}])) {{ gathered5[{k}] = c{k}; }}",
-                        pick5(k)
+                        "    workgroupBarrier();\n    let r = {array};\n    workgroupBarrier();\n    return r;\n}}{last}"
                     );
-                }
-                let _ = writeln!(
-                    s,
-                    "    workgroupBarrier();\n    let r = gathered5;\n    workgroupBarrier();\n    return r;\n}}\n"
-                );
-                let _ = writeln!(s, "fn v_at(x: array<u32, 11>) -> array<f32, 11> {{");
-                for k in 0..=TILINGS {
-                    let _ = writeln!(
-                        s,
-                        "    let c{k} = {};\n    if (lane == owner(x[{k}])) {{ gathered_v[{k}] = c{k}; }}",
-                        pickv(k)
-                    );
-                }
-                let _ = writeln!(
-                    s,
-                    "    workgroupBarrier();\n    let r = gathered_v;\n    workgroupBarrier();\n    return r;\n}}"
-                );
+                };
+                gather_fn("weights_at", "Five", "gathered5", &pick5, "\n");
+                gather_fn("v_at", "f32", "gathered_v", &pickv, "");
             }
         }
     }
