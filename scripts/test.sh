@@ -79,7 +79,9 @@ cargo test --workspace --release --no-fail-fast "$@" || cargo_status=$?
 # The hardware adapters' learner layout (32 invocations per instance,
 # docs/gpu.md layout D) forced on lavapipe, gathering through workgroup
 # memory: every wgpu_runs instance bit for bit again (about 100 s here).
-ACRL_WGPU_LAYOUT=32-workgroup cargo test --release -p acrl-gpu-sweep --test wgpu_runs || cargo_status=$?
+# `--workspace`, as above, so that cargo resolves the same features and
+# reuses the build instead of recompiling acrl-gpu-sweep for `-p` alone.
+ACRL_WGPU_LAYOUT=32-workgroup cargo test --workspace --release --test wgpu_runs || cargo_status=$?
 cargo_seconds=$((SECONDS - started))
 
 # The Python package (python/): wheel, install, pytest. Every step's failure
