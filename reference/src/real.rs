@@ -52,6 +52,9 @@ pub trait Real:
     /// trace entry times any step factor ≥ 2⁻²⁶ (f32) or 2⁻⁶² (f64) is still a
     /// normal number, so the update loops never compute with subnormals.
     const TRACE_FLOOR: Self;
+    /// The largest value below [`Real::TRACE_FLOOR`]: |e| < floor exactly
+    /// when |e| ≤ this, so one `≤` comparison can stand for the floor's `<`.
+    const BELOW_TRACE_FLOOR: Self;
 
     /// The nearest value of this type to `x` (round to nearest, ties to even).
     fn from_f64(x: f64) -> Self;
@@ -128,6 +131,7 @@ impl Real for f32 {
     const EXP_GUARD: Self = 80.0;
     const NAME: &'static str = "f32";
     const TRACE_FLOOR: Self = f32::from_bits(0x0d80_0000); // 2^-100
+    const BELOW_TRACE_FLOOR: Self = f32::from_bits(0x0d7f_ffff);
 
     #[inline]
     fn from_f64(x: f64) -> Self {
@@ -208,6 +212,7 @@ impl Real for f64 {
     const EXP_GUARD: Self = 700.0;
     const NAME: &'static str = "f64";
     const TRACE_FLOOR: Self = f64::from_bits(0x03f0_0000_0000_0000); // 2^-960
+    const BELOW_TRACE_FLOOR: Self = f64::from_bits(0x03ef_ffff_ffff_ffff);
 
     #[inline]
     fn from_f64(x: f64) -> Self {
@@ -327,6 +332,14 @@ mod tests {
     fn trace_floors_are_the_documented_powers_of_two() {
         assert_eq!(<f32 as Real>::TRACE_FLOOR, 2f32.powi(-100));
         assert_eq!(<f64 as Real>::TRACE_FLOOR, 2f64.powi(-960));
+    }
+
+    #[test]
+    fn below_trace_floor_is_the_float_just_below_it() {
+        assert_eq!(<f32 as Real>::BELOW_TRACE_FLOOR.next_up(), f32::TRACE_FLOOR);
+        assert!(<f32 as Real>::BELOW_TRACE_FLOOR < f32::TRACE_FLOOR);
+        assert_eq!(<f64 as Real>::BELOW_TRACE_FLOOR.next_up(), f64::TRACE_FLOOR);
+        assert!(<f64 as Real>::BELOW_TRACE_FLOOR < f64::TRACE_FLOOR);
     }
 
     #[test]

@@ -607,6 +607,29 @@ fn fixups_fit(sorted: &[u32]) -> bool {
     sorted.len() <= MAX_FIXUPS && sorted.windows(2).all(|p| p[0] < p[1])
 }
 
+/// The one bound the dense passes compare |e| with: [`prune`]`(e, θ)` is
+/// [`prune_le`]`(e, prune_bound(θ))` for every e and θ, bit for bit.
+/// `prune` drops |e| ≤ θ or |e| < floor; for θ ≥ floor the first
+/// comparison decides every e (|e| < floor implies |e| ≤ θ), below it the
+/// second (|e| ≤ θ implies |e| < floor), and |e| < floor exactly when |e|
+/// ≤ the float just below the floor. A NaN θ takes the second branch, as
+/// `prune`'s `|e| ≤ NaN` is false; a NaN e is kept by both.
+#[inline(always)]
+fn prune_bound<R: Real>(theta: R) -> R {
+    if theta >= R::TRACE_FLOOR {
+        theta
+    } else {
+        R::BELOW_TRACE_FLOOR
+    }
+}
+
+/// e, or 0 when |e| ≤ `bound`: one comparison per element where [`prune`]
+/// makes two (see [`prune_bound`]).
+#[inline(always)]
+fn prune_le<R: Real>(e: R, bound: R) -> R {
+    if e.abs() <= bound { R::ZERO } else { e }
+}
+
 /// Calls `run(lo, hi)` for each stretch between the sorted active indices and
 /// `at(i)` for each active index, in increasing index order.
 #[inline]
@@ -640,43 +663,44 @@ fn dense_trace_step<R: Real>(
     c: R,
 ) {
     assert_eq!(e.len(), w.len());
+    let bound = prune_bound(theta);
     if !fixups_fit(sorted) {
-        return dense_trace_step_segmented(e, w, sorted, (gl, theta), add, c);
+        return dense_trace_step_segmented(e, w, sorted, (gl, bound), add, c);
     }
     let mut saved = [(R::ZERO, R::ZERO); MAX_FIXUPS];
     for (s, &i) in saved.iter_mut().zip(sorted) {
         *s = (e[i as usize], w[i as usize]);
     }
     for (ei, wi) in e.iter_mut().zip(w.iter_mut()) {
-        *ei = prune(gl * *ei, theta);
+        *ei = prune_le(gl * *ei, bound);
         *wi += c * *ei;
     }
     for (&(e0, w0), &i) in saved.iter().zip(sorted) {
         let i = i as usize;
-        e[i] = prune((gl * e0) + add, theta);
+        e[i] = prune_le((gl * e0) + add, bound);
         w[i] = w0 + (c * e[i]);
     }
 }
 
 /// [`dense_trace_step`] split at the active indices (any number of them,
-/// repeats included).
+/// repeats included), pruning at `bound` ([`prune_bound`]).
 #[inline]
 fn dense_trace_step_segmented<R: Real>(
     e: &mut [R],
     w: &mut [R],
     sorted: &[u32],
-    (gl, theta): (R, R),
+    (gl, bound): (R, R),
     add: R,
     c: R,
 ) {
     segments(e.len(), sorted, |lo, hi, at| {
         for (ei, wi) in e[lo..hi].iter_mut().zip(&mut w[lo..hi]) {
-            *ei = prune(gl * *ei, theta);
+            *ei = prune_le(gl * *ei, bound);
             *wi += c * *ei;
         }
         if let Some(i) = at {
             e[i] = gl * e[i];
-            e[i] = prune(e[i] + add, theta);
+            e[i] = prune_le(e[i] + add, bound);
             w[i] += c * e[i];
         }
     });
@@ -716,6 +740,7 @@ fn dense_natural<R: Real>(
         ..
     } = w;
     let full = fixups_fit(sorted);
+    let bound = prune_bound(p.theta);
     for (e, wv, u, psi) in [
         (e_mu, w_mu, u_mu, p.psi_mean),
         (e_sigma, w_sigma, u_sigma, p.psi_sigma),
@@ -727,23 +752,23 @@ fn dense_natural<R: Real>(
                 *s = (e[i as usize], wv[i as usize]);
             }
             for (ei, wi) in e.iter_mut().zip(wv.iter_mut()) {
-                *ei = prune(p.gl * *ei, p.theta);
+                *ei = prune_le(p.gl * *ei, bound);
                 *wi += p.td_step * *ei;
             }
             for (&(e0, w0), &i) in saved.iter().zip(sorted) {
                 let i = i as usize;
-                e[i] = prune((p.gl * e0) + psi, p.theta);
+                e[i] = prune_le((p.gl * e0) + psi, bound);
                 wv[i] = (w0 - (p.fisher_step * psi)) + (p.td_step * e[i]);
             }
         } else {
             segments(e.len(), sorted, |lo, hi, at| {
                 for (ei, wi) in e[lo..hi].iter_mut().zip(&mut wv[lo..hi]) {
-                    *ei = prune(p.gl * *ei, p.theta);
+                    *ei = prune_le(p.gl * *ei, bound);
                     *wi += p.td_step * *ei;
                 }
                 if let Some(i) = at {
                     e[i] = p.gl * e[i];
-                    e[i] = prune(e[i] + psi, p.theta);
+                    e[i] = prune_le(e[i] + psi, bound);
                     wv[i] -= p.fisher_step * psi;
                     wv[i] += p.td_step * e[i];
                 }
@@ -762,6 +787,55 @@ fn dense_natural<R: Real>(
 mod tests {
     use super::*;
     use crate::algorithm::{Algorithm, Setting};
+
+    /// The dense passes' one comparison is `prune` bit for bit: every
+    /// threshold the configuration checks allow and more (0, the floor and
+    /// its neighbours, the usual 1e-8, NaN) against trace values at and
+    /// beside each of those bounds, of both signs, and ±0, ±∞, NaN.
+    fn prune_le_is_prune_for<R: Real>(next: impl Fn(R, bool) -> R, nan: R, inf: R) {
+        let floor = R::TRACE_FLOOR;
+        let thetas = [
+            R::ZERO,
+            R::BELOW_TRACE_FLOOR,
+            floor,
+            next(floor, true),
+            R::from_f64(1e-8),
+            R::from_f64(0.5),
+            nan,
+        ];
+        let mut values = vec![R::ZERO, -R::ZERO, R::ONE, inf, -inf, nan];
+        for &t in &thetas {
+            for b in [t, floor, R::BELOW_TRACE_FLOOR] {
+                values.extend([b, next(b, true), next(b, false)]);
+            }
+        }
+        let negated: Vec<R> = values.iter().map(|&v| -v).collect();
+        values.extend(negated);
+        for &theta in &thetas {
+            for &e in &values {
+                let (want, got) = (prune(e, theta), prune_le(e, prune_bound(theta)));
+                assert_eq!(
+                    got.to_f64().to_bits(),
+                    want.to_f64().to_bits(),
+                    "e = {e:?}, θ = {theta:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn one_comparison_pruning_is_prune() {
+        prune_le_is_prune_for::<f32>(
+            |x, up| if up { x.next_up() } else { x.next_down() },
+            f32::NAN,
+            f32::INFINITY,
+        );
+        prune_le_is_prune_for::<f64>(
+            |x, up| if up { x.next_up() } else { x.next_down() },
+            f64::NAN,
+            f64::INFINITY,
+        );
+    }
 
     /// Compact mode's policy cache must never answer for other weights or
     /// other features: updates with and without a policy call before them,
