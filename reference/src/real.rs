@@ -337,9 +337,7 @@ mod tests {
     #[test]
     fn below_trace_floor_is_the_float_just_below_it() {
         assert_eq!(<f32 as Real>::BELOW_TRACE_FLOOR.next_up(), f32::TRACE_FLOOR);
-        assert!(<f32 as Real>::BELOW_TRACE_FLOOR < f32::TRACE_FLOOR);
         assert_eq!(<f64 as Real>::BELOW_TRACE_FLOOR.next_up(), f64::TRACE_FLOOR);
-        assert!(<f64 as Real>::BELOW_TRACE_FLOOR < f64::TRACE_FLOOR);
     }
 
     #[test]
