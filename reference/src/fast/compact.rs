@@ -30,6 +30,7 @@
 //! - a live feature whose three traces are 0 stops being live (every
 //!   [`RETIRE_EVERY`] steps); until then the pass keeps its zeros zero.
 
+use super::{prune_bound, prune_le};
 use crate::agent::{ActiveDots, Traces, Transition, Weights};
 use crate::policy::{Gaussian, PolicyParams};
 use crate::real::Real;
@@ -306,24 +307,13 @@ impl<R: Real> Compact<R> {
 /// e_μ ← prune(γλ·e_μ + a·ψ_μ), u_μ ← u_μ + (α_u δ)·e_μ; the same for σ;
 /// then a ← 0 for the next step.
 ///
-/// `prune` drops |e| ≤ θ and |e| < 2⁻¹⁰⁰ (agent.rs); one of the two
-/// comparisons decides for every e, so the pass makes only that one: for
-/// θ ≥ the floor, |e| < floor implies |e| ≤ θ; below it, |e| ≤ θ implies
-/// |e| < floor.
+/// `prune` drops |e| ≤ θ and |e| < 2⁻¹⁰⁰ (agent.rs); the pass makes one
+/// comparison per element instead, against [`prune_bound`]`(θ)` (the
+/// argument is there).
 #[multiversion::multiversion(targets("x86_64+avx2"))]
 fn pass<R: Real>(blocks: &mut [Block<R>], s: &Step<R>) {
-    if s.theta >= R::TRACE_FLOOR {
-        let theta = s.theta;
-        pass_with(blocks, s, |e: R| if e.abs() <= theta { R::ZERO } else { e });
-    } else {
-        pass_with(blocks, s, |e: R| {
-            if e.abs() < R::TRACE_FLOOR { R::ZERO } else { e }
-        });
-    }
-}
-
-#[inline(always)]
-fn pass_with<R: Real>(blocks: &mut [Block<R>], s: &Step<R>, prune: impl Fn(R) -> R) {
+    let bound = prune_bound(s.theta);
+    let prune = |e: R| prune_le(e, bound);
     let (gl, c) = (s.gl, s.actor_step);
     let (pm, ps) = (s.psi_mean, s.psi_sigma);
     let actor = |k: &mut Block<R>| {

@@ -607,8 +607,9 @@ fn fixups_fit(sorted: &[u32]) -> bool {
     sorted.len() <= MAX_FIXUPS && sorted.windows(2).all(|p| p[0] < p[1])
 }
 
-/// The one bound the dense passes compare |e| with: [`prune`]`(e, θ)` is
-/// [`prune_le`]`(e, prune_bound(θ))` for every e and θ, bit for bit.
+/// The one bound the trace passes (the dense ones and compact mode's)
+/// compare |e| with: [`prune`]`(e, θ)` is [`prune_le`]`(e, prune_bound(θ))`
+/// for every e and θ, bit for bit.
 /// `prune` drops |e| ≤ θ or |e| < floor; for θ ≥ floor the first
 /// comparison decides every e (|e| < floor implies |e| ≤ θ), below it the
 /// second (|e| ≤ θ implies |e| < floor), and |e| < floor exactly when |e|
