@@ -605,6 +605,8 @@ pub fn sin_cos(x: f32) -> (f32, f32) {
     (f32::from_bits(sin_a.to_bits() ^ sign), cos_a)
 }
 
+pub mod lanes;
+
 #[cfg(test)]
 mod tests {
     use super::*;

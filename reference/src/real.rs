@@ -80,6 +80,18 @@ pub trait Real:
     fn sin_cos(self) -> (Self, Self) {
         (self.sin(), self.cos())
     }
+    /// [`Real::ln`] of eight values, the same bits (f32:
+    /// [`crate::detmath::lanes::ln`], which vectorises).
+    #[inline(always)]
+    fn ln_lanes(x: [Self; 8]) -> [Self; 8] {
+        x.map(Self::ln)
+    }
+    /// [`Real::cos`] of eight values, the same bits (f32:
+    /// [`crate::detmath::lanes::cos`], which vectorises).
+    #[inline(always)]
+    fn cos_lanes(x: [Self; 8]) -> [Self; 8] {
+        x.map(Self::cos)
+    }
     /// √x, correctly rounded (IEEE 754; WGSL's `sqrt` on lavapipe agrees).
     fn sqrt(self) -> Self;
     /// ⌊x⌋.
@@ -170,6 +182,14 @@ impl Real for f32 {
     #[inline]
     fn sin_cos(self) -> (Self, Self) {
         crate::detmath::sin_cos(self)
+    }
+    #[inline(always)]
+    fn ln_lanes(x: [Self; 8]) -> [Self; 8] {
+        crate::detmath::lanes::ln(x)
+    }
+    #[inline(always)]
+    fn cos_lanes(x: [Self; 8]) -> [Self; 8] {
+        crate::detmath::lanes::cos(x)
     }
     #[inline]
     fn sqrt(self) -> Self {

@@ -168,8 +168,7 @@ pub const BLOCK: usize = 8;
 /// 0..BLOCK]` (the step wrapping as a u32), bit for bit: the Threefry rounds
 /// run in lanes, one per step (vectorised with AVX2 where the machine has
 /// it: each lane's integer operations are those of [`threefry2x32`]), then
-/// the eight Box–Muller chains one after the other, which the processor
-/// overlaps. The learning loop draws its actions a block ahead with it.
+/// Box–Muller in lanes too ([`box_muller_lanes`]). The learning loop draws its actions a block ahead with it.
 #[multiversion::multiversion(targets("x86_64+avx2"))]
 pub fn gaussian_block<R: Real>(seed: u32, run: u32, step: u32, stream: Stream) -> [R; BLOCK] {
     let ks = [seed, run, THREEFRY_PARITY32 ^ seed ^ run];
@@ -194,9 +193,21 @@ pub fn gaussian_block<R: Real>(seed: u32, run: u32, step: u32, stream: Stream) -
             }
         }
     }
+    box_muller_lanes(x0, x1)
+}
+
+/// [`box_muller`] of each lane: the same operations on each, with ln and
+/// cos through [`Real::ln_lanes`] and [`Real::cos_lanes`] (vectorised for
+/// f32: the same bits, `detmath::lanes`).
+#[inline(always)]
+fn box_muller_lanes<R: Real>(w0: [u32; BLOCK], w1: [u32; BLOCK]) -> [R; BLOCK] {
+    let l = R::ln_lanes(w0.map(R::unit_open));
+    let theta = w1.map(|w| R::from_f64(TWO_PI) * R::unit_open(w));
+    let c = R::cos_lanes(theta);
     let mut z = [R::ZERO; BLOCK];
-    for l in 0..BLOCK {
-        z[l] = box_muller(x0[l], x1[l]);
+    for i in 0..BLOCK {
+        let m = R::from_f64(-2.0) * l[i];
+        z[i] = m.sqrt() * c[i];
     }
     z
 }
@@ -354,6 +365,40 @@ mod tests {
                     check::<f32>(seed, run, step, stream);
                     check::<f64>(seed, run, step, stream);
                 }
+            }
+        }
+    }
+
+    /// Box–Muller in lanes is the scalar step bit for bit on every input
+    /// an f32 draw can give it: `unit_open` keeps 23 of a word's bits, so
+    /// 2²³ values of u₁ (ln's argument) and of u₂ (2π·u₂ is cos's); each
+    /// value meets both, paired with a different partner in each.
+    #[test]
+    fn box_muller_in_lanes_is_the_scalar_step_on_every_f32_input() {
+        const VALUES: u32 = 1 << 23;
+        for start in (0..VALUES).step_by(BLOCK) {
+            let w0: [u32; BLOCK] = std::array::from_fn(|l| (start + l as u32) << 9);
+            // An odd multiplier permutes the 2²³ values.
+            let w1: [u32; BLOCK] = std::array::from_fn(|l| {
+                ((start + l as u32).wrapping_mul(0x9e37_79b1) % VALUES) << 9
+            });
+            let z = box_muller_lanes::<f32>(w0, w1);
+            let z_swapped = box_muller_lanes::<f32>(w1, w0);
+            for l in 0..BLOCK {
+                assert_eq!(
+                    z[l].to_bits(),
+                    box_muller::<f32>(w0[l], w1[l]).to_bits(),
+                    "words 0x{:08x}, 0x{:08x}",
+                    w0[l],
+                    w1[l]
+                );
+                assert_eq!(
+                    z_swapped[l].to_bits(),
+                    box_muller::<f32>(w1[l], w0[l]).to_bits(),
+                    "words 0x{:08x}, 0x{:08x}",
+                    w1[l],
+                    w0[l]
+                );
             }
         }
     }
