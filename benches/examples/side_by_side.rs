@@ -5,10 +5,14 @@
 //! 1e-8; ten 10×10 tilings and a bias), timed the way the Java driver in
 //! docs/performance.md times RLPark:
 //! - **whole loop**: policy, Gaussian draw, pendulum, tile coder and update,
-//!   per step, after as many steps of JIT-equivalent warm-up;
+//!   per step, as `acrl run` and the sweeps' CPU backend run them (the
+//!   experiment module's loop: `learning_step_drawn`, the draws made a block
+//!   of eight steps ahead by `ActionDraws`), after as many steps of
+//!   JIT-equivalent warm-up;
 //! - **agent step**: a fresh agent fed the transitions recorded from such a
 //!   run, each step the update, the policy at s′ and the action's draw (what
-//!   RLPark's `ActorCritic.step` does).
+//!   RLPark's `ActorCritic.step` does; the draw again through
+//!   `ActionDraws`).
 //!
 //! Prints `NAME_cpu_ns VALUE` lines (thread CPU time per step), in f32 (what
 //! sweeps use) and f64 (RLPark's precision).
@@ -16,13 +20,12 @@
 //! `cargo run --release -p acrl-benches --example side_by_side [STEPS]`
 use std::hint::black_box;
 
-use acrl_gpu_sweep::experiment::{Task, learning_step};
+use acrl_gpu_sweep::experiment::{ActionDraws, Task, learning_step_drawn};
 use acrl_reference::Real;
 use acrl_reference::agent::{AgentConfig, Transition};
 use acrl_reference::algorithm::Algorithm;
 use acrl_reference::fast::FastAgent;
 use acrl_reference::policy::PolicyParams;
-use acrl_reference::rng::{DrawKey, Stream, gaussian};
 use cpu_time::ThreadTime;
 
 fn agent<R: Real>() -> FastAgent<R> {
@@ -57,9 +60,12 @@ fn whole_loop<R: Real>(steps: u64, run: u32, mut record: Option<&mut Vec<Recorde
     let tiles = Task::Pendulum.tile_coder::<R>();
     let mut x = tiles.active(env.observation());
     let mut x_next = Vec::with_capacity(x.len());
+    let mut draws = ActionDraws::new(1, run);
     let start = ThreadTime::now();
     for t in 0..steps {
-        let done = learning_step(&mut agent, &mut *env, &tiles, &x, &mut x_next, 1, run, t);
+        let z = draws.at(t);
+        let done =
+            learning_step_drawn(&mut agent, &mut *env, &tiles, &x, &mut x_next, 1, run, t, z);
         assert!(done.report.diverged.is_none(), "the timing run diverged");
         if let Some(out) = record.as_deref_mut() {
             out.push(Recorded {
@@ -83,6 +89,7 @@ fn measure<R: Real>(steps: u64, label: &str) {
     whole_loop::<R>(steps, 2, Some(&mut recorded));
 
     let mut fresh = agent::<R>();
+    let mut draws = ActionDraws::new(1, 3);
     let start = ThreadTime::now();
     for (t, s) in recorded.iter().enumerate() {
         let report = fresh.update(&Transition {
@@ -92,8 +99,7 @@ fn measure<R: Real>(steps: u64, label: &str) {
             x_next: Some(&s.x_next),
         });
         let pi = fresh.policy(&s.x_next);
-        let key = DrawKey::new(1, 3, t as u32, Stream::Action);
-        black_box((report, pi.sample(gaussian::<R>(key))));
+        black_box((report, pi.sample(draws.at(t as u64))));
     }
     let step_ns = start.elapsed().as_nanos() as f64;
     println!("whole_loop_{label}_cpu_ns {:.1}", loop_ns / steps as f64);
