@@ -36,13 +36,54 @@ pub const LANES: usize = 8;
 pub type Lanes = [f32; LANES];
 
 /// `x.map(detmath::ln)`, bit for bit.
+///
+/// Written as one loop per stage over the lanes, each a few operations of
+/// the same kind (the shape the compiler's vectoriser takes: one loop
+/// holding all of `ln` stays scalar).
 #[inline(always)]
 pub fn ln(x: Lanes) -> Lanes {
-    let mut out = [0.0; LANES];
+    let ix0 = x.map(f32::to_bits);
+    // Subnormal: scaled by 2²⁵ exactly, 25 taken off the exponent.
+    let mut ix = [0u32; LANES];
+    let mut e = [0i32; LANES];
     for l in 0..LANES {
-        out[l] = ln_lane(x[l]);
+        let subnormal = ix0[l] < MIN_NORMAL_BITS;
+        ix[l] = pick(subnormal, x[l] * TWO_P25, x[l]).to_bits();
+        e[l] = if subnormal { -25 } else { 0 };
     }
-    out
+    // m > √2: m/2 and one more power of two.
+    let mut m = [0.0f32; LANES];
+    for l in 0..LANES {
+        let mant = ix[l] & MANT_MASK;
+        let above = mant > SQRT2_MANT;
+        e[l] += (((ix[l] >> 23) as i32) - 127) + if above { 1 } else { 0 };
+        m[l] = f32::from_bits(mant | pick_u32(above, HALF_EXP_BITS, ONE_EXP_BITS));
+    }
+    let mut f = [0.0f32; LANES];
+    let mut s = [0.0f32; LANES];
+    for l in 0..LANES {
+        f[l] = m[l] - 1.0;
+        s[l] = f[l] / (2.0 + f[l]);
+    }
+    let mut y = [0.0f32; LANES];
+    for l in 0..LANES {
+        let z = s[l] * s[l];
+        let rz = z * (LN_P0 + (z * (LN_P1 + (z * (LN_P2 + (z * LN_P3))))));
+        let hfsq = (HALF * f[l]) * f[l];
+        let dk = e[l] as f32;
+        let tail = (s[l] * (hfsq + rz)) + (dk * LN2_LO);
+        let low = (hfsq - tail) - f[l];
+        y[l] = (dk * LN2_HI) - low;
+    }
+    // The scalar code's early returns, in its order: ±0 → −∞, then
+    // patterns above +∞'s (NaNs, negatives) → NaN, then +∞ → +∞.
+    for l in 0..LANES {
+        let b = ix0[l];
+        let zero = b & ABS_MASK == 0;
+        let special = pick(zero, NEG_INF, pick(b == INF_BITS, INF, NAN));
+        y[l] = pick(zero | (b >= INF_BITS), special, y[l]);
+    }
+    y
 }
 
 /// `x.map(detmath::cos)`, bit for bit.
@@ -54,11 +95,7 @@ pub fn cos(x: Lanes) -> Lanes {
         let (s, c) = (sin_kernel(r[l], rlo[l]), cos_kernel(r[l], rlo[l]));
         // As in `cos`: cos r, −sin r, −cos r, sin r by k mod 4.
         let v = select4(q[l], c, -s, -c, s);
-        out[l] = if x[l].to_bits() & ABS_MASK >= INF_BITS {
-            NAN
-        } else {
-            v
-        };
+        out[l] = pick(x[l].to_bits() & ABS_MASK >= INF_BITS, NAN, v);
     }
     out
 }
@@ -75,61 +112,34 @@ pub fn sin_cos(x: Lanes) -> (Lanes, Lanes) {
         let cos_a = select4(q[l], c, -s, -c, s);
         let sign = x[l].to_bits() & SIGN_MASK;
         let special = x[l].to_bits() & ABS_MASK >= INF_BITS;
-        sin[l] = if special {
-            NAN
-        } else {
-            f32::from_bits(sin_a.to_bits() ^ sign)
-        };
-        cos[l] = if special { NAN } else { cos_a };
+        sin[l] = pick(special, NAN, f32::from_bits(sin_a.to_bits() ^ sign));
+        cos[l] = pick(special, NAN, cos_a);
     }
     (sin, cos)
 }
 
-/// `[v0, v1, v2, v3][q]` for q in 0..4, as selects.
+/// `if c { a } else { b }` through the bits: an all-ones or all-zeros
+/// mask, the form the vectoriser takes (an `if` on floats it may leave
+/// scalar).
 #[inline(always)]
-fn select4(q: i32, v0: f32, v1: f32, v2: f32, v3: f32) -> f32 {
-    let low = if q == 0 { v0 } else { v1 };
-    let high = if q == 2 { v2 } else { v3 };
-    if q < 2 { low } else { high }
+fn pick(c: bool, a: f32, b: f32) -> f32 {
+    let mask = 0u32.wrapping_sub(u32::from(c));
+    f32::from_bits((a.to_bits() & mask) | (b.to_bits() & !mask))
 }
 
-/// `detmath::ln` of one lane, its branches as selects.
+/// `if c { a } else { b }` on u32, as [`pick`].
 #[inline(always)]
-fn ln_lane(x: f32) -> f32 {
-    let ix0 = x.to_bits();
-    // Subnormal: scaled by 2²⁵ exactly, 25 taken off the exponent.
-    let subnormal = ix0 < MIN_NORMAL_BITS;
-    let ix = if subnormal {
-        (x * TWO_P25).to_bits()
-    } else {
-        ix0
-    };
-    let e = if subnormal { -25 } else { 0 } + (((ix >> 23) as i32) - 127);
-    let mant = ix & MANT_MASK;
-    // m > √2: m/2 and one more power of two.
-    let above = mant > SQRT2_MANT;
-    let e = e + i32::from(above);
-    let m = f32::from_bits(mant | if above { HALF_EXP_BITS } else { ONE_EXP_BITS });
+fn pick_u32(c: bool, a: u32, b: u32) -> u32 {
+    let mask = 0u32.wrapping_sub(u32::from(c));
+    (a & mask) | (b & !mask)
+}
 
-    let f = m - 1.0;
-    let s = f / (2.0 + f);
-    let z = s * s;
-    let rz = z * (LN_P0 + (z * (LN_P1 + (z * (LN_P2 + (z * LN_P3))))));
-    let hfsq = (HALF * f) * f;
-    let dk = e as f32;
-    let tail = (s * (hfsq + rz)) + (dk * LN2_LO);
-    let low = (hfsq - tail) - f;
-    let y = (dk * LN2_HI) - low;
-    // The scalar code's early returns, in its order.
-    if ix0 & ABS_MASK == 0 {
-        NEG_INF
-    } else if ix0 > INF_BITS {
-        NAN
-    } else if ix0 == INF_BITS {
-        INF
-    } else {
-        y
-    }
+/// `[v0, v1, v2, v3][q]` for q in 0..4, by [`pick`].
+#[inline(always)]
+fn select4(q: i32, v0: f32, v1: f32, v2: f32, v3: f32) -> f32 {
+    let low = pick(q == 0, v0, v1);
+    let high = pick(q == 2, v2, v3);
+    pick(q < 2, low, high)
 }
 
 /// `detmath::reduce_pio2` of each lane (a ≥ 0): (r, rlo, q).
@@ -167,22 +177,13 @@ fn reduce(a: Lanes) -> (Lanes, Lanes, [i32; LANES]) {
             let (up, down) = (rl > KERNEL_MAX, rl < -KERNEL_MAX);
             let rlo_up = (rlol + e_up) - PIO2_LO;
             let rlo_down = (rlol + e_down) + PIO2_LO;
-            (rl, rlol) = if up {
-                (s_up, rlo_up)
-            } else if down {
-                (s_down, rlo_down)
-            } else {
-                (rl, rlol)
-            };
-            ql += i32::from(up) - i32::from(!up && down);
+            rl = pick(up, s_up, pick(down, s_down, rl));
+            rlol = pick(up, rlo_up, pick(down, rlo_down, rlol));
+            ql += i32::from(up) - i32::from(!up & down);
         }
-        (rl, rlol) = if rl > KERNEL_MAX {
-            (KERNEL_MAX, 0.0)
-        } else if rl < -KERNEL_MAX {
-            (-KERNEL_MAX, 0.0)
-        } else {
-            (rl, rlol)
-        };
+        let (high, low) = (rl > KERNEL_MAX, rl < -KERNEL_MAX);
+        rl = pick(high, KERNEL_MAX, pick(low, -KERNEL_MAX, rl));
+        rlol = pick(high | low, 0.0, rlol);
         (r[l], rlo[l], q[l]) = (rl, rlol, ql & 3);
     }
     (r, rlo, q)
