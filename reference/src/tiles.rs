@@ -116,7 +116,7 @@ impl<R: Real> Partition<R> {
     }
 
     /// RLPark `BoundedBigPartition.discretize`: the tile coordinate of `x`,
-    /// as the module's formulas read; `add_coordinates` computes it from
+    /// as the module's formulas read; `group_indices` computes it from
     /// columns, and the tests check the two agree.
     #[cfg(test)]
     fn coordinate(&self, x: R, resolution: u32) -> u32 {
@@ -128,74 +128,117 @@ impl<R: Real> Partition<R> {
     }
 }
 
-/// One group's partitions as columns, input-major (`lo[d·n + k]`: input d,
-/// tiling k of n), for [`TileCoder::active_into`]'s loops over tilings.
+/// One group's partitions as columns in [`CHUNK`]s of tilings,
+/// input-major (`chunks[d·n_chunks + c]`: input d, tilings c·CHUNK ..
+/// (c+1)·CHUNK, past the last tiling padding), for
+/// [`TileCoder::active_into`]'s loops over tilings.
 #[derive(Clone, Debug)]
 struct GroupColumns<R> {
-    /// `min_k + margin`, the clamp's lower bound.
-    lo: Vec<R>,
-    /// `max_k − margin`, its upper bound.
-    hi: Vec<R>,
-    min: Vec<R>,
-    width: Vec<R>,
+    chunks: Vec<ColumnChunk<R>>,
+    /// Chunks per input.
+    n_chunks: usize,
     tiles_per_tiling: u32,
+}
+
+/// [`CHUNK`] tilings' partitions of one input, as columns.
+#[derive(Clone, Copy, Debug)]
+struct ColumnChunk<R> {
+    /// `min_k + margin`, the clamp's lower bound.
+    lo: [R; CHUNK],
+    /// `max_k − margin`, its upper bound.
+    hi: [R; CHUNK],
+    min: [R; CHUNK],
+    width: [R; CHUNK],
 }
 
 impl<R: Real> GroupColumns<R> {
     fn new(group: &TilingGroup, partitions: &[Vec<Partition<R>>]) -> Self {
-        let column = |f: &dyn Fn(&Partition<R>) -> R| -> Vec<R> {
-            (0..group.inputs.len())
-                .flat_map(|d| partitions.iter().map(move |tiling| f(&tiling[d])))
-                .collect()
-        };
+        let n_chunks = partitions.len().div_ceil(CHUNK);
+        // Padding tilings clamp into [0, 0] and divide by 1: coordinate 0,
+        // computed and then dropped.
+        let chunks = (0..group.inputs.len())
+            .flat_map(|d| {
+                (0..n_chunks).map(move |c| {
+                    let at = |l: usize| partitions.get(c * CHUNK + l).map(|tiling| &tiling[d]);
+                    ColumnChunk {
+                        lo: std::array::from_fn(|l| at(l).map_or(R::ZERO, |p| p.min + p.margin)),
+                        hi: std::array::from_fn(|l| at(l).map_or(R::ZERO, |p| p.max - p.margin)),
+                        min: std::array::from_fn(|l| at(l).map_or(R::ZERO, |p| p.min)),
+                        width: std::array::from_fn(|l| at(l).map_or(R::ONE, |p| p.width)),
+                    }
+                })
+            })
+            .collect();
         Self {
-            lo: column(&|p| p.min + p.margin),
-            hi: column(&|p| p.max - p.margin),
-            min: column(&|p| p.min),
-            width: column(&|p| p.width),
+            chunks,
+            n_chunks,
             tiles_per_tiling: group.resolution.pow(group.inputs.len() as u32),
         }
     }
 }
 
-/// Resolutions up to which [`add_coordinates`] truncates with
+/// Resolutions up to which [`group_indices`] truncates with
 /// [`Real::trunc_small`] (2²², where its f32 version is still exact).
 const SMALL_RESOLUTION: u32 = 1 << 22;
 
-/// `out[k] += stride · c_k(x)` for each tiling k, c_k being
-/// [`Partition::coordinate`]'s tile coordinate computed from the columns:
-/// the same clamp, subtraction, division and truncation, in a loop over the
-/// tilings that the compiler vectorises (with AVX2 where the machine has
-/// it). The truncation goes to i32 (`trunc_to_i32`), which clamped into
-/// `[0, r)` equals the i64 truncation clamped into it for every value.
+/// Tilings per pass of [`group_indices`]'s loops: one AVX2 vector of f32
+/// (two of f64), no remainder loop.
+const CHUNK: usize = 8;
+
+/// Appends `group`'s active indices for `obs` to `out`, tiling by tiling:
+/// `base + k·Π r + Σ_d stride_d·c_{k,d}`, c being [`Partition::coordinate`]'s
+/// tile coordinate computed from the columns (the same clamp, subtraction,
+/// division and truncation), [`CHUNK`] tilings at a time in loops the
+/// compiler vectorises (with AVX2 where the machine has it). The sums are in
+/// u32, exact because every index fits (wrapping only in the padding
+/// lanes, which are dropped). The truncation goes to i32 (`trunc_to_i32`)
+/// for huge resolutions, which clamped into `[0, r)` equals the i64
+/// truncation clamped into it for every value; else through `trunc_small`:
+/// the clamp maps every x (±∞ and NaN included) into the finite
+/// [lo_k, hi_k] ⊂ [min_k, max_k], so the quotient lies in [0, r] up to
+/// rounding, inside `trunc_small`'s exact range, whose truncation then
+/// equals the i32 one.
+// One lane index into five arrays reads plainer than a five-way zip.
+#[allow(clippy::needless_range_loop)]
 #[multiversion::multiversion(targets("x86_64+avx2"))]
-fn add_coordinates<R: Real>(
-    out: &mut [u32],
-    x: R,
-    (lo, hi, min, width): (&[R], &[R], &[R], &[R]),
-    stride: u32,
-    resolution: u32,
+fn group_indices<R: Real>(
+    out: &mut Vec<u32>,
+    obs: &[R],
+    group: &TilingGroup,
+    columns: &GroupColumns<R>,
+    base: u32,
 ) {
-    let n = out.len();
-    let (lo, hi, min, width) = (&lo[..n], &hi[..n], &min[..n], &width[..n]);
-    if resolution > SMALL_RESOLUTION {
-        let top = resolution as i32 - 1;
-        for k in 0..n {
-            let bounded = x.clamp_to(lo[k], hi[k]);
-            let c = ((bounded - min[k]) / width[k]).trunc_to_i32();
-            out[k] = out[k].wrapping_add(stride.wrapping_mul(c.clamp(0, top) as u32));
+    let n = group.n_tilings as usize;
+    let resolution = group.resolution;
+    for c in 0..columns.n_chunks {
+        let start = c * CHUNK;
+        let mut index: [u32; CHUNK] = std::array::from_fn(|l| {
+            base.wrapping_add(((start + l) as u32).wrapping_mul(columns.tiles_per_tiling))
+        });
+        let mut stride = 1u32;
+        for (d, &input) in group.inputs.iter().enumerate() {
+            let x = obs[input];
+            let k = &columns.chunks[d * columns.n_chunks + c];
+            if resolution > SMALL_RESOLUTION {
+                let top = resolution as i32 - 1;
+                for l in 0..CHUNK {
+                    let bounded = x.clamp_to(k.lo[l], k.hi[l]);
+                    let c = ((bounded - k.min[l]) / k.width[l]).trunc_to_i32();
+                    index[l] = index[l].wrapping_add(stride.wrapping_mul(c.clamp(0, top) as u32));
+                }
+            } else {
+                // |c| ≤ r + 1 < 2³¹: the i32 clamp is the i64 one, and
+                // vectorises where i64 comparisons do not.
+                let top = resolution as i32 - 1;
+                for l in 0..CHUNK {
+                    let bounded = x.clamp_to(k.lo[l], k.hi[l]);
+                    let c = ((bounded - k.min[l]) / k.width[l]).trunc_small() as i32;
+                    index[l] = index[l].wrapping_add(stride.wrapping_mul(c.clamp(0, top) as u32));
+                }
+            }
+            stride = stride.wrapping_mul(resolution);
         }
-        return;
-    }
-    // The clamp maps every x (±∞ and NaN included) into the finite
-    // [lo_k, hi_k] ⊂ [min_k, max_k], so the quotient lies in [0, r] up to
-    // rounding: inside `trunc_small`'s exact range, whose truncation then
-    // equals the i32 one.
-    let top = i64::from(resolution) - 1;
-    for k in 0..n {
-        let bounded = x.clamp_to(lo[k], hi[k]);
-        let c = ((bounded - min[k]) / width[k]).trunc_small();
-        out[k] = out[k].wrapping_add(stride.wrapping_mul(c.clamp(0, top) as u32));
+        out.extend_from_slice(&index[..(n - start).min(CHUNK)]);
     }
 }
 
@@ -322,28 +365,7 @@ impl<R: Real> TileCoder<R> {
     pub fn active_into(&self, obs: &[R], out: &mut Vec<u32>) {
         out.clear();
         for ((group, columns), &base) in self.groups.iter().zip(&self.columns).zip(&self.bases) {
-            // base + k·Π r + Σ_d stride_d·c_d, summed in u32 (exact: the
-            // index fits, so the order of the additions does not matter).
-            let n = group.n_tilings as usize;
-            let start = out.len();
-            out.extend((0..group.n_tilings).map(|k| base + k * columns.tiles_per_tiling));
-            let mut stride = 1u32;
-            for (d, &input) in group.inputs.iter().enumerate() {
-                let rows = d * n..(d + 1) * n;
-                add_coordinates(
-                    &mut out[start..],
-                    obs[input],
-                    (
-                        &columns.lo[rows.clone()],
-                        &columns.hi[rows.clone()],
-                        &columns.min[rows.clone()],
-                        &columns.width[rows],
-                    ),
-                    stride,
-                    group.resolution,
-                );
-                stride = stride.wrapping_mul(group.resolution);
-            }
+            group_indices(out, obs, group, columns, base);
         }
         if self.bias {
             out.push(self.n_features - 1);
@@ -419,6 +441,30 @@ mod tests {
                 false,
             )
             .unwrap(),
+            // Several groups, chunks of exactly 8 and of 1 tiling, and a
+            // resolution above `SMALL_RESOLUTION` (the i32 truncation).
+            TileCoder::new(
+                &ranges,
+                vec![
+                    TilingGroup {
+                        inputs: vec![1],
+                        resolution: 5,
+                        n_tilings: 1,
+                    },
+                    TilingGroup {
+                        inputs: vec![0, 2],
+                        resolution: 3,
+                        n_tilings: 8,
+                    },
+                    TilingGroup {
+                        inputs: vec![2],
+                        resolution: 5_000_000,
+                        n_tilings: 3,
+                    },
+                ],
+                true,
+            )
+            .unwrap(),
         ];
         for coder in &coders {
             for _ in 0..20_000 {
@@ -436,7 +482,9 @@ mod tests {
                 for k in 0..group.n_tilings as usize {
                     for (d, &input) in group.inputs.iter().enumerate() {
                         let [min, _, width, _] = coder.partition(g, k, d);
-                        for c in 0..=group.resolution {
+                        // Every boundary, or 200 of them for huge resolutions.
+                        let step = (group.resolution / 200).max(1) as usize;
+                        for c in (0..=group.resolution).step_by(step) {
                             let edge = min + width * c as f32;
                             for b in edge.to_bits().saturating_sub(2)..=edge.to_bits() + 2 {
                                 let mut obs = [0.0f32, 0.0, 1.0];
