@@ -131,6 +131,31 @@ fn pow2i(n: i32) -> f32 {
     f32::from_bits(((n + 127) as u32) << 23)
 }
 
+/// 2²³: every `f32` of at least this magnitude is an integer.
+const TWO_P23: f32 = 8388608.0; /* 0x4b000000 */
+
+/// ⌊y⌋, the same bits as `f32::floor` for every input but signalling NaNs
+/// (which no arithmetic result is; `floor_is_f32_floor` and the ignored
+/// `exhaustive_floor` check the rest), from SSE2 operations: without
+/// SSE4.1's `roundss`, which x86-64's baseline lacks, `f32::floor` is a
+/// call into a software routine, and the reduction by π/2 makes two of
+/// them, exp one. (The WGSL twin keeps `floor`: the values are the same.)
+///
+/// For |y| < 2²³ the truncation `y as i32` is exact, t > y only for a
+/// negative non-integer, and the sign of y restores −0 for y = −0 (a
+/// negative y otherwise gives t ≤ −1 already, a positive one a positive
+/// t); every other y (larger, ±∞, NaN) is an integer or its own floor.
+#[inline(always)]
+fn floor(y: f32) -> f32 {
+    // |y| ≥ 2²³, ±∞ and NaN: patterns from 2²³'s up.
+    if y.to_bits() & ABS_MASK >= TWO_P23.to_bits() {
+        return y;
+    }
+    let t = (y as i32) as f32;
+    let t = t - if t > y { 1.0 } else { 0.0 };
+    f32::from_bits(t.to_bits() | (y.to_bits() & SIGN_MASK))
+}
+
 // ---------------------------------------------------------------------------
 // exp
 // ---------------------------------------------------------------------------
@@ -187,7 +212,7 @@ pub fn exp(x: f32) -> f32 {
     }
 
     // k = round(x / ln2), as a float holding an integer in [−150, 128].
-    let kf = ((x * LOG2E) + HALF).floor();
+    let kf = floor((x * LOG2E) + HALF);
     // hi = x − k·ln2_hi is exact: k·LN2_HI has ≤ 8 + 15 bits, and x is
     // within a factor 2 of it whenever k ≠ 0 (Sterbenz).
     let hi = x - (kf * LN2_HI);
@@ -396,10 +421,10 @@ fn reduce_pio2(a: f32) -> (f32, f32, i32) {
 #[inline(always)]
 fn reduce_pio2_chain(a: f32, short: bool) -> (f32, f32, i32) {
     // k = round(a·2/π), an integer-valued float.
-    let kf = ((a * FRAC_2_PI) + HALF).floor();
+    let kf = floor((a * FRAC_2_PI) + HALF);
     // Quadrant k mod 4, computed in floats without overflow for any a:
     // k·0.25 and ·4 are exact, floor of an integer/4 is exact.
-    let qf = kf - (FOUR * (kf * QUARTER).floor());
+    let qf = kf - (FOUR * floor(kf * QUARTER));
     let mut q = qf as i32;
     // kf = kh + kl exactly; kh has ≤ 16 significant bits, kl ≤ 8.
     let kh = f32::from_bits(kf.to_bits() & K_HIGH_MASK);
@@ -1130,6 +1155,59 @@ mod tests {
 
     /// The same over every finite input (release mode only, about a
     /// minute): `reduce_pio2` is the full chain's reduction bit for bit.
+    /// True for a signalling NaN (quiet bit clear).
+    fn signalling(b: u32) -> bool {
+        b & 0x7f80_0000 == 0x7f80_0000 && b & 0x007f_ffff != 0 && b & 0x0040_0000 == 0
+    }
+
+    /// `floor` is `f32::floor` on every 251st bit pattern and around every
+    /// power of two and integer boundary that matters: ±0, ±½, ±1, 2²³
+    /// and its neighbours, ±∞, quiet NaNs.
+    #[test]
+    fn floor_is_f32_floor() {
+        let mut bits: Vec<u32> = (0..=u32::MAX).step_by(251).collect();
+        for v in [
+            0.0f32,
+            0.5,
+            1.0,
+            1.5,
+            2.0,
+            8388607.5,
+            8388608.0,
+            16777216.0,
+            f32::MAX,
+        ] {
+            for w in [v, -v] {
+                let b = w.to_bits();
+                bits.extend(b.saturating_sub(3)..=b.saturating_add(3));
+            }
+        }
+        bits.extend([
+            f32::INFINITY.to_bits(),
+            f32::NEG_INFINITY.to_bits(),
+            0x7fc0_0000,
+            0xffc0_0001,
+        ]);
+        for b in bits.into_iter().filter(|&b| !signalling(b)) {
+            let y = f32::from_bits(b);
+            assert_eq!(floor(y).to_bits(), y.floor().to_bits(), "floor(0x{b:08x})");
+        }
+    }
+
+    /// Every bit pattern but the signalling NaNs (release build: a few
+    /// seconds): `floor` is `f32::floor`.
+    #[test]
+    #[ignore]
+    fn exhaustive_floor() {
+        for b in (0..=u32::MAX).filter(|&b| !signalling(b)) {
+            let y = f32::from_bits(b);
+            assert!(
+                floor(y).to_bits() == y.floor().to_bits(),
+                "floor(0x{b:08x})"
+            );
+        }
+    }
+
     #[test]
     #[ignore]
     fn exhaustive_reduction_chains() {
