@@ -45,8 +45,8 @@
 mod compact;
 
 use crate::agent::{
-    AgentConfig, ConfigError, DivergenceCause, Prologue, StepReport, Traces, Transition, Weights,
-    axpy, prologue, prologue_from, prologue_report, prune, report_from,
+    ActiveDots, AgentConfig, ConfigError, DivergenceCause, Prologue, StepReport, Traces,
+    Transition, Weights, axpy, prologue_from, prologue_report, prune, report_from,
 };
 use crate::policy::{Gaussian, dot_active};
 use crate::real::Real;
@@ -56,7 +56,8 @@ use std::cell::{OnceCell, RefCell};
 /// The policy [`FastAgent::policy`] last computed, at features `x`, with its
 /// dot products: the update that follows a policy call at the same features
 /// (the learning loop's pattern) reuses it instead of recomputing the same
-/// sums and exp from the same weights.
+/// sums and exp from the same weights (in every mode: dense mode's slots
+/// move no value, see [`Slots`]).
 #[derive(Clone, Debug)]
 struct CachedPolicy<R> {
     /// Whether the weights are still those it was computed with.
@@ -67,6 +68,73 @@ struct CachedPolicy<R> {
     /// u_σᵀx (the divergence rule checks it).
     u_sigma: R,
     pi: Gaussian<R>,
+}
+
+impl<R: Real> CachedPolicy<R> {
+    /// (vᵀx, u_σᵀx, π) if they were computed at `x` with the current
+    /// weights; invalid afterwards (the update about to run changes the
+    /// weights).
+    fn take_if_at(&mut self, x: &[u32]) -> Option<(R, R, Gaussian<R>)> {
+        let known = (self.valid && self.x == x).then_some((self.v, self.u_sigma, self.pi));
+        self.valid = false;
+        known
+    }
+}
+
+/// u_μᵀx, u_σᵀx and vᵀx, each summed in the order of `x` from 0 (the sums
+/// of [`dot_active`], in one loop).
+fn policy_dots<R: Real>(w: &Weights<R>, x: &[u32]) -> (R, R, R) {
+    let (mut u_mu, mut u_sigma, mut v) = (R::ZERO, R::ZERO, R::ZERO);
+    for &i in x {
+        let i = i as usize;
+        u_mu += w.u_mu[i];
+        u_sigma += w.u_sigma[i];
+        v += w.v[i];
+    }
+    (u_mu, u_sigma, v)
+}
+
+/// The dot products of [`crate::agent::ActiveDots::of`] for the natural
+/// actor (the same sums, each in the order of `x` from 0, those over x in
+/// one loop), with vᵀx, u_σᵀx and π taken from `known` when
+/// [`FastAgent::policy`] computed them at these features and weights.
+fn natural_dots<R: Real>(
+    w: &Weights<R>,
+    t: &Transition<'_, R>,
+    policy: &crate::policy::PolicyParams<R>,
+    known: Option<(R, R, Gaussian<R>)>,
+) -> ActiveDots<R> {
+    let (mut w_mu, mut w_sigma) = (R::ZERO, R::ZERO);
+    let (v, u_sigma, pi) = match known {
+        Some(known) => {
+            for &i in t.x {
+                let i = i as usize;
+                w_mu += w.w_mu[i];
+                w_sigma += w.w_sigma[i];
+            }
+            known
+        }
+        None => {
+            let (mut u_mu, mut u_sigma, mut v) = (R::ZERO, R::ZERO, R::ZERO);
+            for &i in t.x {
+                let i = i as usize;
+                u_mu += w.u_mu[i];
+                u_sigma += w.u_sigma[i];
+                v += w.v[i];
+                w_mu += w.w_mu[i];
+                w_sigma += w.w_sigma[i];
+            }
+            (v, u_sigma, Gaussian::from_dots(u_mu, u_sigma, policy))
+        }
+    };
+    ActiveDots {
+        pi,
+        u_sigma,
+        v,
+        v_next: t.x_next.map_or(R::ZERO, |xn| dot_active(&w.v, xn)),
+        w_mu,
+        w_sigma,
+    }
 }
 
 /// INAC and INAC-S: below this many features, dense passes (vectorised,
@@ -203,7 +271,7 @@ pub struct FastAgent<R> {
     /// Compact mode: the weights and traces as [`FastAgent::weights`] and
     /// [`FastAgent::traces`] return them, assembled on demand.
     synced: OnceCell<(Weights<R>, Traces<R>)>,
-    /// Compact mode: the last policy computed.
+    /// The last policy computed.
     cached: RefCell<CachedPolicy<R>>,
     /// Dense mode: where each feature's weights and traces are.
     slots: Option<Slots>,
@@ -371,14 +439,19 @@ impl<R: Real> FastAgent<R> {
             (cache.valid, cache.v, cache.u_sigma, cache.pi) = (true, v, u_sigma, pi);
             return pi;
         }
-        self.with_slots(x, |x| {
-            Gaussian::at(
-                &self.weights.u_mu,
-                &self.weights.u_sigma,
-                x,
-                &self.cfg.policy,
+        let (v, u_sigma, pi) = self.with_slots(x, |slotted| {
+            let (u_mu, u_sigma, v) = policy_dots(&self.weights, slotted);
+            (
+                v,
+                u_sigma,
+                Gaussian::from_dots(u_mu, u_sigma, &self.cfg.policy),
             )
-        })
+        });
+        let mut cache = self.cached.borrow_mut();
+        cache.x.clear();
+        cache.x.extend_from_slice(x);
+        (cache.valid, cache.v, cache.u_sigma, cache.pi) = (true, v, u_sigma, pi);
+        pi
     }
 
     /// v·x.
@@ -391,9 +464,9 @@ impl<R: Real> FastAgent<R> {
 
     /// Clears every trace (the start of an episode in the starting-state setting).
     pub fn begin_episode(&mut self) {
+        self.cached.get_mut().valid = false;
         if let Some(c) = &mut self.compact {
             self.synced = OnceCell::new();
-            self.cached.get_mut().valid = false;
             c.clear();
             return;
         }
@@ -430,6 +503,7 @@ impl<R: Real> FastAgent<R> {
         }
         let cfg = self.cfg;
         self.synced = OnceCell::new();
+        let known = self.cached.get_mut().take_if_at(t.x);
         // Dense mode: the transition in slots, every feature of x live.
         let slotted = self.slots.as_mut().map(|slots| {
             slots.enter(t.x);
@@ -449,9 +523,14 @@ impl<R: Real> FastAgent<R> {
             ),
             None => (t, cfg.n_features),
         };
-        let Some(Prologue { report, psi, psi_w }) =
-            prologue(&cfg, &self.weights, t, &mut self.diverged)
-        else {
+        let prologue = match self.diverged {
+            Some(_) => None,
+            None => {
+                let dots = natural_dots(&self.weights, t, &cfg.policy, known);
+                prologue_from(&cfg, self.weights.r_bar, t, &dots, &mut self.diverged)
+            }
+        };
+        let Some(Prologue { report, psi, psi_w }) = prologue else {
             return StepReport {
                 diverged: self.diverged,
                 ..prologue_report(&cfg, &self.weights, t)
@@ -562,10 +641,7 @@ impl<R: Real> FastAgent<R> {
         let cfg = self.cfg;
         let c = self.compact.as_mut().expect("compact mode");
         let w = &mut self.weights;
-        let cache = self.cached.get_mut();
-        let same_x = cache.x.len() == t.x.len() && cache.x.iter().zip(t.x).all(|(a, b)| a == b);
-        let known = (cache.valid && same_x).then_some((cache.v, cache.u_sigma, cache.pi));
-        cache.valid = false;
+        let known = self.cached.get_mut().take_if_at(t.x);
         let dots = c.dots(t, &cfg.policy, known);
         let prologue = match self.diverged {
             Some(_) => None,
@@ -926,9 +1002,20 @@ mod tests {
 
     #[test]
     fn the_policy_cache_never_serves_stale_weights() {
-        let n = 64;
+        // Compact mode (AC-S), dense mode (INAC-S) and sparse mode (INAC
+        // with a threshold over 4096 features).
+        the_policy_cache_never_serves_stale_weights_in(Algorithm::ACS, 64, Mode::Compact);
+        the_policy_cache_never_serves_stale_weights_in(Algorithm::INACS, 64, Mode::Dense);
+        the_policy_cache_never_serves_stale_weights_in(
+            Algorithm::INAC,
+            SPARSE_MIN_FEATURES,
+            Mode::Sparse,
+        );
+    }
+
+    fn the_policy_cache_never_serves_stale_weights_in(algorithm: Algorithm, n: usize, mode: Mode) {
         let mut cfg = AgentConfig::new(
-            Algorithm::ACS,
+            algorithm,
             Setting::StartingState,
             n,
             0.9f32,
@@ -936,12 +1023,13 @@ mod tests {
             0.02,
             0.0,
         );
+        cfg.alpha_w = 0.03;
         cfg.trace_threshold = 1e-6;
         let mut fast = FastAgent::new(cfg).unwrap();
         let mut reference = crate::agent::Agent::new(cfg).unwrap();
-        assert!(fast.compact.is_some());
+        assert_eq!(fast.mode(), mode);
         let states: Vec<Vec<u32>> = (0..7u32)
-            .map(|s| vec![s % 8, 8 + (3 * s) % 8, 16 + (5 * s) % 8, 63])
+            .map(|s| vec![s % 8, 8 + (3 * s) % 8, 16 + (5 * s) % 8, n as u32 - 1])
             .collect();
         for t in 0..400usize {
             let x = &states[t % 7];
@@ -985,7 +1073,7 @@ mod tests {
                 assert_eq!(
                     format!("{:?}", fast.update(&tr)),
                     format!("{:?}", reference.update(&tr)),
-                    "step {t}"
+                    "{algorithm}, step {t}"
                 );
             }
             if t % 13 == 12 {
