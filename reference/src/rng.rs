@@ -168,7 +168,9 @@ pub const BLOCK: usize = 8;
 /// 0..BLOCK]` (the step wrapping as a u32), bit for bit: the Threefry rounds
 /// run in lanes, one per step (vectorised with AVX2 where the machine has
 /// it: each lane's integer operations are those of [`threefry2x32`]), then
-/// Box–Muller in lanes too ([`box_muller_lanes`]). The learning loop draws its actions a block ahead with it.
+/// Box–Muller in lanes too (ln and cos through [`Real::ln_lanes`] and
+/// [`Real::cos_lanes`], vectorised for f32 by [`crate::detmath::lanes`]).
+/// The learning loop draws its actions a block ahead with it.
 #[multiversion::multiversion(targets("x86_64+avx2"))]
 pub fn gaussian_block<R: Real>(seed: u32, run: u32, step: u32, stream: Stream) -> [R; BLOCK] {
     let ks = [seed, run, THREEFRY_PARITY32 ^ seed ^ run];
@@ -382,23 +384,17 @@ mod tests {
             let w1: [u32; BLOCK] = std::array::from_fn(|l| {
                 ((start + l as u32).wrapping_mul(0x9e37_79b1) % VALUES) << 9
             });
-            let z = box_muller_lanes::<f32>(w0, w1);
-            let z_swapped = box_muller_lanes::<f32>(w1, w0);
-            for l in 0..BLOCK {
-                assert_eq!(
-                    z[l].to_bits(),
-                    box_muller::<f32>(w0[l], w1[l]).to_bits(),
-                    "words 0x{:08x}, 0x{:08x}",
-                    w0[l],
-                    w1[l]
-                );
-                assert_eq!(
-                    z_swapped[l].to_bits(),
-                    box_muller::<f32>(w1[l], w0[l]).to_bits(),
-                    "words 0x{:08x}, 0x{:08x}",
-                    w1[l],
-                    w0[l]
-                );
+            for (a, b) in [(w0, w1), (w1, w0)] {
+                let z = box_muller_lanes::<f32>(a, b);
+                for l in 0..BLOCK {
+                    assert_eq!(
+                        z[l].to_bits(),
+                        box_muller::<f32>(a[l], b[l]).to_bits(),
+                        "words 0x{:08x}, 0x{:08x}",
+                        a[l],
+                        b[l]
+                    );
+                }
             }
         }
     }
