@@ -79,6 +79,14 @@ impl<R: Real> CachedPolicy<R> {
         self.valid = false;
         known
     }
+
+    /// Remembers π = `pi` with vᵀx = `v` and u_σᵀx = `u_sigma`, computed at
+    /// `x` with the current weights.
+    fn store(&mut self, x: &[u32], v: R, u_sigma: R, pi: Gaussian<R>) {
+        self.x.clear();
+        self.x.extend_from_slice(x);
+        (self.valid, self.v, self.u_sigma, self.pi) = (true, v, u_sigma, pi);
+    }
 }
 
 /// u_μᵀx, u_σᵀx and vᵀx, each summed in the order of `x` from 0 (the sums
@@ -433,24 +441,12 @@ impl<R: Real> FastAgent<R> {
         if let Some(c) = &self.compact {
             let (u_mu, u_sigma, v) = c.active_dots(x);
             let pi = Gaussian::from_dots(u_mu, u_sigma, &self.cfg.policy);
-            let mut cache = self.cached.borrow_mut();
-            cache.x.clear();
-            cache.x.extend_from_slice(x);
-            (cache.valid, cache.v, cache.u_sigma, cache.pi) = (true, v, u_sigma, pi);
+            self.cached.borrow_mut().store(x, v, u_sigma, pi);
             return pi;
         }
-        let (v, u_sigma, pi) = self.with_slots(x, |slotted| {
-            let (u_mu, u_sigma, v) = policy_dots(&self.weights, slotted);
-            (
-                v,
-                u_sigma,
-                Gaussian::from_dots(u_mu, u_sigma, &self.cfg.policy),
-            )
-        });
-        let mut cache = self.cached.borrow_mut();
-        cache.x.clear();
-        cache.x.extend_from_slice(x);
-        (cache.valid, cache.v, cache.u_sigma, cache.pi) = (true, v, u_sigma, pi);
+        let (u_mu, u_sigma, v) = self.with_slots(x, |slotted| policy_dots(&self.weights, slotted));
+        let pi = Gaussian::from_dots(u_mu, u_sigma, &self.cfg.policy);
+        self.cached.borrow_mut().store(x, v, u_sigma, pi);
         pi
     }
 
