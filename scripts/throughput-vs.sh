@@ -6,8 +6,13 @@
 # instance-steps/s and the ratio (this tree / REV), with the date and the
 # load. Everything after `--` goes to the bench (default: --no-gpu).
 #
-# Usage: scripts/throughput-vs.sh [REV (default d8ca327, the engine before
-#        issue 13's work)] [PAIRS (default 3)] [-- BENCH ARGS]
+# After the pairs it prints each workload's median ratio and range. With
+# INSTRUCTIONS=1 it then counts, under valgrind's callgrind, the
+# instructions of both binaries on each workload (--steps 20000 --instances
+# 2 --episodes 3): deterministic, the figure to trust on a noisy machine.
+#
+# Usage: [INSTRUCTIONS=1] scripts/throughput-vs.sh [REV (default d8ca327, the
+#        engine before issue 13's work)] [PAIRS (default 3)] [-- BENCH ARGS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -19,6 +24,11 @@ bench_args=("$@")
 [ ${#bench_args[@]} -eq 0 ] && bench_args=(--no-gpu)
 [[ "$pairs" =~ ^[1-9][0-9]*$ ]] || { echo "throughput-vs: PAIRS must be a whole number ≥ 1, got \`$pairs\`" >&2; exit 2; }
 git rev-parse --verify --quiet "$rev^{commit}" >/dev/null || { echo "throughput-vs: \`$rev\` is not a commit here" >&2; exit 2; }
+case "${INSTRUCTIONS:-0}" in
+  0) ;;
+  1) command -v valgrind >/dev/null || { echo "throughput-vs: INSTRUCTIONS=1 needs valgrind on PATH (Debian: apt-get install valgrind)" >&2; exit 2; } ;;
+  *) echo "throughput-vs: INSTRUCTIONS must be 0 or 1, got \`$INSTRUCTIONS\`" >&2; exit 2 ;;
+esac
 
 root="$(pwd)"
 work="$(mktemp -d)"
@@ -62,5 +72,29 @@ for p in $(seq 1 "$pairs"); do
     awk -v p="$p" -v w="$w" -v o="$old" -v n="$new" \
       'BEGIN { printf "pair %d  %-18s %s %10.0f  this tree %10.0f instance-steps/s  ratio %.2f×\n", p, w, "'"$rev"'", o, n, n / o }'
   done
-done
+done | tee "$work/pairs.txt"
 echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
+# The median ratio of each workload's pairs, with the smallest and largest.
+awk '{ r = $NF; sub("×", "", r); print $3, r }' "$work/pairs.txt" | sort -k1,1 -k2,2g | awk '
+  { w[NR] = $1; r[NR] = $2 }
+  END {
+    for (i = 1; i <= NR; i = j) {
+      for (j = i; j <= NR && w[j] == w[i]; j++) {}
+      n = j - i; m = (n % 2) ? r[i + (n - 1) / 2] : (r[i + n / 2 - 1] + r[i + n / 2]) / 2
+      printf "median %-18s ratio %.2f× (%.2f–%.2f, %d pairs)\n", w[i], m, r[i], r[j - 1], n
+    }
+  }'
+
+if [ "${INSTRUCTIONS:-0}" = 1 ]; then
+  echo "instructions (callgrind; --steps 20000 --instances 2 --episodes 3):"
+  for w in pendulum-acs pendulum-inac mountain-car-acs; do
+    for side in old new; do
+      valgrind --tool=callgrind --callgrind-out-file=/dev/null "$work/bench-$side" --only "$w" --no-gpu \
+        --steps 20000 --instances 2 --episodes 3 >/dev/null 2>"$work/cg-$side.log" \
+        || { cat "$work/cg-$side.log" >&2; echo "throughput-vs: callgrind failed on $w" >&2; exit 1; }
+      sed -n 's/.*Collected : \([0-9]*\).*/\1/p' "$work/cg-$side.log" > "$work/cg-$side.n"
+    done
+    awk -v w="$w" -v o="$(cat "$work/cg-old.n")" -v n="$(cat "$work/cg-new.n")" \
+      'BEGIN { printf "instructions %-18s %s %13.0f  this tree %13.0f  ratio %.2f× fewer\n", w, "'"$rev"'", o, n, o / n }'
+  done
+fi
