@@ -1155,6 +1155,20 @@ mod tests {
 
     /// The same over every finite input (release mode only, about a
     /// minute): `reduce_pio2` is the full chain's reduction bit for bit.
+    #[test]
+    #[ignore]
+    fn exhaustive_reduction_chains() {
+        for b in 0..0x7f80_0000u32 {
+            let a = f32::from_bits(b);
+            let (r0, lo0, q0) = reduce_pio2_chain(a, true);
+            let (r1, lo1, q1) = reduce_pio2_chain(a, false);
+            assert!(
+                r0.to_bits() == r1.to_bits() && lo0.to_bits() == lo1.to_bits() && q0 == q1,
+                "reduce_pio2(0x{b:08x})"
+            );
+        }
+    }
+
     /// True for a signalling NaN (quiet bit clear).
     fn signalling(b: u32) -> bool {
         b & 0x7f80_0000 == 0x7f80_0000 && b & 0x007f_ffff != 0 && b & 0x0040_0000 == 0
@@ -1204,20 +1218,6 @@ mod tests {
             assert!(
                 floor(y).to_bits() == y.floor().to_bits(),
                 "floor(0x{b:08x})"
-            );
-        }
-    }
-
-    #[test]
-    #[ignore]
-    fn exhaustive_reduction_chains() {
-        for b in 0..0x7f80_0000u32 {
-            let a = f32::from_bits(b);
-            let (r0, lo0, q0) = reduce_pio2_chain(a, true);
-            let (r1, lo1, q1) = reduce_pio2_chain(a, false);
-            assert!(
-                r0.to_bits() == r1.to_bits() && lo0.to_bits() == lo1.to_bits() && q0 == q1,
-                "reduce_pio2(0x{b:08x})"
             );
         }
     }
