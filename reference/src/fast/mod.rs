@@ -103,38 +103,25 @@ fn policy_dots<R: Real>(w: &Weights<R>, x: &[u32]) -> (R, R, R) {
 }
 
 /// The dot products of [`crate::agent::ActiveDots::of`] for the natural
-/// actor (the same sums, each in the order of `x` from 0, those over x in
-/// one loop), with vᵀx, u_σᵀx and π taken from `known` when
-/// [`FastAgent::policy`] computed them at these features and weights.
+/// actor (the same sums, each in the order of `x` from 0), with vᵀx, u_σᵀx
+/// and π taken from `known` when [`FastAgent::policy`] computed them at
+/// these features and weights.
 fn natural_dots<R: Real>(
     w: &Weights<R>,
     t: &Transition<'_, R>,
     policy: &crate::policy::PolicyParams<R>,
     known: Option<(R, R, Gaussian<R>)>,
 ) -> ActiveDots<R> {
+    let (v, u_sigma, pi) = known.unwrap_or_else(|| {
+        let (u_mu, u_sigma, v) = policy_dots(w, t.x);
+        (v, u_sigma, Gaussian::from_dots(u_mu, u_sigma, policy))
+    });
     let (mut w_mu, mut w_sigma) = (R::ZERO, R::ZERO);
-    let (v, u_sigma, pi) = match known {
-        Some(known) => {
-            for &i in t.x {
-                let i = i as usize;
-                w_mu += w.w_mu[i];
-                w_sigma += w.w_sigma[i];
-            }
-            known
-        }
-        None => {
-            let (mut u_mu, mut u_sigma, mut v) = (R::ZERO, R::ZERO, R::ZERO);
-            for &i in t.x {
-                let i = i as usize;
-                u_mu += w.u_mu[i];
-                u_sigma += w.u_sigma[i];
-                v += w.v[i];
-                w_mu += w.w_mu[i];
-                w_sigma += w.w_sigma[i];
-            }
-            (v, u_sigma, Gaussian::from_dots(u_mu, u_sigma, policy))
-        }
-    };
+    for &i in t.x {
+        let i = i as usize;
+        w_mu += w.w_mu[i];
+        w_sigma += w.w_sigma[i];
+    }
     ActiveDots {
         pi,
         u_sigma,
