@@ -12,6 +12,7 @@
 //! tests as [`Real::is_finite`], so that both languages evaluate the same
 //! expression.
 
+use crate::detmath::lanes::LANES;
 use std::fmt::{Debug, Display, LowerExp};
 use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
 
@@ -80,16 +81,16 @@ pub trait Real:
     fn sin_cos(self) -> (Self, Self) {
         (self.sin(), self.cos())
     }
-    /// [`Real::ln`] of eight values, the same bits (f32:
+    /// [`Real::ln`] of [`LANES`] values, the same bits (f32:
     /// [`crate::detmath::lanes::ln`], which vectorises).
     #[inline(always)]
-    fn ln_lanes(x: [Self; 8]) -> [Self; 8] {
+    fn ln_lanes(x: [Self; LANES]) -> [Self; LANES] {
         x.map(Self::ln)
     }
-    /// [`Real::cos`] of eight values, the same bits (f32:
+    /// [`Real::cos`] of [`LANES`] values, the same bits (f32:
     /// [`crate::detmath::lanes::cos`], which vectorises).
     #[inline(always)]
-    fn cos_lanes(x: [Self; 8]) -> [Self; 8] {
+    fn cos_lanes(x: [Self; LANES]) -> [Self; LANES] {
         x.map(Self::cos)
     }
     /// √x, correctly rounded (IEEE 754; WGSL's `sqrt` on lavapipe agrees).
@@ -184,11 +185,11 @@ impl Real for f32 {
         crate::detmath::sin_cos(self)
     }
     #[inline(always)]
-    fn ln_lanes(x: [Self; 8]) -> [Self; 8] {
+    fn ln_lanes(x: [Self; LANES]) -> [Self; LANES] {
         crate::detmath::lanes::ln(x)
     }
     #[inline(always)]
-    fn cos_lanes(x: [Self; 8]) -> [Self; 8] {
+    fn cos_lanes(x: [Self; LANES]) -> [Self; LANES] {
         crate::detmath::lanes::cos(x)
     }
     #[inline]

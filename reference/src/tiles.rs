@@ -210,26 +210,26 @@ fn group_indices<R: Real>(
 ) {
     let n = group.n_tilings as usize;
     let resolution = group.resolution;
-    for c in 0..columns.n_chunks {
-        let start = c * CHUNK;
+    // Truncations in i32: |c| ≤ r + 1 < 2³¹ for the small resolutions,
+    // where the i32 clamp is the i64 one and vectorises where i64
+    // comparisons do not.
+    let top = resolution as i32 - 1;
+    for chunk in 0..columns.n_chunks {
+        let start = chunk * CHUNK;
         let mut index: [u32; CHUNK] = std::array::from_fn(|l| {
             base.wrapping_add(((start + l) as u32).wrapping_mul(columns.tiles_per_tiling))
         });
         let mut stride = 1u32;
         for (d, &input) in group.inputs.iter().enumerate() {
             let x = obs[input];
-            let k = &columns.chunks[d * columns.n_chunks + c];
+            let k = &columns.chunks[d * columns.n_chunks + chunk];
             if resolution > SMALL_RESOLUTION {
-                let top = resolution as i32 - 1;
                 for l in 0..CHUNK {
                     let bounded = x.clamp_to(k.lo[l], k.hi[l]);
                     let c = ((bounded - k.min[l]) / k.width[l]).trunc_to_i32();
                     index[l] = index[l].wrapping_add(stride.wrapping_mul(c.clamp(0, top) as u32));
                 }
             } else {
-                // |c| ≤ r + 1 < 2³¹: the i32 clamp is the i64 one, and
-                // vectorises where i64 comparisons do not.
-                let top = resolution as i32 - 1;
                 for l in 0..CHUNK {
                     let bounded = x.clamp_to(k.lo[l], k.hi[l]);
                     let c = ((bounded - k.min[l]) / k.width[l]).trunc_small() as i32;

@@ -56,7 +56,7 @@ pub fn ln(x: Lanes) -> Lanes {
     for l in 0..LANES {
         let mant = ix[l] & MANT_MASK;
         let above = mant > SQRT2_MANT;
-        e[l] += (((ix[l] >> 23) as i32) - 127) + if above { 1 } else { 0 };
+        e[l] += (((ix[l] >> 23) as i32) - 127) + i32::from(above);
         m[l] = f32::from_bits(mant | pick_u32(above, HALF_EXP_BITS, ONE_EXP_BITS));
     }
     let mut f = [0.0f32; LANES];
@@ -86,18 +86,11 @@ pub fn ln(x: Lanes) -> Lanes {
     y
 }
 
-/// `x.map(detmath::cos)`, bit for bit.
+/// `x.map(detmath::cos)`, bit for bit: [`sin_cos`]'s cosines (the sines
+/// it would compute are dead code the compiler drops).
 #[inline(always)]
 pub fn cos(x: Lanes) -> Lanes {
-    let (r, rlo, q) = reduce(x.map(|x| f32::from_bits(x.to_bits() & ABS_MASK)));
-    let mut out = [0.0; LANES];
-    for l in 0..LANES {
-        let (s, c) = (sin_kernel(r[l], rlo[l]), cos_kernel(r[l], rlo[l]));
-        // As in `cos`: cos r, −sin r, −cos r, sin r by k mod 4.
-        let v = select4(q[l], c, -s, -c, s);
-        out[l] = pick(x[l].to_bits() & ABS_MASK >= INF_BITS, NAN, v);
-    }
-    out
+    sin_cos(x).1
 }
 
 /// `x.map(detmath::sin_cos)`, as (the sines, the cosines), bit for bit.
@@ -146,6 +139,8 @@ fn select4(q: i32, v0: f32, v1: f32, v2: f32, v3: f32) -> f32 {
 #[inline(always)]
 fn reduce(a: Lanes) -> (Lanes, Lanes, [i32; LANES]) {
     let (mut h, mut kh, mut kl, mut q) = ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0; LANES]);
+    // `f32::floor` here, not `detmath::floor`: in an AVX2 caller it is one
+    // `vroundps` for all lanes.
     for l in 0..LANES {
         let kf = ((a[l] * FRAC_2_PI) + HALF).floor();
         let qf = kf - (FOUR * (kf * QUARTER).floor());
@@ -179,7 +174,8 @@ fn reduce(a: Lanes) -> (Lanes, Lanes, [i32; LANES]) {
             let rlo_down = (rlol + e_down) + PIO2_LO;
             rl = pick(up, s_up, pick(down, s_down, rl));
             rlol = pick(up, rlo_up, pick(down, rlo_down, rlol));
-            ql += i32::from(up) - i32::from(!up & down);
+            // up and down exclude each other (r > 0.8, r < −0.8).
+            ql += i32::from(up) - i32::from(down);
         }
         let (high, low) = (rl > KERNEL_MAX, rl < -KERNEL_MAX);
         rl = pick(high, KERNEL_MAX, pick(low, -KERNEL_MAX, rl));
