@@ -87,7 +87,8 @@ awk '{ r = $NF; sub("×", "", r); print $3, r }' "$work/pairs.txt" | sort -k1,1 
 
 if [ "${INSTRUCTIONS:-0}" = 1 ]; then
   echo "instructions (callgrind; --steps 20000 --instances 2 --episodes 3):"
-  for w in pendulum-acs pendulum-inac mountain-car-acs; do
+  # The workloads the pairs ran (all, or those of --only).
+  for w in $(awk '{ print $3 }' "$work/pairs.txt" | sort -u); do
     for side in old new; do
       valgrind --tool=callgrind --callgrind-out-file=/dev/null "$work/bench-$side" --only "$w" --no-gpu \
         --steps 20000 --instances 2 --episodes 3 >/dev/null 2>"$work/cg-$side.log" \
