@@ -204,11 +204,19 @@ impl<R: Real> Compact<R> {
     }
 
     /// One step's update of the traces and weights (`x`: the active
-    /// features of s, distinct).
+    /// features of s; panics when one repeats).
     pub(super) fn step(&mut self, x: &[u32], s: &Step<R>) {
+        // An a already 1 is a repeat: the sum of the a found (each 0 or 1)
+        // is then not 0, one test after the loop.
+        let mut set = R::ZERO;
         for &i in x {
             let p = self.make_live(i as usize);
-            self.blocks[p / LANES].active[p % LANES] = R::ONE;
+            let a = &mut self.blocks[p / LANES].active[p % LANES];
+            set += *a;
+            *a = R::ONE;
+        }
+        if set != R::ZERO {
+            super::refuse_repeats(x);
         }
         let used = self.len.div_ceil(LANES);
         pass(&mut self.blocks[..used], s);

@@ -250,6 +250,10 @@ impl Slots {
 
 /// A learning agent with the update of [`crate::agent::Agent`] (online),
 /// computed with fused dense passes, sparse traces or compact traces.
+///
+/// Its updates take distinct active features, as every tile coder gives
+/// (one per tiling, and the bias): [`FastAgent::update`] panics on a
+/// transition whose `x` repeats one. [`crate::agent::Agent`] takes any.
 #[derive(Clone, Debug)]
 pub struct FastAgent<R> {
     cfg: AgentConfig<R>,
@@ -270,8 +274,11 @@ pub struct FastAgent<R> {
     cached: RefCell<CachedPolicy<R>>,
     /// Dense mode: where each feature's weights and traces are.
     slots: Option<Slots>,
-    /// `active[i]`: feature i is active in the current step (sparse mode).
+    /// `active[i]`: feature i is active in the current step (sparse mode);
+    /// dense mode's scratch for [`fixups_fit`]. All `false` between steps.
     active: Vec<bool>,
+    /// Dense mode: the slots of a transition that takes the segmented
+    /// passes, sorted.
     sorted: Vec<u32>,
     diverged: Option<DivergenceCause>,
 }
@@ -480,6 +487,10 @@ impl<R: Real> FastAgent<R> {
     }
 
     /// One transition; the same result as [`crate::agent::Agent::update`], bit for bit.
+    ///
+    /// # Panics
+    /// When a feature index is `≥ n_features`, or when `t.x` holds a
+    /// feature more than once.
     pub fn update(&mut self, t: &Transition<'_, R>) -> StepReport<R> {
         if self.compact.is_some() {
             return self.update_compact(t);
@@ -536,10 +547,18 @@ impl<R: Real> FastAgent<R> {
 
         match &mut self.support {
             None => {
-                self.sorted.clear();
-                self.sorted.extend_from_slice(t.x);
-                self.sorted.sort_unstable();
-                let x = self.sorted.as_slice();
+                let x = if fixups_fit(t.x, &mut self.active) {
+                    Active::Few(t.x)
+                } else {
+                    self.sorted.clear();
+                    self.sorted.extend_from_slice(t.x);
+                    self.sorted.sort_unstable();
+                    if let Some(p) = self.sorted.windows(2).find(|p| p[0] == p[1]) {
+                        let feature = slotted.map_or(p[0], |s| s.feature_of[p[0] as usize]);
+                        repeated_feature(feature);
+                    }
+                    Active::Many(&self.sorted)
+                };
                 dense_trace_step(
                     &mut e.e_v[..live],
                     &mut w.v[..live],
@@ -561,7 +580,9 @@ impl<R: Real> FastAgent<R> {
             }
             Some([critic, actor]) => {
                 for &i in t.x {
-                    self.active[i as usize] = true;
+                    if std::mem::replace(&mut self.active[i as usize], true) {
+                        repeated_feature(i);
+                    }
                 }
                 critic.insert_all(t.x);
                 let mut k = 0;
@@ -660,10 +681,55 @@ impl<R: Real> FastAgent<R> {
 /// segmented passes.
 const MAX_FIXUPS: usize = 64;
 
-/// Whether `sorted` (ascending) can take the full-length passes: at most
-/// [`MAX_FIXUPS`] indices, none repeated.
-fn fixups_fit(sorted: &[u32]) -> bool {
-    sorted.len() <= MAX_FIXUPS && sorted.windows(2).all(|p| p[0] < p[1])
+/// A dense step's active features (slots, distinct), as its passes take
+/// them.
+#[derive(Clone, Copy)]
+enum Active<'a> {
+    /// At most [`MAX_FIXUPS`], in any order: the full-length passes, then
+    /// a fix-up of each (distinct elements, so their order does not matter).
+    Few(&'a [u32]),
+    /// More, sorted ascending: the segmented passes.
+    Many(&'a [u32]),
+}
+
+/// The panic of [`FastAgent::update`] on `x`, which holds a feature more
+/// than once (the first found, by index).
+#[cold]
+#[inline(never)]
+fn refuse_repeats(x: &[u32]) -> ! {
+    let mut sorted = x.to_vec();
+    sorted.sort_unstable();
+    let p = sorted.windows(2).find(|p| p[0] == p[1]);
+    repeated_feature(p.expect("x repeats a feature")[0])
+}
+
+/// The panic of [`FastAgent::update`] on a transition that holds feature
+/// `i` more than once.
+#[cold]
+#[inline(never)]
+fn repeated_feature(i: u32) -> ! {
+    panic!(
+        "FastAgent::update: feature {i} is active more than once in one transition; \
+         the fast agent takes distinct features (as a tile coder gives), \
+         acrl_reference::agent::Agent takes repeats"
+    )
+}
+
+/// Whether `x` can take the full-length passes: at most [`MAX_FIXUPS`]
+/// indices, none repeated. `seen` (one flag per index) is all `false`
+/// before and after. Two passes over `x` instead of sorting it.
+fn fixups_fit(x: &[u32], seen: &mut [bool]) -> bool {
+    if x.len() > MAX_FIXUPS {
+        return false;
+    }
+    let mut distinct = true;
+    for &i in x {
+        distinct &= !std::mem::replace(&mut seen[i as usize], true);
+    }
+    for &i in x {
+        seen[i as usize] = false;
+    }
+    distinct
 }
 
 /// The one bound the trace passes (the dense ones and compact mode's)
@@ -717,25 +783,28 @@ fn segments(n: usize, sorted: &[u32], mut run: impl FnMut(usize, usize, Option<u
 fn dense_trace_step<R: Real>(
     e: &mut [R],
     w: &mut [R],
-    sorted: &[u32],
+    x: Active<'_>,
     (gl, theta): (R, R),
     add: R,
     c: R,
 ) {
     assert_eq!(e.len(), w.len());
     let bound = prune_bound(theta);
-    if !fixups_fit(sorted) {
-        return dense_trace_step_segmented(e, w, sorted, (gl, bound), add, c);
-    }
+    let x = match x {
+        Active::Few(x) => x,
+        Active::Many(sorted) => {
+            return dense_trace_step_segmented(e, w, sorted, (gl, bound), add, c);
+        }
+    };
     let mut saved = [(R::ZERO, R::ZERO); MAX_FIXUPS];
-    for (s, &i) in saved.iter_mut().zip(sorted) {
+    for (s, &i) in saved.iter_mut().zip(x) {
         *s = (e[i as usize], w[i as usize]);
     }
     for (ei, wi) in e.iter_mut().zip(w.iter_mut()) {
         *ei = prune_le(gl * *ei, bound);
         *wi += c * *ei;
     }
-    for (&(e0, w0), &i) in saved.iter().zip(sorted) {
+    for (&(e0, w0), &i) in saved.iter().zip(x) {
         let i = i as usize;
         e[i] = prune_le((gl * e0) + add, bound);
         w[i] = w0 + (c * e[i]);
@@ -743,7 +812,7 @@ fn dense_trace_step<R: Real>(
 }
 
 /// [`dense_trace_step`] split at the active indices (any number of them,
-/// repeats included), pruning at `bound` ([`prune_bound`]).
+/// sorted, distinct), pruning at `bound` ([`prune_bound`]).
 #[inline]
 fn dense_trace_step_segmented<R: Real>(
     e: &mut [R],
@@ -788,7 +857,7 @@ fn dense_natural<R: Real>(
     e: &mut Traces<R>,
     w: &mut Weights<R>,
     live: usize,
-    sorted: &[u32],
+    x: Active<'_>,
     p: &NaturalStep<R>,
 ) {
     let Traces { e_mu, e_sigma, .. } = e;
@@ -799,29 +868,29 @@ fn dense_natural<R: Real>(
         w_sigma,
         ..
     } = w;
-    let full = fixups_fit(sorted);
     let bound = prune_bound(p.theta);
     for (e, wv, u, psi) in [
         (e_mu, w_mu, u_mu, p.psi_mean),
         (e_sigma, w_sigma, u_sigma, p.psi_sigma),
     ] {
         let (e, wv, u) = (&mut e[..live], &mut wv[..live], &mut u[..live]);
-        if full {
-            let mut saved = [(R::ZERO, R::ZERO); MAX_FIXUPS];
-            for (s, &i) in saved.iter_mut().zip(sorted) {
-                *s = (e[i as usize], wv[i as usize]);
+        match x {
+            Active::Few(x) => {
+                let mut saved = [(R::ZERO, R::ZERO); MAX_FIXUPS];
+                for (s, &i) in saved.iter_mut().zip(x) {
+                    *s = (e[i as usize], wv[i as usize]);
+                }
+                for (ei, wi) in e.iter_mut().zip(wv.iter_mut()) {
+                    *ei = prune_le(p.gl * *ei, bound);
+                    *wi += p.td_step * *ei;
+                }
+                for (&(e0, w0), &i) in saved.iter().zip(x) {
+                    let i = i as usize;
+                    e[i] = prune_le((p.gl * e0) + psi, bound);
+                    wv[i] = (w0 - (p.fisher_step * psi)) + (p.td_step * e[i]);
+                }
             }
-            for (ei, wi) in e.iter_mut().zip(wv.iter_mut()) {
-                *ei = prune_le(p.gl * *ei, bound);
-                *wi += p.td_step * *ei;
-            }
-            for (&(e0, w0), &i) in saved.iter().zip(sorted) {
-                let i = i as usize;
-                e[i] = prune_le((p.gl * e0) + psi, bound);
-                wv[i] = (w0 - (p.fisher_step * psi)) + (p.td_step * e[i]);
-            }
-        } else {
-            segments(e.len(), sorted, |lo, hi, at| {
+            Active::Many(sorted) => segments(e.len(), sorted, |lo, hi, at| {
                 for (ei, wi) in e[lo..hi].iter_mut().zip(&mut wv[lo..hi]) {
                     *ei = prune_le(p.gl * *ei, bound);
                     *wi += p.td_step * *ei;
@@ -832,7 +901,7 @@ fn dense_natural<R: Real>(
                     wv[i] -= p.fisher_step * psi;
                     wv[i] += p.td_step * e[i];
                 }
-            });
+            }),
         }
         // u ← u + α_u·w in a pass of its own: each element's operations
         // and their order are those above (u_i reads the w_i just made),
@@ -981,6 +1050,90 @@ mod tests {
             );
         }
         assert!(fast.live_features() < n, "some features were never active");
+    }
+
+    /// Transitions with more active features than [`MAX_FIXUPS`] (the dense
+    /// passes' segmented versions), between ordinary ones, in every mode:
+    /// updates, weights and traces against the reference agent, bit for
+    /// bit, step by step. Then a transition that repeats a feature, which
+    /// every mode refuses, naming the feature.
+    #[test]
+    fn many_active_features_match_the_reference_and_repeats_are_refused() {
+        let n = 4200;
+        let many: Vec<u32> = (0..70).map(|i| (i * 13 + 5) % 150).collect();
+        let mut more = many.clone();
+        more.extend([4100, 151, 4199]);
+        let states: [&[u32]; 5] = [&[3, 40, 77, 159], &many, &[150, 151, 152, 3], &more, &[77]];
+        for algorithm in Algorithm::ALL {
+            for theta in [0.0, 1e-8] {
+                let mut cfg = AgentConfig::new(
+                    algorithm,
+                    Setting::AverageReward,
+                    n,
+                    0.9f32,
+                    0.05 / 70.0,
+                    0.02 / 70.0,
+                    0.01 / 70.0,
+                );
+                cfg.trace_threshold = theta;
+                let mut fast = FastAgent::new(cfg).unwrap();
+                let mut reference = crate::agent::Agent::new(cfg).unwrap();
+                let case = format!("{algorithm} θ = {theta} ({:?} mode)", fast.mode());
+                let bits = |v: Vec<&[f32]>| -> Vec<u32> {
+                    v.iter()
+                        .flat_map(|v| v.iter().map(|x| x.to_bits()))
+                        .collect()
+                };
+                for t in 0..100usize {
+                    let (x, x_next) = (states[t % 5], states[(t * 3 + 1) % 5]);
+                    let tr = Transition {
+                        x,
+                        a: ((t * 37) % 11) as f32 / 5.0 - 1.0,
+                        r: if t % 4 == 0 { 1.0 } else { -0.5 },
+                        x_next: Some(x_next),
+                    };
+                    let _ = fast.policy(x);
+                    assert_eq!(
+                        format!("{:?}", fast.update(&tr)),
+                        format!("{:?}", reference.update(&tr)),
+                        "{case}, step {t}"
+                    );
+                    let (fw, rw) = (fast.weights(), reference.weights());
+                    assert_eq!(
+                        bits(fw.vectors().to_vec()),
+                        bits(rw.vectors().to_vec()),
+                        "{case}, weights after step {t}"
+                    );
+                    let (ft, rt) = (fast.traces(), reference.traces());
+                    assert_eq!(
+                        bits(vec![&ft.e_v, &ft.e_mu, &ft.e_sigma]),
+                        bits(vec![&rt.e_v, &rt.e_mu, &rt.e_sigma]),
+                        "{case}, traces after step {t}"
+                    );
+                }
+                assert_eq!(fast.diverged(), None, "{case}: every step updates");
+                for x in [&[9, 3, 77, 9][..], &[3, 3]] {
+                    let tr = Transition {
+                        x,
+                        a: 0.5,
+                        r: 1.0,
+                        x_next: Some(&[40]),
+                    };
+                    let mut agent = FastAgent::new(cfg).unwrap();
+                    let refused = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        agent.update(&tr);
+                    }))
+                    .expect_err(&format!("{case}: a repeated feature is refused"));
+                    let message = refused
+                        .downcast_ref::<String>()
+                        .expect("a formatted message");
+                    assert!(
+                        message.contains(&format!("feature {} is active more than once", x[0])),
+                        "{case}: {message}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]
