@@ -57,6 +57,11 @@ pub enum TileCoderError {
         /// The group.
         group: usize,
     },
+    /// A group's resolution is above 2³¹ − 1 (tile coordinates are `i32`).
+    ResolutionTooLarge {
+        /// The group.
+        group: usize,
+    },
     /// The features would not fit in a `u32` index.
     TooManyFeatures,
 }
@@ -76,6 +81,10 @@ impl std::fmt::Display for TileCoderError {
             Self::EmptyGroup { group } => write!(
                 f,
                 "tile coder group {group}: needs at least one input, resolution and tiling"
+            ),
+            Self::ResolutionTooLarge { group } => write!(
+                f,
+                "tile coder group {group}: resolution above 2^31 - 1 (tile coordinates are i32)"
             ),
             Self::TooManyFeatures => write!(f, "tile coder: more features than a u32 can index"),
         }
@@ -275,6 +284,16 @@ impl<R: Real> TileCoder<R> {
             if group.inputs.is_empty() || group.resolution == 0 || group.n_tilings == 0 {
                 return Err(TileCoderError::EmptyGroup { group: g });
             }
+            if i32::try_from(group.resolution).is_err() {
+                return Err(TileCoderError::ResolutionTooLarge { group: g });
+            }
+            // Before the partitions: their offsets take resolution × tilings
+            // in u32, which fits when the features do.
+            let tiles = (group.resolution as u64)
+                .checked_pow(group.inputs.len() as u32)
+                .and_then(|t| t.checked_mul(group.n_tilings as u64))
+                .filter(|&t| t <= u64::from(u32::MAX))
+                .ok_or(TileCoderError::TooManyFeatures)?;
             let mut per_tiling = Vec::with_capacity(group.n_tilings as usize);
             for k in 0..group.n_tilings {
                 let mut per_input = Vec::with_capacity(group.inputs.len());
@@ -287,11 +306,8 @@ impl<R: Real> TileCoder<R> {
                 per_tiling.push(per_input);
             }
             partitions.push(per_tiling);
-            let tiles = (group.resolution as u64)
-                .checked_pow(group.inputs.len() as u32)
-                .ok_or(TileCoderError::TooManyFeatures)?;
             bases.push(u32::try_from(next).map_err(|_| TileCoderError::TooManyFeatures)?);
-            next += tiles * group.n_tilings as u64;
+            next += tiles;
         }
         let n_features = next + bias as u64;
         let n_features = u32::try_from(n_features).map_err(|_| TileCoderError::TooManyFeatures)?;
@@ -539,6 +555,27 @@ mod tests {
         assert_eq!(
             TileCoder::<f32>::new(&[(0.0, 1.0)], vec![empty], false).unwrap_err(),
             TileCoderError::EmptyGroup { group: 0 }
+        );
+        // Resolutions past i32 are refused, not a panic in the clamp; the
+        // largest one allowed codes both ends of the range.
+        let at = |resolution, n_tilings| TilingGroup {
+            inputs: vec![0],
+            resolution,
+            n_tilings,
+        };
+        assert_eq!(
+            TileCoder::<f32>::new(&[(0.0, 1.0)], vec![g(), at(1 << 31, 1)], false).unwrap_err(),
+            TileCoderError::ResolutionTooLarge { group: 1 }
+        );
+        let widest = TileCoder::<f32>::new(&[(0.0, 1.0)], vec![at(i32::MAX as u32, 1)], false)
+            .expect("2^31 - 1 fits");
+        assert_eq!(widest.active(&[0.0]), vec![0]);
+        assert_eq!(widest.active(&[1.0]), vec![i32::MAX as u32 - 1]);
+        // Resolution × tilings past u32 is too many features, found before
+        // any u32 product of the two could overflow.
+        assert_eq!(
+            TileCoder::<f32>::new(&[(0.0, 1.0)], vec![at(70_000, 70_000)], false).unwrap_err(),
+            TileCoderError::TooManyFeatures
         );
     }
 }
