@@ -280,6 +280,10 @@ pub struct FastAgent<R> {
     /// Dense mode: the slots of a transition that takes the segmented
     /// passes, sorted.
     sorted: Vec<u32>,
+    /// Dense mode: the passes' saved (e, w) of the active features
+    /// ([`MAX_FIXUPS`] of them; kept here, not zeroed on the stack each
+    /// step).
+    saved: Vec<(R, R)>,
     diverged: Option<DivergenceCause>,
 }
 
@@ -332,6 +336,7 @@ impl<R: Real> FastAgent<R> {
             }),
             active: vec![false; n],
             sorted: Vec::new(),
+            saved: vec![(R::ZERO, R::ZERO); MAX_FIXUPS],
             cfg,
             diverged: None,
         })
@@ -563,6 +568,7 @@ impl<R: Real> FastAgent<R> {
                     &mut e.e_v[..live],
                     &mut w.v[..live],
                     x,
+                    &mut self.saved,
                     (gl, theta),
                     R::ONE,
                     critic_step,
@@ -576,7 +582,7 @@ impl<R: Real> FastAgent<R> {
                     td_step,
                     alpha_u: cfg.alpha_u,
                 };
-                dense_natural(e, w, live, x, &p);
+                dense_natural(e, w, live, x, &mut self.saved, &p);
             }
             Some([critic, actor]) => {
                 for &i in t.x {
@@ -784,6 +790,7 @@ fn dense_trace_step<R: Real>(
     e: &mut [R],
     w: &mut [R],
     x: Active<'_>,
+    saved: &mut [(R, R)],
     (gl, theta): (R, R),
     add: R,
     c: R,
@@ -796,7 +803,7 @@ fn dense_trace_step<R: Real>(
             return dense_trace_step_segmented(e, w, sorted, (gl, bound), add, c);
         }
     };
-    let mut saved = [(R::ZERO, R::ZERO); MAX_FIXUPS];
+    let saved = &mut saved[..x.len()];
     for (s, &i) in saved.iter_mut().zip(x) {
         *s = (e[i as usize], w[i as usize]);
     }
@@ -858,6 +865,7 @@ fn dense_natural<R: Real>(
     w: &mut Weights<R>,
     live: usize,
     x: Active<'_>,
+    saved: &mut [(R, R)],
     p: &NaturalStep<R>,
 ) {
     let Traces { e_mu, e_sigma, .. } = e;
@@ -876,7 +884,7 @@ fn dense_natural<R: Real>(
         let (e, wv, u) = (&mut e[..live], &mut wv[..live], &mut u[..live]);
         match x {
             Active::Few(x) => {
-                let mut saved = [(R::ZERO, R::ZERO); MAX_FIXUPS];
+                let saved = &mut saved[..x.len()];
                 for (s, &i) in saved.iter_mut().zip(x) {
                     *s = (e[i as usize], wv[i as usize]);
                 }
