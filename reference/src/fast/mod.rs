@@ -495,7 +495,8 @@ impl<R: Real> FastAgent<R> {
     ///
     /// # Panics
     /// When a feature index is `≥ n_features`, or when `t.x` holds a
-    /// feature more than once.
+    /// feature more than once. The agent is then left part-way through the
+    /// update (r̄ may have moved): do not use it further.
     pub fn update(&mut self, t: &Transition<'_, R>) -> StepReport<R> {
         if self.compact.is_some() {
             return self.update_compact(t);
