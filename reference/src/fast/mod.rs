@@ -559,9 +559,8 @@ impl<R: Real> FastAgent<R> {
                     self.sorted.clear();
                     self.sorted.extend_from_slice(t.x);
                     self.sorted.sort_unstable();
-                    if let Some(p) = self.sorted.windows(2).find(|p| p[0] == p[1]) {
-                        let feature = slotted.map_or(p[0], |s| s.feature_of[p[0] as usize]);
-                        repeated_feature(feature);
+                    if let Some(slot) = first_repeat(&self.sorted) {
+                        repeated_feature(slotted.map_or(slot, |s| s.feature_of[slot as usize]));
                     }
                     Active::Many(&self.sorted)
                 };
@@ -706,8 +705,12 @@ enum Active<'a> {
 fn refuse_repeats(x: &[u32]) -> ! {
     let mut sorted = x.to_vec();
     sorted.sort_unstable();
-    let p = sorted.windows(2).find(|p| p[0] == p[1]);
-    repeated_feature(p.expect("x repeats a feature")[0])
+    repeated_feature(first_repeat(&sorted).expect("x repeats a feature"))
+}
+
+/// The first index that `sorted` (ascending) holds twice, if any.
+fn first_repeat(sorted: &[u32]) -> Option<u32> {
+    sorted.windows(2).find(|p| p[0] == p[1]).map(|p| p[0])
 }
 
 /// The panic of [`FastAgent::update`] on a transition that holds feature
