@@ -412,8 +412,51 @@ fn sub_carry(h: f32, lo: f32, p: f32) -> (f32, f32) {
 /// [−0.8, 0.8] for a < 2²⁴·π/2 ≈ 2.6e7. Above that, where k can be off by
 /// more, r is clamped into [−0.8, 0.8] (and rlo zeroed): deterministic,
 /// finite, but no longer related to sin a / cos a.
+///
+/// Below [`SHORTCUT_MAX`] the chain's place is taken by [`reduce_shortcut`],
+/// whose (r, rlo) differ from the chain's in some last bits of rlo (and
+/// rarely of r) but give [`sin_kernel`] and [`cos_kernel`] the same results
+/// for every such a: `sin`, `cos` and `sin_cos` keep their bits
+/// (`exhaustive_reduction_shortcut` checks every float below the bound,
+/// `reduction_shortcut_agrees` every one from π/4 up and a stride below).
 fn reduce_pio2(a: f32) -> (f32, f32, i32) {
-    reduce_pio2_chain(a, true)
+    if a < SHORTCUT_MAX {
+        reduce_shortcut(a)
+    } else {
+        reduce_pio2_chain(a, true)
+    }
+}
+
+/// Arguments below this take [`reduce_shortcut`]: every angle the paper's
+/// tasks give (the pendulum's |θ| ≤ π, mountain car's |3x| ≤ 3.6, the
+/// Box–Muller cosine's 2πu < 2π). Its first mismatch with the chain's
+/// sin/cos is at a = 82.97144.
+const SHORTCUT_MAX: f32 = 64.0; /* 0x42800000 */
+
+/// The chain's π/2 in two `f64` parts: bits 2⁰ … 2⁻³¹ (PIO2_1 … PIO2_4, 32
+/// bits, so k·[`PIO2_HEAD`] is exact for k < 2²¹) and 2⁻³² … 2⁻⁷¹ (PIO2_5
+/// … PIO2_9, 40 bits); each sum is exact.
+const PIO2_HEAD: f64 = PIO2_1 as f64 + PIO2_2 as f64 + PIO2_3 as f64 + PIO2_4 as f64;
+const PIO2_TAIL: f64 =
+    PIO2_5 as f64 + PIO2_6 as f64 + PIO2_7 as f64 + PIO2_8 as f64 + PIO2_9 as f64;
+
+/// [`reduce_pio2`] for 0 ≤ a < [`SHORTCUT_MAX`], in `f64`: CPU only (the
+/// WGSL twin keeps the chain, whose sin/cos these are bit for bit; see
+/// `reduce_pio2`), about a fifth of the chain's instructions.
+///
+/// k and q are the chain's: its floor of a·2/π + ½ > 0 is the truncation,
+/// and k mod 4 of k ≥ 0 is k & 3. a − k·PIO2_HEAD is exact (the product is,
+/// and Sterbenz: a/(k·PIO2_HEAD) ∈ [½, 2] for k ≥ 1), so the one rounding
+/// is the tail's subtraction, then r + rlo is that `f64` split into two
+/// `f32`s (d − r is exact).
+#[inline]
+fn reduce_shortcut(a: f32) -> (f32, f32, i32) {
+    let k = ((a * FRAC_2_PI) + HALF) as i32;
+    let kd = f64::from(k);
+    let d = (f64::from(a) - (kd * PIO2_HEAD)) - (kd * PIO2_TAIL);
+    let r = d as f32;
+    let rlo = (d - f64::from(r)) as f32;
+    (r, rlo, k & 3)
 }
 
 /// [`reduce_pio2`], taking [`reduce_chain_kh`] when kl = 0 if `short`, else
@@ -1166,6 +1209,55 @@ mod tests {
                 r0.to_bits() == r1.to_bits() && lo0.to_bits() == lo1.to_bits() && q0 == q1,
                 "reduce_pio2(0x{b:08x})"
             );
+        }
+    }
+
+    /// a's reductions by the shortcut and by the chain give the same
+    /// quadrant and the same [`sin_kernel`] and [`cos_kernel`] bits, so
+    /// `sin`, `cos` and `sin_cos` (functions of those and of x's sign) are
+    /// the same either way.
+    fn shortcut_agrees(a: f32) {
+        let (r0, lo0, q0) = reduce_pio2_chain(a, true);
+        let (r1, lo1, q1) = reduce_shortcut(a);
+        assert!(
+            q0 == q1
+                && sin_kernel(r0, lo0).to_bits() == sin_kernel(r1, lo1).to_bits()
+                && cos_kernel(r0, lo0).to_bits() == cos_kernel(r1, lo1).to_bits(),
+            "reduction shortcut at {a:e} (0x{:08x}): chain ({r0:e}, {lo0:e}, {q0}), \
+             shortcut ({r1:e}, {lo1:e}, {q1})",
+            a.to_bits()
+        );
+    }
+
+    /// The shortcut gives the chain's sin and cos at every float from
+    /// 0.75 (below π/4, where k becomes 1) up to [`SHORTCUT_MAX`]
+    /// (53 million, where the two reductions differ), on a stride below
+    /// (where k = 0 and both return (a, 0)), and `reduce_pio2` takes it
+    /// exactly below the bound.
+    #[test]
+    fn reduction_shortcut_agrees() {
+        let from = 0.75f32.to_bits();
+        for b in (0..from).step_by(101) {
+            shortcut_agrees(f32::from_bits(b));
+        }
+        for b in from..SHORTCUT_MAX.to_bits() {
+            shortcut_agrees(f32::from_bits(b));
+        }
+        let below = f32::from_bits(SHORTCUT_MAX.to_bits() - 1);
+        assert_eq!(reduce_pio2(below), reduce_shortcut(below));
+        assert_eq!(
+            reduce_pio2(SHORTCUT_MAX),
+            reduce_pio2_chain(SHORTCUT_MAX, true)
+        );
+    }
+
+    /// The same at every float below [`SHORTCUT_MAX`] (release mode only,
+    /// about a minute).
+    #[test]
+    #[ignore]
+    fn exhaustive_reduction_shortcut() {
+        for b in 0..SHORTCUT_MAX.to_bits() {
+            shortcut_agrees(f32::from_bits(b));
         }
     }
 

@@ -11,11 +11,14 @@
 //! the scalar instruction does; Rust never fuses `a*b + c`). A select only
 //! picks which of two already-rounded values a lane keeps, and the
 //! conditions are the scalar code's comparisons. The one place the scalar
-//! code chooses between two *different* computations of the same value, the
-//! reduction by π/2 taking its short chain when kl = 0, becomes one choice
-//! for all lanes: the short chain when every lane has kl = 0, else the full
-//! one, which gives the short chain's bits wherever kl = 0
-//! (`exhaustive_reduction_chains` checks every such input).
+//! code chooses between two *different* computations of the same value (in
+//! the reduction by π/2: its shortcut below `SHORTCUT_MAX`, else its short
+//! chain when kl = 0), each becomes one choice for all lanes: the shortcut
+//! when every lane is below the bound, else the short chain when every lane
+//! has kl = 0, else the full one. The full chain gives the short chain's
+//! bits wherever kl = 0 (`exhaustive_reduction_chains` checks every such
+//! input), and the chain gives the shortcut's sin and cos below the bound
+//! (`exhaustive_reduction_shortcut`).
 //!
 //! The tests compare every lane with the scalar function over dense sweeps
 //! of all bit patterns, the special values, and lanes mixing short and long
@@ -25,8 +28,8 @@
 use super::{
     ABS_MASK, FOUR, FRAC_2_PI, HALF, HALF_EXP_BITS, INF, INF_BITS, K_HIGH_MASK, KERNEL_MAX, LN_P0,
     LN_P1, LN_P2, LN_P3, LN2_HI, LN2_LO, MANT_MASK, MIN_NORMAL_BITS, NAN, NEG_INF, ONE_EXP_BITS,
-    PIO2_1, PIO2_HI, PIO2_LO, QUARTER, SIGN_MASK, SQRT2_MANT, TWO_P25, cos_kernel,
-    reduce_chain_full, reduce_chain_kh, sin_kernel, two_sum,
+    PIO2_1, PIO2_HI, PIO2_LO, QUARTER, SHORTCUT_MAX, SIGN_MASK, SQRT2_MANT, TWO_P25, cos_kernel,
+    reduce_chain_full, reduce_chain_kh, reduce_shortcut, sin_kernel, two_sum,
 };
 
 /// The number of lanes.
@@ -136,8 +139,26 @@ fn select4(q: i32, v0: f32, v1: f32, v2: f32, v3: f32) -> f32 {
 }
 
 /// `detmath::reduce_pio2` of each lane (a ≥ 0): (r, rlo, q).
+///
+/// Its shortcut when every lane is below `SHORTCUT_MAX` (always, for the
+/// Box–Muller cosine's 2πu), else the chain in every lane: where a lane
+/// below the bound then takes the chain, its sin and cos are the
+/// shortcut's bits (`exhaustive_reduction_shortcut`).
 #[inline(always)]
 fn reduce(a: Lanes) -> (Lanes, Lanes, [i32; LANES]) {
+    if a.iter().all(|&x| x < SHORTCUT_MAX) {
+        let (mut r, mut rlo, mut q) = ([0.0; LANES], [0.0; LANES], [0; LANES]);
+        for l in 0..LANES {
+            (r[l], rlo[l], q[l]) = reduce_shortcut(a[l]);
+        }
+        return (r, rlo, q);
+    }
+    reduce_chain(a)
+}
+
+/// `detmath::reduce_pio2_chain` of each lane (a ≥ 0): (r, rlo, q).
+#[inline(always)]
+fn reduce_chain(a: Lanes) -> (Lanes, Lanes, [i32; LANES]) {
     let (mut h, mut kh, mut kl, mut q) = ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0; LANES]);
     // `f32::floor` here, not `detmath::floor`: in an AVX2 caller it is one
     // `vroundps` for all lanes.
