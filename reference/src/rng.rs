@@ -180,19 +180,27 @@ pub fn gaussian_block<R: Real>(seed: u32, run: u32, step: u32, stream: Stream) -
         x0[l] = step.wrapping_add(l as u32).wrapping_add(ks[0]);
         x1[l] = (stream as u32).wrapping_add(ks[1]);
     }
-    for r in 0..ROUNDS {
-        let rot = ROTATIONS_2X32[(r % 8) as usize];
-        for l in 0..BLOCK {
-            x0[l] = x0[l].wrapping_add(x1[l]);
-            x1[l] = x1[l].rotate_left(rot) ^ x0[l];
-        }
-        if (r + 1) % 4 == 0 {
-            let s = (r + 1) / 4;
-            let (a, b) = (ks[(s % 3) as usize], ks[((s + 1) % 3) as usize]);
+    // The 20 rounds written out, each group of four with its rotations as
+    // constants (a loop over r kept the rotations variable and the rounds
+    // a loop), then the injection after it (s = 1 … 5).
+    const _: () = assert!(ROUNDS == 20 && ROTATIONS_2X32.len() == 8);
+    let [a, b, c, d, e, f, g, h] = ROTATIONS_2X32;
+    for s in 1..=5u32 {
+        let rotations = if s % 2 == 1 {
+            [a, b, c, d]
+        } else {
+            [e, f, g, h]
+        };
+        for rot in rotations {
             for l in 0..BLOCK {
-                x0[l] = x0[l].wrapping_add(a);
-                x1[l] = x1[l].wrapping_add(b).wrapping_add(s);
+                x0[l] = x0[l].wrapping_add(x1[l]);
+                x1[l] = x1[l].rotate_left(rot) ^ x0[l];
             }
+        }
+        let (ka, kb) = (ks[(s % 3) as usize], ks[((s + 1) % 3) as usize]);
+        for l in 0..BLOCK {
+            x0[l] = x0[l].wrapping_add(ka);
+            x1[l] = x1[l].wrapping_add(kb).wrapping_add(s);
         }
     }
     box_muller_lanes(x0, x1)
