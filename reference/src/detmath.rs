@@ -20,6 +20,9 @@
 //! `+ − × ÷` on `f32`, `f32::floor`, `to_bits`/`from_bits`, integer
 //! arithmetic, comparisons and `if`, and `f32 ↔ i32` casts of small in-range
 //! values; no `mul_add`, no `f64`, no library transcendental, no table.
+//! One CPU-only exception has no twin: the reduction by π/2 of arguments
+//! below 64 in `f64` (`reduce_shortcut`), which the tests check, at every
+//! such float, gives the twin's chain's sin and cos bit for bit.
 //! Every expression is written in the order it must be evaluated (explicit
 //! parentheses in every Horner scheme). IEEE-754 binary32 round-to-nearest-even
 //! with gradual underflow (no flush-to-zero) and **no contraction of `a*b + c`
