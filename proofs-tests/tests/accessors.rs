@@ -104,7 +104,7 @@ proptest! {
 }
 
 /// v·x is the sum of v over the active features, in their order, from 0;
-/// both agents, in every mode (compact for AC, dense for INAC).
+/// both agents, in every mode (compact for AC and INAC).
 #[test]
 fn value_is_the_sum_of_the_active_critic_weights() {
     let run = transitions(40, 60);
@@ -232,8 +232,8 @@ fn empty_groups_are_refused_by_index() {
 }
 
 /// The mode each configuration runs, by the rule of the fast agent's module
-/// docs: compact for A, AC and AC-S; for INAC and INAC-S sparse with a
-/// threshold and at least `SPARSE_MIN_FEATURES` features, dense otherwise.
+/// docs: sparse for INAC and INAC-S with a threshold and at least
+/// `SPARSE_MIN_FEATURES` features, compact otherwise.
 #[test]
 fn each_configuration_runs_the_documented_mode() {
     use acrl_reference::fast::{Mode, SPARSE_MIN_FEATURES};
@@ -243,12 +243,10 @@ fn each_configuration_runs_the_documented_mode() {
                 let mut cfg = config(algorithm, n);
                 cfg.trace_threshold = theta;
                 let natural = matches!(algorithm, Algorithm::INAC | Algorithm::INACS);
-                let expected = if !natural {
-                    Mode::Compact
-                } else if theta > 0.0 && n >= SPARSE_MIN_FEATURES {
+                let expected = if natural && theta > 0.0 && n >= SPARSE_MIN_FEATURES {
                     Mode::Sparse
                 } else {
-                    Mode::Dense
+                    Mode::Compact
                 };
                 let agent = FastAgent::<f64>::new(cfg).unwrap();
                 assert_eq!(

@@ -56,6 +56,8 @@ pub trait Real:
     /// The largest value below [`Real::TRACE_FLOOR`]: |e| < floor exactly
     /// when |e| ≤ this, so one `≤` comparison can stand for the floor's `<`.
     const BELOW_TRACE_FLOOR: Self;
+    /// The stored fraction bits of the format (f32: 23, f64: 52).
+    const FRACTION_BITS: u32;
 
     /// The nearest value of this type to `x` (round to nearest, ties to even).
     fn from_f64(x: f64) -> Self;
@@ -103,6 +105,9 @@ pub trait Real:
     fn is_finite(self) -> bool;
     /// The bits, widened to u64 (f32: `to_bits() as u64`).
     fn bits(self) -> u64;
+    /// The value whose bit pattern is `bits` (the low 32 bits for f32):
+    /// [`Real::bits`]'s inverse.
+    fn from_bits(bits: u64) -> Self;
     /// Truncation toward zero to an integer, for in-range, finite inputs.
     fn trunc_to_i64(self) -> i64;
     /// Truncation toward zero to an `i32`, saturating at its bounds, NaN to
@@ -145,6 +150,7 @@ impl Real for f32 {
     const NAME: &'static str = "f32";
     const TRACE_FLOOR: Self = f32::from_bits(0x0d80_0000); // 2^-100
     const BELOW_TRACE_FLOOR: Self = f32::from_bits(0x0d7f_ffff);
+    const FRACTION_BITS: u32 = 23;
 
     #[inline]
     fn from_f64(x: f64) -> Self {
@@ -213,6 +219,10 @@ impl Real for f32 {
         self.to_bits() as u64
     }
     #[inline]
+    fn from_bits(bits: u64) -> Self {
+        f32::from_bits(bits as u32)
+    }
+    #[inline]
     fn trunc_to_i64(self) -> i64 {
         self as i64
     }
@@ -234,6 +244,7 @@ impl Real for f64 {
     const NAME: &'static str = "f64";
     const TRACE_FLOOR: Self = f64::from_bits(0x03f0_0000_0000_0000); // 2^-960
     const BELOW_TRACE_FLOOR: Self = f64::from_bits(0x03ef_ffff_ffff_ffff);
+    const FRACTION_BITS: u32 = 52;
 
     #[inline]
     fn from_f64(x: f64) -> Self {
@@ -286,6 +297,10 @@ impl Real for f64 {
     #[inline]
     fn bits(self) -> u64 {
         self.to_bits()
+    }
+    #[inline]
+    fn from_bits(bits: u64) -> Self {
+        f64::from_bits(bits)
     }
     #[inline]
     fn trunc_to_i64(self) -> i64 {

@@ -1,5 +1,6 @@
-//! Compact traces: [`super::FastAgent`]'s mode for the algorithms without a
-//! natural gradient (A, AC, AC-S), with or without a trace threshold.
+//! Compact traces: [`super::FastAgent`]'s mode for every algorithm (INAC and
+//! INAC-S with a threshold over `SPARSE_MIN_FEATURES` features excepted),
+//! with or without a trace threshold.
 //!
 //! Only the features seen in the last few dozen steps have non-zero traces
 //! (156 on average on the learning pendulum at λ = 0.5, θ = 1e-8, 232
@@ -29,7 +30,15 @@
 //!   leaves them as they are, by the same argument;
 //! - a live feature whose three traces are 0 stops being live (every
 //!   [`RETIRE_EVERY`] steps); until then the pass keeps its zeros zero.
+//!
+//! INAC and INAC-S also keep w_μ and w_σ here ([`Natural`]), updated in the
+//! pass for the live features; a feature that is not live keeps its w
+//! (zero traces, not active), so its `u ← u + α_u·w` is the same rounded
+//! addition every step, and its u is caught up over the steps since it
+//! stopped being live when it is read or made live again
+//! ([`super::repeat::add_repeated`]: the same additions, bit for bit).
 
+use super::repeat::add_repeated;
 use super::{prune_bound, prune_le};
 use crate::agent::{ActiveDots, Traces, Transition, Weights};
 use crate::policy::{Gaussian, PolicyParams};
@@ -99,6 +108,32 @@ impl<R: Real> Block<R> {
     }
 }
 
+/// INAC's w_μ and w_σ of [`LANES`] consecutive positions.
+#[derive(Clone, Debug)]
+struct WBlock<R> {
+    w_mu: [R; LANES],
+    w_sigma: [R; LANES],
+}
+
+/// The natural actor's part (INAC, INAC-S): w, and how far each feature's
+/// u is current.
+///
+/// A feature that is not live has zero traces and is not active, so its w
+/// stays put and `u ← u + α_u·w` adds the same rounded α_u·w every step:
+/// its u is stored as of `stamp` updates and caught up by
+/// [`add_repeated`] (exactly those n additions) when it is read or becomes
+/// live, instead of being added to at every step.
+#[derive(Clone, Debug)]
+struct Natural<R> {
+    /// w at each position, blocks parallel to [`Compact::blocks`].
+    w: Vec<WBlock<R>>,
+    /// Per feature: the updates its stored u has had, when it is not live.
+    stamp: Vec<u64>,
+    alpha_u: R,
+    /// The updates made.
+    now: u64,
+}
+
 /// Every feature's weights and traces at its position (position p is lane
 /// p mod [`LANES`] of block p / [`LANES`]), the live ones first.
 #[derive(Clone, Debug)]
@@ -112,6 +147,8 @@ pub(super) struct Compact<R> {
     /// The position of each feature.
     position: Vec<u32>,
     blocks: Vec<Block<R>>,
+    /// INAC and INAC-S.
+    natural: Option<Natural<R>>,
 }
 
 /// The scalars of one step's update.
@@ -122,17 +159,19 @@ pub(super) struct Step<R> {
     pub(super) theta: R,
     /// α_v·δ, or `None` without a critic (algorithm A).
     pub(super) critic_step: Option<R>,
-    /// α_u·δ.
+    /// α_u·δ (not used by the natural actor).
     pub(super) actor_step: R,
+    /// The natural actor's α_w·ψᵀw and α_w·δ (INAC, INAC-S).
+    pub(super) natural: Option<(R, R)>,
     /// ψ's mean and σ coefficients.
     pub(super) psi_mean: R,
     pub(super) psi_sigma: R,
 }
 
 impl<R: Real> Compact<R> {
-    /// The weights `w` (v, u_μ, u_σ; INAC's w stays where it is), no live
-    /// feature, every trace 0.
-    pub(super) fn new(w: &Weights<R>) -> Self {
+    /// The weights `w` (v, u_μ, u_σ, and w_μ, w_σ with the natural actor's
+    /// `alpha_u`; else w stays where it is), no live feature, every trace 0.
+    pub(super) fn new(w: &Weights<R>, natural_alpha_u: Option<R>) -> Self {
         let n = w.v.len();
         let mut blocks = vec![Block::zeros(); n.div_ceil(LANES)];
         for i in 0..n {
@@ -140,12 +179,53 @@ impl<R: Real> Compact<R> {
             let l = i % LANES;
             (k.v[l], k.u_mu[l], k.u_sigma[l]) = (w.v[i], w.u_mu[i], w.u_sigma[i]);
         }
+        let natural = natural_alpha_u.map(|alpha_u| {
+            let zero = [R::ZERO; LANES];
+            let mut wb = vec![
+                WBlock {
+                    w_mu: zero,
+                    w_sigma: zero
+                };
+                n.div_ceil(LANES)
+            ];
+            for i in 0..n {
+                let k = &mut wb[i / LANES];
+                (k.w_mu[i % LANES], k.w_sigma[i % LANES]) = (w.w_mu[i], w.w_sigma[i]);
+            }
+            Natural {
+                w: wb,
+                stamp: vec![0; n],
+                alpha_u,
+                now: 0,
+            }
+        });
         Self {
             len: 0,
             since_retire: 0,
             feature: (0..n as u32).collect(),
             position: (0..n as u32).collect(),
             blocks,
+            natural,
+        }
+    }
+
+    /// Feature `i`'s (u_μ, u_σ) now: the stored ones, caught up over the
+    /// updates since its stamp when it is not live (natural actor).
+    #[inline]
+    fn u_now(&self, i: usize) -> (R, R) {
+        let p = self.position[i] as usize;
+        let (k, l) = (&self.blocks[p / LANES], p % LANES);
+        let (u_mu, u_sigma) = (k.u_mu[l], k.u_sigma[l]);
+        match &self.natural {
+            Some(nat) if p >= self.len => {
+                let wk = &nat.w[p / LANES];
+                let n = nat.now - nat.stamp[i];
+                (
+                    add_repeated(u_mu, nat.alpha_u * wk.w_mu[l], n),
+                    add_repeated(u_sigma, nat.alpha_u * wk.w_sigma[l], n),
+                )
+            }
+            _ => (u_mu, u_sigma),
         }
     }
 
@@ -168,6 +248,9 @@ impl<R: Real> Compact<R> {
 
     /// u_μᵀx, u_σᵀx and vᵀx, each summed in the order of `x` from 0.
     pub(super) fn active_dots(&self, x: &[u32]) -> (R, R, R) {
+        if self.natural.is_some() {
+            return self.active_dots_caught_up(x);
+        }
         let (mut u_mu, mut u_sigma, mut v) = (R::ZERO, R::ZERO, R::ZERO);
         for &i in x {
             let (k, l) = self.at(i as usize);
@@ -178,10 +261,38 @@ impl<R: Real> Compact<R> {
         (u_mu, u_sigma, v)
     }
 
+    /// [`Compact::active_dots`] for the natural actor, each u caught up
+    /// (kept out of line, away from the other algorithms' loop).
+    #[inline(never)]
+    fn active_dots_caught_up(&self, x: &[u32]) -> (R, R, R) {
+        let (mut u_mu, mut u_sigma, mut v) = (R::ZERO, R::ZERO, R::ZERO);
+        for &i in x {
+            let (um, us) = self.u_now(i as usize);
+            let (k, l) = self.at(i as usize);
+            u_mu += um;
+            u_sigma += us;
+            v += k.v[l];
+        }
+        (u_mu, u_sigma, v)
+    }
+
+    /// w_μᵀx and w_σᵀx (the natural actor; else +0, the sums of the zero w
+    /// the agent keeps), each summed in the order of `x` from 0.
+    fn w_dots(&self, x: &[u32]) -> (R, R) {
+        let (mut w_mu, mut w_sigma) = (R::ZERO, R::ZERO);
+        if let Some(nat) = &self.natural {
+            for &i in x {
+                let p = self.position[i as usize] as usize;
+                let k = &nat.w[p / LANES];
+                w_mu += k.w_mu[p % LANES];
+                w_sigma += k.w_sigma[p % LANES];
+            }
+        }
+        (w_mu, w_sigma)
+    }
+
     /// The prologue's dot products for `t` under `policy`, or with vᵀx,
-    /// u_σᵀx and π already `known` from the same weights. INAC's w is 0 in
-    /// this mode (never updated), so its dots are the +0 that summing its
-    /// zeros gives.
+    /// u_σᵀx and π already `known` from the same weights.
     pub(super) fn dots(
         &self,
         t: &Transition<'_, R>,
@@ -193,13 +304,14 @@ impl<R: Real> Compact<R> {
             let (u_mu, u_sigma, v) = self.active_dots(t.x);
             (v, u_sigma, Gaussian::from_dots(u_mu, u_sigma, policy))
         });
+        let (w_mu, w_sigma) = self.w_dots(t.x);
         ActiveDots {
             pi,
             u_sigma,
             v,
             v_next,
-            w_mu: R::ZERO,
-            w_sigma: R::ZERO,
+            w_mu,
+            w_sigma,
         }
     }
 
@@ -219,7 +331,31 @@ impl<R: Real> Compact<R> {
             super::refuse_repeats(x);
         }
         let used = self.len.div_ceil(LANES);
-        pass(&mut self.blocks[..used], s);
+        match (&mut self.natural, s.natural) {
+            (Some(nat), Some((fisher_step, td_step))) => {
+                // The last block's positions past the live ones keep their
+                // u: it is caught up when they are read.
+                let (last, from) = (used.saturating_sub(1), self.len % LANES);
+                let kept = (used > 0 && from > 0).then(|| {
+                    let k = &self.blocks[last];
+                    (k.u_mu, k.u_sigma)
+                });
+                let p = NaturalStep {
+                    fisher_mean: fisher_step * s.psi_mean,
+                    fisher_sigma: fisher_step * s.psi_sigma,
+                    td_step,
+                    alpha_u: nat.alpha_u,
+                };
+                pass_natural(&mut self.blocks[..used], &mut nat.w[..used], s, &p);
+                if let Some((u_mu, u_sigma)) = kept {
+                    let k = &mut self.blocks[last];
+                    k.u_mu[from..].copy_from_slice(&u_mu[from..]);
+                    k.u_sigma[from..].copy_from_slice(&u_sigma[from..]);
+                }
+                nat.now += 1;
+            }
+            _ => pass(&mut self.blocks[..used], s),
+        }
         self.since_retire += 1;
         if self.since_retire == RETIRE_EVERY {
             self.since_retire = 0;
@@ -235,6 +371,11 @@ impl<R: Real> Compact<R> {
     /// Every trace 0, no feature live (an episode start in the
     /// starting-state setting).
     pub(super) fn clear(&mut self) {
+        if let Some(nat) = &mut self.natural {
+            for &i in &self.feature[..self.len] {
+                nat.stamp[i as usize] = nat.now;
+            }
+        }
         for p in 0..self.len {
             let k = &mut self.blocks[p / LANES];
             let l = p % LANES;
@@ -243,12 +384,19 @@ impl<R: Real> Compact<R> {
         self.len = 0;
     }
 
-    /// `w` with v, u_μ and u_σ taken from here.
+    /// `w` with v, u_μ and u_σ (and the natural actor's w) taken from
+    /// here.
     pub(super) fn weights(&self, w: &Weights<R>) -> Weights<R> {
         let mut out = w.clone();
         for i in 0..self.position.len() {
             let (k, l) = self.at(i);
-            (out.v[i], out.u_mu[i], out.u_sigma[i]) = (k.v[l], k.u_mu[l], k.u_sigma[l]);
+            out.v[i] = k.v[l];
+            (out.u_mu[i], out.u_sigma[i]) = self.u_now(i);
+            if let Some(nat) = &self.natural {
+                let p = self.position[i] as usize;
+                let wk = &nat.w[p / LANES];
+                (out.w_mu[i], out.w_sigma[i]) = (wk.w_mu[p % LANES], wk.w_sigma[p % LANES]);
+            }
         }
         out
     }
@@ -275,10 +423,23 @@ impl<R: Real> Compact<R> {
         if p < self.len {
             return p;
         }
+        if self.natural.is_some() {
+            self.catch_up(i, p);
+        }
         let q = self.len;
         self.swap(p, q);
         self.len += 1;
         q
+    }
+
+    /// Feature `i`, at position `p`, not live: its stored u caught up to now
+    /// (the natural actor; out of line, away from the other algorithms'
+    /// loop).
+    #[inline(never)]
+    fn catch_up(&mut self, i: usize, p: usize) {
+        let (u_mu, u_sigma) = self.u_now(i);
+        let k = &mut self.blocks[p / LANES];
+        (k.u_mu[p % LANES], k.u_sigma[p % LANES]) = (u_mu, u_sigma);
     }
 
     /// Live features with zero traces stop being live, from the last
@@ -288,6 +449,9 @@ impl<R: Real> Compact<R> {
         for p in (0..self.len).rev() {
             let (k, l) = (&self.blocks[p / LANES], p % LANES);
             if k.e_v[l] == R::ZERO && k.e_mu[l] == R::ZERO && k.e_sigma[l] == R::ZERO {
+                if let Some(nat) = &mut self.natural {
+                    nat.stamp[self.feature[p] as usize] = nat.now;
+                }
                 self.len -= 1;
                 self.swap(p, self.len);
             }
@@ -307,6 +471,13 @@ impl<R: Real> Compact<R> {
         let y = self.blocks[q / LANES].lane(q % LANES);
         self.blocks[p / LANES].set_lane(p % LANES, y);
         self.blocks[q / LANES].set_lane(q % LANES, x);
+        if let Some(nat) = &mut self.natural {
+            let (kp, lp, kq, lq) = (p / LANES, p % LANES, q / LANES, q % LANES);
+            let x = (nat.w[kp].w_mu[lp], nat.w[kp].w_sigma[lp]);
+            let y = (nat.w[kq].w_mu[lq], nat.w[kq].w_sigma[lq]);
+            (nat.w[kp].w_mu[lp], nat.w[kp].w_sigma[lp]) = y;
+            (nat.w[kq].w_mu[lq], nat.w[kq].w_sigma[lq]) = x;
+        }
     }
 }
 
@@ -353,5 +524,85 @@ fn pass<R: Real>(blocks: &mut [Block<R>], s: &Step<R>) {
                 k.active = [R::ZERO; LANES];
             }
         }
+    }
+}
+
+/// The natural actor's scalars of one step: α_w·ψᵀw times ψ's two
+/// coefficients, α_w·δ, α_u.
+struct NaturalStep<R> {
+    fisher_mean: R,
+    fisher_sigma: R,
+    td_step: R,
+    alpha_u: R,
+}
+
+/// [`pass`] for INAC and INAC-S, branch-free (a = 1 where active, else
+/// 0): the critic as there; e_μ ← prune(γλ·e_μ + a·ψ_μ), w_μ ← (w_μ −
+/// a·(α_w ψᵀw·ψ_μ)) + (α_w δ)·e_μ, u_μ ← u_μ + α_u·w_μ; the same for σ.
+///
+/// Each element gets [`crate::agent::Agent::update`]'s operations in its
+/// order: an active feature's w − f·ψ, then + d·e; an inactive one's
+/// `w − a·f·ψ` is w − (±0) = w (no weight is −0) while f·ψ is finite (else
+/// the subtraction takes a branch), then + d·e; then u + α_u·w with the w
+/// just made.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+fn pass_natural<R: Real>(
+    blocks: &mut [Block<R>],
+    w: &mut [WBlock<R>],
+    s: &Step<R>,
+    p: &NaturalStep<R>,
+) {
+    let bound = prune_bound(s.theta);
+    let prune = |e: R| prune_le(e, bound);
+    let gl = s.gl;
+    let cv = s.critic_step.expect("INAC and INAC-S have a critic");
+    for (k, wk) in blocks.iter_mut().zip(w.iter_mut()) {
+        for l in 0..LANES {
+            let e = prune(gl * k.e_v[l] + k.active[l]);
+            k.e_v[l] = e;
+            k.v[l] += cv * e;
+        }
+        let actor = [
+            (
+                &mut k.e_mu,
+                &mut wk.w_mu,
+                &mut k.u_mu,
+                s.psi_mean,
+                p.fisher_mean,
+            ),
+            (
+                &mut k.e_sigma,
+                &mut wk.w_sigma,
+                &mut k.u_sigma,
+                s.psi_sigma,
+                p.fisher_sigma,
+            ),
+        ];
+        for (e, w, u, psi, fisher) in actor {
+            if fisher.is_finite() {
+                for l in 0..LANES {
+                    let a = k.active[l];
+                    let m = prune(gl * e[l] + a * psi);
+                    e[l] = m;
+                    let wl = (w[l] - a * fisher) + p.td_step * m;
+                    w[l] = wl;
+                    u[l] += p.alpha_u * wl;
+                }
+            } else {
+                // 0·∞ would make the inactive ones' w NaN: the subtraction
+                // only where active (a diverging run's last steps).
+                for l in 0..LANES {
+                    let a = k.active[l];
+                    let m = prune(gl * e[l] + a * psi);
+                    e[l] = m;
+                    if a != R::ZERO {
+                        w[l] -= fisher;
+                    }
+                    w[l] += p.td_step * m;
+                    u[l] += p.alpha_u * w[l];
+                }
+            }
+        }
+        k.active = [R::ZERO; LANES];
     }
 }

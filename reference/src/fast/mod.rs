@@ -3,24 +3,19 @@
 //!
 //! [`crate::agent`] is the readable definition; this module reorganises the
 //! same per-element arithmetic without changing any element's operations or
-//! their order. Three modes, chosen from the configuration:
-//! - **compact** (A, AC and AC-S, with or without a trace threshold; see
-//!   `fast/compact.rs`): every feature's weights v, u_μ, u_σ and traces stored
+//! their order. Two modes, chosen from the configuration:
+//! - **compact** (every algorithm, with or without a trace threshold, but
+//!   INAC and INAC-S with a threshold over [`SPARSE_MIN_FEATURES`] features;
+//!   see `fast/compact.rs`): every feature's weights and traces stored
 //!   permuted, the features whose traces may be non-zero first, so that a
 //!   step is one vectorised pass over those few hundred (traces decay below
 //!   θ, or below `Real::TRACE_FLOOR` = 2⁻¹⁰⁰ without a threshold, within
-//!   tens to hundreds of steps). The learning loop's `policy(x)` followed
-//!   by `update` at the same x computes π once.
-//! - **dense** (INAC and INAC-S without a threshold, or with one below
-//!   [`SPARSE_MIN_FEATURES`] features): each trace's
-//!   decay, the feature add, the pruning (threshold and floor), and the weight
-//!   update it feeds are fused into one branch-free pass over memory that
-//!   the compiler vectorises, the active elements redone afterwards from
-//!   their saved values. INAC's `u ← u + α_u·w` touches every feature that
-//!   has ever been active (w is dense there), but none other: features are
-//!   stored in the order they first became active, and the passes stop at
-//!   the last of those (`Slots`; on the pendulum, a third to two thirds of
-//!   the 1001 features over a 100,000-step run).
+//!   tens to hundreds of steps). INAC's `u ← u + α_u·w` touches every
+//!   feature whose w is non-zero, but the w of a feature outside the live
+//!   ones stays put, so its u is caught up when it is read
+//!   (`fast/repeat.rs`: the same rounded additions, taken a binade at a
+//!   time). The learning loop's `policy(x)` followed by `update` at the
+//!   same x computes π once.
 //! - **sparse** (INAC and INAC-S with a threshold and at least
 //!   [`SPARSE_MIN_FEATURES`] features): each trace keeps the
 //!   list of its non-zero entries and only those are touched.
@@ -34,7 +29,7 @@
 //! `a·b + c` into a fused multiply-add, so widening the lanes changes no
 //! operation (`proofs-tests/tests/fast_path.rs` checks whole runs against
 //! [`crate::agent::Agent`] on whichever the machine has). Skipping a
-//! feature (sparse and compact modes) is exact because its traces are
+//! feature is exact because its traces are
 //! exactly 0: decaying gives 0, the threshold keeps it 0, and `w + c·0 = w`
 //! for every weight the update can produce (no weight is ever −0: IEEE
 //! round-to-nearest sums of opposite values give +0), and `c` is finite
@@ -43,6 +38,7 @@
 //! Offline mode is not offered here; use [`crate::agent::Agent`].
 
 mod compact;
+mod repeat;
 
 use crate::agent::{
     ActiveDots, AgentConfig, ConfigError, DivergenceCause, Prologue, StepReport, Traces,
@@ -56,8 +52,7 @@ use std::cell::{OnceCell, RefCell};
 /// The policy [`FastAgent::policy`] last computed, at features `x`, with its
 /// dot products: the update that follows a policy call at the same features
 /// (the learning loop's pattern) reuses it instead of recomputing the same
-/// sums and exp from the same weights (in every mode: dense mode's slots
-/// move no value, see [`Slots`]).
+/// sums and exp from the same weights (in both modes).
 #[derive(Clone, Debug)]
 struct CachedPolicy<R> {
     /// Whether the weights are still those it was computed with.
@@ -132,23 +127,22 @@ fn natural_dots<R: Real>(
     }
 }
 
-/// INAC and INAC-S: below this many features, dense passes (vectorised,
-/// threshold applied per element) beat sparse bookkeeping even with a trace
-/// threshold: measured on the pendulum's 1001 features, a trace of ~360
-/// non-zero entries costs more to track than 1001 vector lanes cost to
-/// sweep.
+/// INAC and INAC-S with a trace threshold: from this many features on
+/// (the robot's 50,001) sparse mode, below it compact mode. The bound was
+/// measured on the pendulum's 1001 features against the dense passes over
+/// every feature that INAC ran before compact mode took it (a trace of
+/// ~360 non-zero entries cost more to track than 1001 vector lanes to
+/// sweep).
 pub const SPARSE_MIN_FEATURES: usize = 4096;
 
-/// Which of its three implementations a [`FastAgent`] runs (module docs):
+/// Which of its two implementations a [`FastAgent`] runs (module docs):
 /// fixed by the configuration, never changing the bits, only the speed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Mode {
-    /// A, AC and AC-S: the live features first, in blocks (`compact.rs`).
+    /// Every algorithm but INAC and INAC-S with a threshold over
+    /// [`SPARSE_MIN_FEATURES`] features: the live features first, in blocks
+    /// (`compact.rs`).
     Compact,
-    /// INAC and INAC-S without a threshold or below
-    /// [`SPARSE_MIN_FEATURES`] features: vectorised passes over every
-    /// feature.
-    Dense,
     /// INAC and INAC-S with a threshold and at least
     /// [`SPARSE_MIN_FEATURES`] features: lists of the non-zero entries.
     Sparse,
@@ -187,69 +181,8 @@ impl Support {
     }
 }
 
-/// Dense mode: each feature's place ("slot") in the weight and trace
-/// arrays. Features take the next slot the first time they are active, so
-/// the slots below `live` hold every feature that was ever active and those
-/// from `live` on hold features whose weights and traces are all still 0.
-/// The passes cover `..live` only: on an all-zero slot they are exact no-ops
-/// (`prune(γλ·0) = 0`, `w + c·0 = w`, `u + α_u·0 = u` for finite c, and
-/// no weight is −0: module docs), and a dot product reads the same 0 from
-/// whichever zero slot a feature sits in. Giving a feature a slot swaps two
-/// all-zero slots, so no value moves.
-#[derive(Clone, Debug)]
-struct Slots {
-    slot_of: Vec<u32>,
-    feature_of: Vec<u32>,
-    live: usize,
-    /// Scratch: the current transition's x and x′ as slots.
-    x: Vec<u32>,
-    x_next: Vec<u32>,
-}
-
-impl Slots {
-    fn new(n: usize) -> Self {
-        let identity: Vec<u32> = (0..n as u32).collect();
-        Self {
-            slot_of: identity.clone(),
-            feature_of: identity,
-            live: 0,
-            x: Vec::new(),
-            x_next: Vec::new(),
-        }
-    }
-
-    /// Gives each feature of `x` a live slot (if it has none) and writes
-    /// their slots, in `x`'s order, into `self.x`.
-    fn enter(&mut self, x: &[u32]) {
-        self.x.clear();
-        for &f in x {
-            let mut s = self.slot_of[f as usize] as usize;
-            if s >= self.live {
-                let other = self.feature_of[self.live];
-                self.feature_of.swap(s, self.live);
-                self.slot_of[other as usize] = s as u32;
-                self.slot_of[f as usize] = self.live as u32;
-                s = self.live;
-                self.live += 1;
-            }
-            self.x.push(s as u32);
-        }
-    }
-
-    /// `x` as slots, into `out` (no feature changes slot).
-    fn map_into(slot_of: &[u32], x: &[u32], out: &mut Vec<u32>) {
-        out.clear();
-        out.extend(x.iter().map(|&f| slot_of[f as usize]));
-    }
-
-    /// `a` (indexed by slot) in feature order.
-    fn unpermute<R: Real>(&self, a: &[R]) -> Vec<R> {
-        self.slot_of.iter().map(|&s| a[s as usize]).collect()
-    }
-}
-
 /// A learning agent with the update of [`crate::agent::Agent`] (online),
-/// computed with fused dense passes, sparse traces or compact traces.
+/// computed with compact or sparse traces.
 ///
 /// Its updates take distinct active features, as every tile coder gives
 /// (one per tiling, and the bias): [`FastAgent::update`] panics on a
@@ -272,18 +205,9 @@ pub struct FastAgent<R> {
     synced: OnceCell<(Weights<R>, Traces<R>)>,
     /// The last policy computed.
     cached: RefCell<CachedPolicy<R>>,
-    /// Dense mode: where each feature's weights and traces are.
-    slots: Option<Slots>,
-    /// `active[i]`: feature i is active in the current step (sparse mode);
-    /// dense mode's scratch for [`fixups_fit`]. All `false` between steps.
+    /// `active[i]`: feature i is active in the current step (sparse mode).
+    /// All `false` between steps.
     active: Vec<bool>,
-    /// Dense mode: the slots of a transition that takes the segmented
-    /// passes, sorted.
-    sorted: Vec<u32>,
-    /// Dense mode: the passes' saved (e, w) of the active features
-    /// ([`MAX_FIXUPS`] of them; kept here, not zeroed on the stack each
-    /// step).
-    saved: Vec<(R, R)>,
     diverged: Option<DivergenceCause>,
 }
 
@@ -294,7 +218,9 @@ impl<R: Real> FastAgent<R> {
         cfg.validate()?;
         let n = cfg.n_features;
         let zeros = || vec![R::ZERO; n];
-        let compact = !cfg.algorithm.is_natural();
+        let natural = cfg.algorithm.is_natural();
+        let sparse = cfg.trace_threshold > R::ZERO && n >= SPARSE_MIN_FEATURES && natural;
+        let compact = !sparse;
         let weights = Weights {
             v: zeros(),
             u_mu: zeros(),
@@ -303,10 +229,8 @@ impl<R: Real> FastAgent<R> {
             w_sigma: zeros(),
             r_bar: cfg.r_bar0,
         };
-        let sparse = cfg.trace_threshold > R::ZERO && n >= SPARSE_MIN_FEATURES && !compact;
         Ok(Self {
-            compact: compact.then(|| Compact::new(&weights)),
-            slots: (!compact && !sparse).then(|| Slots::new(n)),
+            compact: compact.then(|| Compact::new(&weights, natural.then_some(cfg.alpha_u))),
             weights,
             // Compact mode keeps the traces in `compact`.
             traces: if compact {
@@ -335,8 +259,6 @@ impl<R: Real> FastAgent<R> {
                 },
             }),
             active: vec![false; n],
-            sorted: Vec::new(),
-            saved: vec![(R::ZERO, R::ZERO); MAX_FIXUPS],
             cfg,
             diverged: None,
         })
@@ -349,84 +271,46 @@ impl<R: Real> FastAgent<R> {
 
     /// The current weights.
     pub fn weights(&self) -> &Weights<R> {
-        match (&self.compact, &self.slots) {
-            (None, None) => &self.weights,
-            _ => &self.synced().0,
+        match &self.compact {
+            None => &self.weights,
+            Some(_) => &self.synced().0,
         }
     }
 
     /// The traces.
     pub fn traces(&self) -> &Traces<R> {
-        match (&self.compact, &self.slots) {
-            (None, None) => &self.traces,
-            _ => &self.synced().1,
+        match &self.compact {
+            None => &self.traces,
+            Some(_) => &self.synced().1,
         }
     }
 
     /// Compact mode: the weights with the checked-out ones written in, and
-    /// every trace; dense mode: weights and traces in feature order; until
-    /// the next update or episode start.
+    /// every trace, until the next update or episode start.
     fn synced(&self) -> &(Weights<R>, Traces<R>) {
         self.synced.get_or_init(|| {
-            if let Some(slots) = &self.slots {
-                let (w, e) = (&self.weights, &self.traces);
-                let weights = Weights {
-                    v: slots.unpermute(&w.v),
-                    u_mu: slots.unpermute(&w.u_mu),
-                    u_sigma: slots.unpermute(&w.u_sigma),
-                    w_mu: slots.unpermute(&w.w_mu),
-                    w_sigma: slots.unpermute(&w.w_sigma),
-                    r_bar: w.r_bar,
-                };
-                let traces = Traces {
-                    e_v: slots.unpermute(&e.e_v),
-                    e_mu: slots.unpermute(&e.e_mu),
-                    e_sigma: slots.unpermute(&e.e_sigma),
-                };
-                return (weights, traces);
-            }
             let c = self.compact.as_ref().expect("compact mode");
             (c.weights(&self.weights), c.traces())
         })
     }
 
-    /// `f(x)` with `x` as dense mode's slots (as is in the other modes).
-    fn with_slots<T>(&self, x: &[u32], f: impl FnOnce(&[u32]) -> T) -> T {
-        let Some(slots) = &self.slots else {
-            return f(x);
-        };
-        let mut small = [0u32; MAX_FIXUPS];
-        if x.len() <= MAX_FIXUPS {
-            for (m, &i) in small.iter_mut().zip(x) {
-                *m = slots.slot_of[i as usize];
-            }
-            return f(&small[..x.len()]);
-        }
-        let mut mapped = Vec::new();
-        Slots::map_into(&slots.slot_of, x, &mut mapped);
-        f(&mapped)
-    }
-
     /// The implementation this configuration runs.
     pub fn mode(&self) -> Mode {
-        match (&self.compact, &self.support) {
-            (Some(_), _) => Mode::Compact,
-            (None, Some(_)) => Mode::Sparse,
-            (None, None) => Mode::Dense,
+        match &self.compact {
+            Some(_) => Mode::Compact,
+            None => Mode::Sparse,
         }
     }
 
     /// How many features each step's passes cover. Compact mode: every
     /// feature with a non-zero trace, and those whose traces have been 0 for
     /// fewer than 64 steps (dead features leave every 64 steps); sparse: how
-    /// many the traces' lists hold; dense: every feature that has been active
-    /// (the others' weights and traces are all 0).
+    /// many the traces' lists hold.
     pub fn live_features(&self) -> usize {
-        match (&self.compact, &self.support, &self.slots) {
-            (Some(c), _, _) => c.live(),
-            (None, Some([critic, actor]), _) => critic.list.len().max(actor.list.len()),
-            (None, None, Some(slots)) => slots.live,
-            (None, None, None) => self.cfg.n_features,
+        match (&self.compact, &self.support) {
+            (Some(c), _) => c.live(),
+            (None, Some([critic, actor])) => critic.list.len().max(actor.list.len()),
+            (None, None) => unreachable!("a fast agent is compact or sparse"),
         }
     }
 
@@ -443,7 +327,7 @@ impl<R: Real> FastAgent<R> {
             self.cached.borrow_mut().store(x, v, u_sigma, pi);
             return pi;
         }
-        let (u_mu, u_sigma, v) = self.with_slots(x, |slotted| policy_dots(&self.weights, slotted));
+        let (u_mu, u_sigma, v) = policy_dots(&self.weights, x);
         let pi = Gaussian::from_dots(u_mu, u_sigma, &self.cfg.policy);
         self.cached.borrow_mut().store(x, v, u_sigma, pi);
         pi
@@ -453,7 +337,7 @@ impl<R: Real> FastAgent<R> {
     pub fn value(&self, x: &[u32]) -> R {
         match &self.compact {
             Some(c) => c.value(x),
-            None => self.with_slots(x, |x| dot_active(&self.weights.v, x)),
+            None => dot_active(&self.weights.v, x),
         }
     }
 
@@ -465,30 +349,15 @@ impl<R: Real> FastAgent<R> {
             c.clear();
             return;
         }
-        match &mut self.support {
-            Some(supports) => {
-                for &i in &supports[0].list {
-                    self.traces.e_v[i as usize] = R::ZERO;
-                }
-                for &i in &supports[1].list {
-                    self.traces.e_mu[i as usize] = R::ZERO;
-                    self.traces.e_sigma[i as usize] = R::ZERO;
-                }
-                supports.iter_mut().for_each(Support::clear);
-            }
-            None => {
-                self.synced = OnceCell::new();
-                // Slots from `live` on hold zeros already.
-                let live = self.slots.as_ref().map_or(self.cfg.n_features, |s| s.live);
-                for e in [
-                    &mut self.traces.e_v,
-                    &mut self.traces.e_mu,
-                    &mut self.traces.e_sigma,
-                ] {
-                    e[..live].iter_mut().for_each(|x| *x = R::ZERO);
-                }
-            }
+        let supports = self.support.as_mut().expect("sparse mode");
+        for &i in &supports[0].list {
+            self.traces.e_v[i as usize] = R::ZERO;
         }
+        for &i in &supports[1].list {
+            self.traces.e_mu[i as usize] = R::ZERO;
+            self.traces.e_sigma[i as usize] = R::ZERO;
+        }
+        supports.iter_mut().for_each(Support::clear);
     }
 
     /// One transition; the same result as [`crate::agent::Agent::update`], bit for bit.
@@ -502,27 +371,7 @@ impl<R: Real> FastAgent<R> {
             return self.update_compact(t);
         }
         let cfg = self.cfg;
-        self.synced = OnceCell::new();
         let known = self.cached.get_mut().take_if_at(t.x);
-        // Dense mode: the transition in slots, every feature of x live.
-        let slotted = self.slots.as_mut().map(|slots| {
-            slots.enter(t.x);
-            if let Some(x_next) = t.x_next {
-                Slots::map_into(&slots.slot_of, x_next, &mut slots.x_next);
-            }
-            &*slots
-        });
-        let (t, live) = match slotted {
-            Some(slots) => (
-                &Transition {
-                    x: &slots.x,
-                    x_next: t.x_next.map(|_| slots.x_next.as_slice()),
-                    ..*t
-                },
-                slots.live,
-            ),
-            None => (t, cfg.n_features),
-        };
         let prologue = match self.diverged {
             Some(_) => None,
             None => {
@@ -544,47 +393,16 @@ impl<R: Real> FastAgent<R> {
         let mut report = report;
         report.r_bar = w.r_bar;
 
-        // Outside compact mode the algorithm is INAC or INAC-S (module docs):
-        // a critic and the natural actor, eq. (13)–(14).
+        // Sparse mode: INAC or INAC-S (module docs), a critic and the
+        // natural actor, eq. (13)–(14).
         debug_assert!(cfg.algorithm.is_natural());
         let critic_step = cfg.alpha_v * delta;
         let (fisher_step, td_step) = (cfg.alpha_w * psi_w, cfg.alpha_w * delta);
         let theta = cfg.trace_threshold;
 
-        match &mut self.support {
-            None => {
-                let x = if fixups_fit(t.x, &mut self.active) {
-                    Active::Few(t.x)
-                } else {
-                    self.sorted.clear();
-                    self.sorted.extend_from_slice(t.x);
-                    self.sorted.sort_unstable();
-                    if let Some(slot) = first_repeat(&self.sorted) {
-                        repeated_feature(slotted.map_or(slot, |s| s.feature_of[slot as usize]));
-                    }
-                    Active::Many(&self.sorted)
-                };
-                dense_trace_step(
-                    &mut e.e_v[..live],
-                    &mut w.v[..live],
-                    x,
-                    &mut self.saved,
-                    (gl, theta),
-                    R::ONE,
-                    critic_step,
-                );
-                let p = NaturalStep {
-                    gl,
-                    theta,
-                    psi_mean: psi.mean,
-                    psi_sigma: psi.sigma,
-                    fisher_step,
-                    td_step,
-                    alpha_u: cfg.alpha_u,
-                };
-                dense_natural(e, w, live, x, &mut self.saved, &p);
-            }
-            Some([critic, actor]) => {
+        {
+            let [critic, actor] = self.support.as_mut().expect("sparse mode");
+            {
                 for &i in t.x {
                     if std::mem::replace(&mut self.active[i as usize], true) {
                         repeated_feature(i);
@@ -658,7 +476,9 @@ impl<R: Real> FastAgent<R> {
             None => prologue_from(&cfg, w.r_bar, t, &dots, &mut self.diverged),
         };
         let Some(Prologue {
-            mut report, psi, ..
+            mut report,
+            psi,
+            psi_w,
         }) = prologue
         else {
             return StepReport {
@@ -674,28 +494,16 @@ impl<R: Real> FastAgent<R> {
             theta: cfg.trace_threshold,
             critic_step: cfg.algorithm.has_critic().then(|| cfg.alpha_v * delta),
             actor_step: cfg.alpha_u * delta,
+            natural: cfg
+                .algorithm
+                .is_natural()
+                .then(|| (cfg.alpha_w * psi_w, cfg.alpha_w * delta)),
             psi_mean: psi.mean,
             psi_sigma: psi.sigma,
         };
         c.step(t.x, &step);
         report
     }
-}
-
-/// The most active features the full-length passes fix up from a stack
-/// buffer; a transition with more (or with a repeated index) takes the
-/// segmented passes.
-const MAX_FIXUPS: usize = 64;
-
-/// A dense step's active features (slots, distinct), as its passes take
-/// them.
-#[derive(Clone, Copy)]
-enum Active<'a> {
-    /// At most [`MAX_FIXUPS`], in any order: the full-length passes, then
-    /// a fix-up of each (distinct elements, so their order does not matter).
-    Few(&'a [u32]),
-    /// More, sorted ascending: the segmented passes.
-    Many(&'a [u32]),
 }
 
 /// The panic of [`FastAgent::update`] on `x`, which holds a feature more
@@ -725,24 +533,7 @@ fn repeated_feature(i: u32) -> ! {
     )
 }
 
-/// Whether `x` can take the full-length passes: at most [`MAX_FIXUPS`]
-/// indices, none repeated. `seen` (one flag per index) is all `false`
-/// before and after. Two passes over `x` instead of sorting it.
-fn fixups_fit(x: &[u32], seen: &mut [bool]) -> bool {
-    if x.len() > MAX_FIXUPS {
-        return false;
-    }
-    let mut distinct = true;
-    for &i in x {
-        distinct &= !std::mem::replace(&mut seen[i as usize], true);
-    }
-    for &i in x {
-        seen[i as usize] = false;
-    }
-    distinct
-}
-
-/// The one bound the trace passes (the dense ones and compact mode's)
+/// The one bound compact mode's trace passes
 /// compare |e| with: [`prune`]`(e, θ)` is [`prune_le`]`(e, prune_bound(θ))`
 /// for every e and θ, bit for bit.
 /// `prune` drops |e| ≤ θ or |e| < floor; for θ ≥ floor the first
@@ -766,170 +557,12 @@ fn prune_le<R: Real>(e: R, bound: R) -> R {
     if e.abs() <= bound { R::ZERO } else { e }
 }
 
-/// Calls `run(lo, hi)` for each stretch between the sorted active indices and
-/// `at(i)` for each active index, in increasing index order.
-#[inline]
-fn segments(n: usize, sorted: &[u32], mut run: impl FnMut(usize, usize, Option<usize>)) {
-    let mut lo = 0;
-    for &i in sorted {
-        let i = i as usize;
-        run(lo, i, Some(i));
-        lo = i + 1;
-    }
-    run(lo, n, None);
-}
-
-/// e ← γλ·e; e[x] += `add`; flush; w ← w + c·e, in one pass (the critic
-/// with `add` = 1, each half of the actor with `add` = its ψ coefficient).
-///
-/// Each element's operations, in their order: `e = prune(γλ·e)`,
-/// `w += c·e` for an inactive feature; `e = prune(γλ·e + add)`, `w += c·e`
-/// for an active one. The pass runs the inactive formula over every element
-/// (one branch-free loop the compiler vectorises end to end, instead of
-/// eleven short loops with scalar remainders), then redoes the active
-/// elements from their saved values: each element still sees exactly its
-/// own operations.
-#[multiversion::multiversion(targets("x86_64+avx2"))]
-fn dense_trace_step<R: Real>(
-    e: &mut [R],
-    w: &mut [R],
-    x: Active<'_>,
-    saved: &mut [(R, R)],
-    (gl, theta): (R, R),
-    add: R,
-    c: R,
-) {
-    assert_eq!(e.len(), w.len());
-    let bound = prune_bound(theta);
-    let x = match x {
-        Active::Few(x) => x,
-        Active::Many(sorted) => {
-            return dense_trace_step_segmented(e, w, sorted, (gl, bound), add, c);
-        }
-    };
-    let saved = &mut saved[..x.len()];
-    for (s, &i) in saved.iter_mut().zip(x) {
-        *s = (e[i as usize], w[i as usize]);
-    }
-    for (ei, wi) in e.iter_mut().zip(w.iter_mut()) {
-        *ei = prune_le(gl * *ei, bound);
-        *wi += c * *ei;
-    }
-    for (&(e0, w0), &i) in saved.iter().zip(x) {
-        let i = i as usize;
-        e[i] = prune_le((gl * e0) + add, bound);
-        w[i] = w0 + (c * e[i]);
-    }
-}
-
-/// [`dense_trace_step`] split at the active indices (any number of them,
-/// sorted, distinct), pruning at `bound` ([`prune_bound`]).
-#[inline]
-fn dense_trace_step_segmented<R: Real>(
-    e: &mut [R],
-    w: &mut [R],
-    sorted: &[u32],
-    (gl, bound): (R, R),
-    add: R,
-    c: R,
-) {
-    segments(e.len(), sorted, |lo, hi, at| {
-        for (ei, wi) in e[lo..hi].iter_mut().zip(&mut w[lo..hi]) {
-            *ei = prune_le(gl * *ei, bound);
-            *wi += c * *ei;
-        }
-        if let Some(i) = at {
-            e[i] = gl * e[i];
-            e[i] = prune_le(e[i] + add, bound);
-            w[i] += c * e[i];
-        }
-    });
-}
-
-/// The scalars of one INAC step.
-struct NaturalStep<R> {
-    gl: R,
-    theta: R,
-    psi_mean: R,
-    psi_sigma: R,
-    fisher_step: R,
-    td_step: R,
-    alpha_u: R,
-}
-
-/// e ← γλ·e; e[x] += ψ; w[x] −= f·ψ; w ← w + d·e in one pass, then
-/// u ← u + α_u·w.
-///
-/// As in [`dense_trace_step`], the inactive formula runs over every element
-/// and the active ones are redone from their saved e and w: `e =
-/// prune(γλ·e + ψ)`, `w = (w − f·ψ) + d·e`.
-#[multiversion::multiversion(targets("x86_64+avx2"))]
-fn dense_natural<R: Real>(
-    e: &mut Traces<R>,
-    w: &mut Weights<R>,
-    live: usize,
-    x: Active<'_>,
-    saved: &mut [(R, R)],
-    p: &NaturalStep<R>,
-) {
-    let Traces { e_mu, e_sigma, .. } = e;
-    let Weights {
-        u_mu,
-        u_sigma,
-        w_mu,
-        w_sigma,
-        ..
-    } = w;
-    let bound = prune_bound(p.theta);
-    for (e, wv, u, psi) in [
-        (e_mu, w_mu, u_mu, p.psi_mean),
-        (e_sigma, w_sigma, u_sigma, p.psi_sigma),
-    ] {
-        let (e, wv, u) = (&mut e[..live], &mut wv[..live], &mut u[..live]);
-        match x {
-            Active::Few(x) => {
-                let saved = &mut saved[..x.len()];
-                for (s, &i) in saved.iter_mut().zip(x) {
-                    *s = (e[i as usize], wv[i as usize]);
-                }
-                for (ei, wi) in e.iter_mut().zip(wv.iter_mut()) {
-                    *ei = prune_le(p.gl * *ei, bound);
-                    *wi += p.td_step * *ei;
-                }
-                for (&(e0, w0), &i) in saved.iter().zip(x) {
-                    let i = i as usize;
-                    e[i] = prune_le((p.gl * e0) + psi, bound);
-                    wv[i] = (w0 - (p.fisher_step * psi)) + (p.td_step * e[i]);
-                }
-            }
-            Active::Many(sorted) => segments(e.len(), sorted, |lo, hi, at| {
-                for (ei, wi) in e[lo..hi].iter_mut().zip(&mut wv[lo..hi]) {
-                    *ei = prune_le(p.gl * *ei, bound);
-                    *wi += p.td_step * *ei;
-                }
-                if let Some(i) = at {
-                    e[i] = p.gl * e[i];
-                    e[i] = prune_le(e[i] + psi, bound);
-                    wv[i] -= p.fisher_step * psi;
-                    wv[i] += p.td_step * e[i];
-                }
-            }),
-        }
-        // u ← u + α_u·w in a pass of its own: each element's operations
-        // and their order are those above (u_i reads the w_i just made),
-        // and two-slice loops vectorise where the three-slice one did not.
-        for (ui, wi) in u.iter_mut().zip(wv.iter()) {
-            *ui += p.alpha_u * *wi;
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::algorithm::{Algorithm, Setting};
 
-    /// The dense passes' one comparison is `prune` bit for bit: every
+    /// Compact mode's one comparison is `prune` bit for bit: every
     /// threshold the configuration checks allow and more (0, the floor and
     /// its neighbours, the usual 1e-8, NaN) against trace values at and
     /// beside each of those bounds, of both signs, and ±0, ±∞, NaN.
@@ -982,13 +615,14 @@ mod tests {
     /// other features: updates with and without a policy call before them,
     /// at the called features and elsewhere, an update repeated, and
     /// episode starts, against the reference agent, bit for bit.
-    /// Dense mode's slots never show through: the policy, the value, the
-    /// weights and the traces, asked at features that have been active and
-    /// at features that never were, step by step and across episode
-    /// starts, equal the reference agent's bit for bit, and the passes cover
-    /// exactly the features that have been active.
+    /// The natural actor's caught-up u never shows through: the policy,
+    /// the value, the weights and the traces, asked at features that have
+    /// been active and at features that never were, step by step and across
+    /// episode starts (which take every feature out of the live ones, so
+    /// that each is then read and made live again from its stamp), equal
+    /// the reference agent's bit for bit.
     #[test]
-    fn dense_slots_are_invisible_from_outside() {
+    fn natural_u_caught_up_is_invisible_from_outside() {
         let n = 96;
         let cfg = AgentConfig::new(
             Algorithm::INACS,
@@ -1001,7 +635,7 @@ mod tests {
         );
         let mut fast = FastAgent::new(cfg).unwrap();
         let mut reference = crate::agent::Agent::new(cfg).unwrap();
-        assert_eq!(fast.mode(), Mode::Dense);
+        assert_eq!(fast.mode(), Mode::Compact);
         let bits = |v: &[&[f32]]| -> Vec<u32> {
             v.iter()
                 .flat_map(|v| v.iter().map(|x| x.to_bits()))
@@ -1047,10 +681,10 @@ mod tests {
             for &i in &x {
                 seen[i as usize] = true;
             }
-            assert_eq!(fast.live_features(), seen.iter().filter(|&&s| s).count());
             if t % 29 == 28 {
                 fast.begin_episode();
                 reference.begin_episode();
+                assert_eq!(fast.live_features(), 0, "step {t}: an episode starts");
             }
             let (fw, rw) = (fast.weights(), reference.weights());
             assert_eq!(bits(&fw.vectors()), bits(&rw.vectors()), "step {t}");
@@ -1061,11 +695,15 @@ mod tests {
                 "step {t}"
             );
         }
-        assert!(fast.live_features() < n, "some features were never active");
+        assert!(
+            seen.iter().filter(|&&s| s).count() < n,
+            "some features were never active"
+        );
     }
 
-    /// Transitions with more active features than [`MAX_FIXUPS`] (the dense
-    /// passes' segmented versions), between ordinary ones, in every mode:
+    /// Transitions with 70 and 73 active features (more than the 64 that
+    /// INAC's dense passes, which compact mode replaced, fixed up), between
+    /// ordinary ones, in both modes:
     /// updates, weights and traces against the reference agent, bit for
     /// bit, step by step. Then a transition that repeats a feature, which
     /// every mode refuses, naming the feature.
@@ -1150,10 +788,10 @@ mod tests {
 
     #[test]
     fn the_policy_cache_never_serves_stale_weights() {
-        // Compact mode (AC-S), dense mode (INAC-S) and sparse mode (INAC
-        // with a threshold over 4096 features).
+        // Compact mode (AC-S, and INAC-S with its caught-up u) and sparse
+        // mode (INAC with a threshold over 4096 features).
         the_policy_cache_never_serves_stale_weights_in(Algorithm::ACS, 64, Mode::Compact);
-        the_policy_cache_never_serves_stale_weights_in(Algorithm::INACS, 64, Mode::Dense);
+        the_policy_cache_never_serves_stale_weights_in(Algorithm::INACS, 64, Mode::Compact);
         the_policy_cache_never_serves_stale_weights_in(
             Algorithm::INAC,
             SPARSE_MIN_FEATURES,
