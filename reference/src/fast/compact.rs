@@ -276,23 +276,25 @@ impl<R: Real> Compact<R> {
         (u_mu, u_sigma, v)
     }
 
-    /// w_μᵀx and w_σᵀx (the natural actor; else +0, the sums of the zero w
-    /// the agent keeps), each summed in the order of `x` from 0.
+    /// The natural actor's w_μᵀx and w_σᵀx, each summed in the order of `x`
+    /// from 0 (out of line; the other algorithms' are the +0 that summing
+    /// their zero w gives).
+    #[inline(never)]
     fn w_dots(&self, x: &[u32]) -> (R, R) {
         let (mut w_mu, mut w_sigma) = (R::ZERO, R::ZERO);
-        if let Some(nat) = &self.natural {
-            for &i in x {
-                let p = self.position[i as usize] as usize;
-                let k = &nat.w[p / LANES];
-                w_mu += k.w_mu[p % LANES];
-                w_sigma += k.w_sigma[p % LANES];
-            }
+        let nat = self.natural.as_ref().expect("the natural actor");
+        for &i in x {
+            let p = self.position[i as usize] as usize;
+            let k = &nat.w[p / LANES];
+            w_mu += k.w_mu[p % LANES];
+            w_sigma += k.w_sigma[p % LANES];
         }
         (w_mu, w_sigma)
     }
 
     /// The prologue's dot products for `t` under `policy`, or with vᵀx,
     /// u_σᵀx and π already `known` from the same weights.
+    #[inline(always)]
     pub(super) fn dots(
         &self,
         t: &Transition<'_, R>,
@@ -304,7 +306,10 @@ impl<R: Real> Compact<R> {
             let (u_mu, u_sigma, v) = self.active_dots(t.x);
             (v, u_sigma, Gaussian::from_dots(u_mu, u_sigma, policy))
         });
-        let (w_mu, w_sigma) = self.w_dots(t.x);
+        let (w_mu, w_sigma) = match self.natural {
+            Some(_) => self.w_dots(t.x),
+            None => (R::ZERO, R::ZERO),
+        };
         ActiveDots {
             pi,
             u_sigma,
@@ -317,6 +322,7 @@ impl<R: Real> Compact<R> {
 
     /// One step's update of the traces and weights (`x`: the active
     /// features of s; panics when one repeats).
+    #[inline(always)]
     pub(super) fn step(&mut self, x: &[u32], s: &Step<R>) {
         // An a already 1 is a repeat: the sum of the a found (each 0 or 1)
         // is then not 0, one test after the loop.
@@ -332,28 +338,7 @@ impl<R: Real> Compact<R> {
         }
         let used = self.len.div_ceil(LANES);
         match (&mut self.natural, s.natural) {
-            (Some(nat), Some((fisher_step, td_step))) => {
-                // The last block's positions past the live ones keep their
-                // u: it is caught up when they are read.
-                let (last, from) = (used.saturating_sub(1), self.len % LANES);
-                let kept = (used > 0 && from > 0).then(|| {
-                    let k = &self.blocks[last];
-                    (k.u_mu, k.u_sigma)
-                });
-                let p = NaturalStep {
-                    fisher_mean: fisher_step * s.psi_mean,
-                    fisher_sigma: fisher_step * s.psi_sigma,
-                    td_step,
-                    alpha_u: nat.alpha_u,
-                };
-                pass_natural(&mut self.blocks[..used], &mut nat.w[..used], s, &p);
-                if let Some((u_mu, u_sigma)) = kept {
-                    let k = &mut self.blocks[last];
-                    k.u_mu[from..].copy_from_slice(&u_mu[from..]);
-                    k.u_sigma[from..].copy_from_slice(&u_sigma[from..]);
-                }
-                nat.now += 1;
-            }
+            (Some(nat), Some(scalars)) => natural_step(&mut self.blocks, nat, self.len, s, scalars),
             _ => pass(&mut self.blocks[..used], s),
         }
         self.since_retire += 1;
@@ -525,6 +510,40 @@ fn pass<R: Real>(blocks: &mut [Block<R>], s: &Step<R>) {
             }
         }
     }
+}
+
+/// The natural actor's pass over the blocks of the `len` live positions
+/// (`fisher_step`, `td_step`: α_w·ψᵀw, α_w·δ), one update counted (out of
+/// line, away from the other algorithms' step).
+#[inline(never)]
+fn natural_step<R: Real>(
+    blocks: &mut [Block<R>],
+    nat: &mut Natural<R>,
+    len: usize,
+    s: &Step<R>,
+    (fisher_step, td_step): (R, R),
+) {
+    let used = len.div_ceil(LANES);
+    // The last block's positions past the live ones keep their u: it is
+    // caught up when they are read.
+    let (last, from) = (used.saturating_sub(1), len % LANES);
+    let kept = (used > 0 && from > 0).then(|| {
+        let k = &blocks[last];
+        (k.u_mu, k.u_sigma)
+    });
+    let p = NaturalStep {
+        fisher_mean: fisher_step * s.psi_mean,
+        fisher_sigma: fisher_step * s.psi_sigma,
+        td_step,
+        alpha_u: nat.alpha_u,
+    };
+    pass_natural(&mut blocks[..used], &mut nat.w[..used], s, &p);
+    if let Some((u_mu, u_sigma)) = kept {
+        let k = &mut blocks[last];
+        k.u_mu[from..].copy_from_slice(&u_mu[from..]);
+        k.u_sigma[from..].copy_from_slice(&u_sigma[from..]);
+    }
+    nat.now += 1;
 }
 
 /// The natural actor's scalars of one step: α_w·ψᵀw times ψ's two
