@@ -267,8 +267,13 @@ impl<R: Real> Compact<R> {
     fn active_dots_caught_up(&self, x: &[u32]) -> (R, R, R) {
         let (mut u_mu, mut u_sigma, mut v) = (R::ZERO, R::ZERO, R::ZERO);
         for &i in x {
-            let (um, us) = self.u_now(i as usize);
-            let (k, l) = self.at(i as usize);
+            let p = self.position[i as usize] as usize;
+            let (k, l) = (&self.blocks[p / LANES], p % LANES);
+            let (um, us) = if p < self.len {
+                (k.u_mu[l], k.u_sigma[l])
+            } else {
+                self.u_now(i as usize)
+            };
             u_mu += um;
             u_sigma += us;
             v += k.v[l];
