@@ -246,8 +246,10 @@ impl<R: Real> Compact<R> {
         sum
     }
 
-    /// u_μᵀx, u_σᵀx and vᵀx, each summed in the order of `x` from 0.
-    pub(super) fn active_dots(&self, x: &[u32]) -> (R, R, R) {
+    /// u_μᵀx, u_σᵀx and vᵀx, and the natural actor's w_μᵀx and w_σᵀx (else
+    /// the +0 that summing the zero w the agent keeps gives), each summed
+    /// in the order of `x` from 0.
+    pub(super) fn active_dots(&self, x: &[u32]) -> (R, R, R, (R, R)) {
         if self.natural.is_some() {
             return self.active_dots_caught_up(x);
         }
@@ -258,14 +260,16 @@ impl<R: Real> Compact<R> {
             u_sigma += k.u_sigma[l];
             v += k.v[l];
         }
-        (u_mu, u_sigma, v)
+        (u_mu, u_sigma, v, (R::ZERO, R::ZERO))
     }
 
     /// [`Compact::active_dots`] for the natural actor, each u caught up
     /// (kept out of line, away from the other algorithms' loop).
     #[inline(never)]
-    fn active_dots_caught_up(&self, x: &[u32]) -> (R, R, R) {
+    fn active_dots_caught_up(&self, x: &[u32]) -> (R, R, R, (R, R)) {
+        let nat = self.natural.as_ref().expect("the natural actor");
         let (mut u_mu, mut u_sigma, mut v) = (R::ZERO, R::ZERO, R::ZERO);
+        let (mut w_mu, mut w_sigma) = (R::ZERO, R::ZERO);
         for &i in x {
             let p = self.position[i as usize] as usize;
             let (k, l) = (&self.blocks[p / LANES], p % LANES);
@@ -274,47 +278,30 @@ impl<R: Real> Compact<R> {
             } else {
                 self.u_now(i as usize)
             };
+            let wk = &nat.w[p / LANES];
             u_mu += um;
             u_sigma += us;
             v += k.v[l];
+            w_mu += wk.w_mu[l];
+            w_sigma += wk.w_sigma[l];
         }
-        (u_mu, u_sigma, v)
-    }
-
-    /// The natural actor's w_μᵀx and w_σᵀx, each summed in the order of `x`
-    /// from 0 (out of line; the other algorithms' are the +0 that summing
-    /// their zero w gives).
-    #[inline(never)]
-    fn w_dots(&self, x: &[u32]) -> (R, R) {
-        let (mut w_mu, mut w_sigma) = (R::ZERO, R::ZERO);
-        let nat = self.natural.as_ref().expect("the natural actor");
-        for &i in x {
-            let p = self.position[i as usize] as usize;
-            let k = &nat.w[p / LANES];
-            w_mu += k.w_mu[p % LANES];
-            w_sigma += k.w_sigma[p % LANES];
-        }
-        (w_mu, w_sigma)
+        (u_mu, u_sigma, v, (w_mu, w_sigma))
     }
 
     /// The prologue's dot products for `t` under `policy`, or with vᵀx,
-    /// u_σᵀx and π already `known` from the same weights.
+    /// u_σᵀx, π and the w sums already `known` from the same weights.
     #[inline(always)]
     pub(super) fn dots(
         &self,
         t: &Transition<'_, R>,
         policy: &PolicyParams<R>,
-        known: Option<(R, R, Gaussian<R>)>,
+        known: Option<super::Known<R>>,
     ) -> ActiveDots<R> {
         let v_next = t.x_next.map_or(R::ZERO, |xn| self.value(xn));
-        let (v, u_sigma, pi) = known.unwrap_or_else(|| {
-            let (u_mu, u_sigma, v) = self.active_dots(t.x);
-            (v, u_sigma, Gaussian::from_dots(u_mu, u_sigma, policy))
+        let (v, u_sigma, pi, (w_mu, w_sigma)) = known.unwrap_or_else(|| {
+            let (u_mu, u_sigma, v, w) = self.active_dots(t.x);
+            (v, u_sigma, Gaussian::from_dots(u_mu, u_sigma, policy), w)
         });
-        let (w_mu, w_sigma) = match self.natural {
-            Some(_) => self.w_dots(t.x),
-            None => (R::ZERO, R::ZERO),
-        };
         ActiveDots {
             pi,
             u_sigma,

@@ -63,24 +63,28 @@ struct CachedPolicy<R> {
     /// u_σᵀx (the divergence rule checks it).
     u_sigma: R,
     pi: Gaussian<R>,
+    /// w_μᵀx and w_σᵀx (compact mode's natural actor; else +0).
+    w: (R, R),
 }
 
+/// What a [`CachedPolicy`] knows: vᵀx, u_σᵀx, π, (w_μᵀx, w_σᵀx).
+type Known<R> = (R, R, Gaussian<R>, (R, R));
+
 impl<R: Real> CachedPolicy<R> {
-    /// (vᵀx, u_σᵀx, π) if they were computed at `x` with the current
-    /// weights; invalid afterwards (the update about to run changes the
-    /// weights).
-    fn take_if_at(&mut self, x: &[u32]) -> Option<(R, R, Gaussian<R>)> {
-        let known = (self.valid && self.x == x).then_some((self.v, self.u_sigma, self.pi));
+    /// What it knows if it was computed at `x` with the current weights;
+    /// invalid afterwards (the update about to run changes the weights).
+    fn take_if_at(&mut self, x: &[u32]) -> Option<Known<R>> {
+        let known = (self.valid && self.x == x).then_some((self.v, self.u_sigma, self.pi, self.w));
         self.valid = false;
         known
     }
 
-    /// Remembers π = `pi` with vᵀx = `v` and u_σᵀx = `u_sigma`, computed at
-    /// `x` with the current weights.
-    fn store(&mut self, x: &[u32], v: R, u_sigma: R, pi: Gaussian<R>) {
+    /// Remembers π = `pi` with vᵀx = `v`, u_σᵀx = `u_sigma` and the w sums
+    /// `w`, computed at `x` with the current weights.
+    fn store(&mut self, x: &[u32], v: R, u_sigma: R, pi: Gaussian<R>, w: (R, R)) {
         self.x.clear();
         self.x.extend_from_slice(x);
-        (self.valid, self.v, self.u_sigma, self.pi) = (true, v, u_sigma, pi);
+        (self.valid, self.v, self.u_sigma, self.pi, self.w) = (true, v, u_sigma, pi, w);
     }
 }
 
@@ -257,6 +261,7 @@ impl<R: Real> FastAgent<R> {
                     mu: R::ZERO,
                     sigma: R::ONE,
                 },
+                w: (R::ZERO, R::ZERO),
             }),
             active: vec![false; n],
             cfg,
@@ -322,14 +327,17 @@ impl<R: Real> FastAgent<R> {
     /// The policy at features `x`.
     pub fn policy(&self, x: &[u32]) -> Gaussian<R> {
         if let Some(c) = &self.compact {
-            let (u_mu, u_sigma, v) = c.active_dots(x);
+            let (u_mu, u_sigma, v, w) = c.active_dots(x);
             let pi = Gaussian::from_dots(u_mu, u_sigma, &self.cfg.policy);
-            self.cached.borrow_mut().store(x, v, u_sigma, pi);
+            self.cached.borrow_mut().store(x, v, u_sigma, pi, w);
             return pi;
         }
         let (u_mu, u_sigma, v) = policy_dots(&self.weights, x);
         let pi = Gaussian::from_dots(u_mu, u_sigma, &self.cfg.policy);
-        self.cached.borrow_mut().store(x, v, u_sigma, pi);
+        // Sparse mode sums w in the update itself.
+        self.cached
+            .borrow_mut()
+            .store(x, v, u_sigma, pi, (R::ZERO, R::ZERO));
         pi
     }
 
@@ -375,6 +383,7 @@ impl<R: Real> FastAgent<R> {
         let prologue = match self.diverged {
             Some(_) => None,
             None => {
+                let known = known.map(|(v, u_sigma, pi, _)| (v, u_sigma, pi));
                 let dots = natural_dots(&self.weights, t, &cfg.policy, known);
                 prologue_from(&cfg, self.weights.r_bar, t, &dots, &mut self.diverged)
             }
