@@ -146,7 +146,9 @@ struct GroupColumns<R> {
     chunks: Vec<ColumnChunk<R>>,
     /// Chunks per input.
     n_chunks: usize,
-    tiles_per_tiling: u32,
+    /// Per chunk, each of its tilings' first index within the group:
+    /// k·tiles_per_tiling (wrapping, in the padding lanes).
+    offsets: Vec<[u32; CHUNK]>,
 }
 
 /// [`CHUNK`] tilings' partitions of one input, as columns.
@@ -178,10 +180,16 @@ impl<R: Real> GroupColumns<R> {
                 })
             })
             .collect();
+        let tiles_per_tiling = group.resolution.pow(group.inputs.len() as u32);
+        let offsets = (0..n_chunks)
+            .map(|c| {
+                std::array::from_fn(|l| ((c * CHUNK + l) as u32).wrapping_mul(tiles_per_tiling))
+            })
+            .collect();
         Self {
             chunks,
             n_chunks,
-            tiles_per_tiling: group.resolution.pow(group.inputs.len() as u32),
+            offsets,
         }
     }
 }
@@ -225,9 +233,7 @@ fn group_indices<R: Real>(
     let top = resolution as i32 - 1;
     for chunk in 0..columns.n_chunks {
         let start = chunk * CHUNK;
-        let mut index: [u32; CHUNK] = std::array::from_fn(|l| {
-            base.wrapping_add(((start + l) as u32).wrapping_mul(columns.tiles_per_tiling))
-        });
+        let mut index = columns.offsets[chunk].map(|o| base.wrapping_add(o));
         let mut stride = 1u32;
         for (d, &input) in group.inputs.iter().enumerate() {
             let x = obs[input];
@@ -247,7 +253,10 @@ fn group_indices<R: Real>(
             }
             stride = stride.wrapping_mul(resolution);
         }
-        out.extend_from_slice(&index[..(n - start).min(CHUNK)]);
+        // The whole chunk, then the padding lanes dropped: a copy of fixed
+        // length, not a call to memcpy.
+        out.extend_from_slice(&index);
+        out.truncate(out.len() - (CHUNK - (n - start).min(CHUNK)));
     }
 }
 
