@@ -409,65 +409,61 @@ impl<R: Real> FastAgent<R> {
         let (fisher_step, td_step) = (cfg.alpha_w * psi_w, cfg.alpha_w * delta);
         let theta = cfg.trace_threshold;
 
-        {
-            let [critic, actor] = self.support.as_mut().expect("sparse mode");
-            {
-                for &i in t.x {
-                    if std::mem::replace(&mut self.active[i as usize], true) {
-                        repeated_feature(i);
-                    }
-                }
-                critic.insert_all(t.x);
-                let mut k = 0;
-                while k < critic.list.len() {
-                    let i = critic.list[k] as usize;
-                    let mut ei = gl * e.e_v[i];
-                    if self.active[i] {
-                        ei += R::ONE;
-                    }
-                    ei = prune(ei, theta);
-                    e.e_v[i] = ei;
-                    w.v[i] += critic_step * ei;
-                    if ei == R::ZERO {
-                        critic.member[i] = false;
-                        critic.list.swap_remove(k);
-                    } else {
-                        k += 1;
-                    }
-                }
-                actor.insert_all(t.x);
-                let mut k = 0;
-                while k < actor.list.len() {
-                    let i = actor.list[k] as usize;
-                    let (mut em, mut es) = (gl * e.e_mu[i], gl * e.e_sigma[i]);
-                    let is_active = self.active[i];
-                    if is_active {
-                        em += psi.mean;
-                        es += psi.sigma;
-                    }
-                    em = prune(em, theta);
-                    es = prune(es, theta);
-                    e.e_mu[i] = em;
-                    e.e_sigma[i] = es;
-                    if is_active {
-                        w.w_mu[i] -= fisher_step * psi.mean;
-                        w.w_sigma[i] -= fisher_step * psi.sigma;
-                    }
-                    w.w_mu[i] += td_step * em;
-                    w.w_sigma[i] += td_step * es;
-                    if em == R::ZERO && es == R::ZERO {
-                        actor.member[i] = false;
-                        actor.list.swap_remove(k);
-                    } else {
-                        k += 1;
-                    }
-                }
-                axpy(&mut w.u_mu, cfg.alpha_u, &w.w_mu);
-                axpy(&mut w.u_sigma, cfg.alpha_u, &w.w_sigma);
-                for &i in t.x {
-                    self.active[i as usize] = false;
-                }
+        let [critic, actor] = self.support.as_mut().expect("sparse mode");
+        for &i in t.x {
+            if std::mem::replace(&mut self.active[i as usize], true) {
+                repeated_feature(i);
             }
+        }
+        critic.insert_all(t.x);
+        let mut k = 0;
+        while k < critic.list.len() {
+            let i = critic.list[k] as usize;
+            let mut ei = gl * e.e_v[i];
+            if self.active[i] {
+                ei += R::ONE;
+            }
+            ei = prune(ei, theta);
+            e.e_v[i] = ei;
+            w.v[i] += critic_step * ei;
+            if ei == R::ZERO {
+                critic.member[i] = false;
+                critic.list.swap_remove(k);
+            } else {
+                k += 1;
+            }
+        }
+        actor.insert_all(t.x);
+        let mut k = 0;
+        while k < actor.list.len() {
+            let i = actor.list[k] as usize;
+            let (mut em, mut es) = (gl * e.e_mu[i], gl * e.e_sigma[i]);
+            let is_active = self.active[i];
+            if is_active {
+                em += psi.mean;
+                es += psi.sigma;
+            }
+            em = prune(em, theta);
+            es = prune(es, theta);
+            e.e_mu[i] = em;
+            e.e_sigma[i] = es;
+            if is_active {
+                w.w_mu[i] -= fisher_step * psi.mean;
+                w.w_sigma[i] -= fisher_step * psi.sigma;
+            }
+            w.w_mu[i] += td_step * em;
+            w.w_sigma[i] += td_step * es;
+            if em == R::ZERO && es == R::ZERO {
+                actor.member[i] = false;
+                actor.list.swap_remove(k);
+            } else {
+                k += 1;
+            }
+        }
+        axpy(&mut w.u_mu, cfg.alpha_u, &w.w_mu);
+        axpy(&mut w.u_sigma, cfg.alpha_u, &w.w_sigma);
+        for &i in t.x {
+            self.active[i as usize] = false;
         }
         report
     }
