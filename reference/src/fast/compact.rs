@@ -209,11 +209,11 @@ impl<R: Real> Compact<R> {
         }
     }
 
-    /// Feature `i`'s (u_μ, u_σ) now: the stored ones, caught up over the
-    /// updates since its stamp when it is not live (natural actor).
+    /// Feature `i`'s (u_μ, u_σ) now, from its position `p`: the stored
+    /// ones, caught up over the updates since its stamp when it is not live
+    /// (natural actor).
     #[inline]
-    fn u_now(&self, i: usize) -> (R, R) {
-        let p = self.position[i] as usize;
+    fn u_now(&self, i: usize, p: usize) -> (R, R) {
         let (k, l) = (&self.blocks[p / LANES], p % LANES);
         let (u_mu, u_sigma) = (k.u_mu[l], k.u_sigma[l]);
         match &self.natural {
@@ -276,7 +276,7 @@ impl<R: Real> Compact<R> {
             let (um, us) = if p < self.len {
                 (k.u_mu[l], k.u_sigma[l])
             } else {
-                self.u_now(i as usize)
+                self.u_now(i as usize, p)
             };
             let wk = &nat.w[p / LANES];
             u_mu += um;
@@ -329,9 +329,12 @@ impl<R: Real> Compact<R> {
             super::refuse_repeats(x);
         }
         let used = self.len.div_ceil(LANES);
-        match (&mut self.natural, s.natural) {
-            (Some(nat), Some(scalars)) => natural_step(&mut self.blocks, nat, self.len, s, scalars),
-            _ => pass(&mut self.blocks[..used], s),
+        match &mut self.natural {
+            Some(nat) => {
+                let scalars = s.natural.expect("a natural actor's step has its scalars");
+                natural_step(&mut self.blocks, nat, self.len, s, scalars);
+            }
+            None => pass(&mut self.blocks[..used], s),
         }
         self.since_retire += 1;
         if self.since_retire == RETIRE_EVERY {
@@ -365,14 +368,13 @@ impl<R: Real> Compact<R> {
     /// here.
     pub(super) fn weights(&self, w: &Weights<R>) -> Weights<R> {
         let mut out = w.clone();
-        for i in 0..self.position.len() {
-            let (k, l) = self.at(i);
-            out.v[i] = k.v[l];
-            (out.u_mu[i], out.u_sigma[i]) = self.u_now(i);
+        for (i, &p) in self.position.iter().enumerate() {
+            let (p, l) = (p as usize, p as usize % LANES);
+            out.v[i] = self.blocks[p / LANES].v[l];
+            (out.u_mu[i], out.u_sigma[i]) = self.u_now(i, p);
             if let Some(nat) = &self.natural {
-                let p = self.position[i] as usize;
                 let wk = &nat.w[p / LANES];
-                (out.w_mu[i], out.w_sigma[i]) = (wk.w_mu[p % LANES], wk.w_sigma[p % LANES]);
+                (out.w_mu[i], out.w_sigma[i]) = (wk.w_mu[l], wk.w_sigma[l]);
             }
         }
         out
@@ -414,7 +416,7 @@ impl<R: Real> Compact<R> {
     /// loop).
     #[inline(never)]
     fn catch_up(&mut self, i: usize, p: usize) {
-        let (u_mu, u_sigma) = self.u_now(i);
+        let (u_mu, u_sigma) = self.u_now(i, p);
         let k = &mut self.blocks[p / LANES];
         (k.u_mu[p % LANES], k.u_sigma[p % LANES]) = (u_mu, u_sigma);
     }
@@ -591,29 +593,38 @@ fn pass_natural<R: Real>(
         ];
         for (e, w, u, psi, fisher) in actor {
             if fisher.is_finite() {
-                for l in 0..LANES {
-                    let a = k.active[l];
-                    let m = prune(gl * e[l] + a * psi);
-                    e[l] = m;
-                    let wl = (w[l] - a * fisher) + p.td_step * m;
-                    w[l] = wl;
-                    u[l] += p.alpha_u * wl;
-                }
+                natural_lanes(e, w, u, &k.active, (gl, psi, bound), p, |a| a * fisher);
             } else {
                 // 0·∞ would make the inactive ones' w NaN: the subtraction
-                // only where active (a diverging run's last steps).
-                for l in 0..LANES {
-                    let a = k.active[l];
-                    let m = prune(gl * e[l] + a * psi);
-                    e[l] = m;
-                    if a != R::ZERO {
-                        w[l] -= fisher;
-                    }
-                    w[l] += p.td_step * m;
-                    u[l] += p.alpha_u * w[l];
-                }
+                // only where active (a diverging run's last steps); w − (+0)
+                // is w for every w.
+                let only_active = |a: R| if a != R::ZERO { fisher } else { R::ZERO };
+                natural_lanes(e, w, u, &k.active, (gl, psi, bound), p, only_active);
             }
         }
         k.active = [R::ZERO; LANES];
+    }
+}
+
+/// One half of [`pass_natural`] over one block's lanes (`gl_psi_bound`: γλ,
+/// ψ's coefficient, the prune bound): e ← prune(γλ·e + a·ψ),
+/// w ← (w − `fisher`(a)) + (α_w δ)·e, u ← u + α_u·w.
+#[inline(always)]
+fn natural_lanes<R: Real>(
+    e: &mut [R; LANES],
+    w: &mut [R; LANES],
+    u: &mut [R; LANES],
+    active: &[R; LANES],
+    (gl, psi, bound): (R, R, R),
+    p: &NaturalStep<R>,
+    fisher: impl Fn(R) -> R,
+) {
+    for l in 0..LANES {
+        let a = active[l];
+        let m = prune_le(gl * e[l] + a * psi, bound);
+        e[l] = m;
+        let wl = (w[l] - fisher(a)) + p.td_step * m;
+        w[l] = wl;
+        u[l] += p.alpha_u * wl;
     }
 }
