@@ -45,10 +45,14 @@ use crate::policy::{Gaussian, PolicyParams};
 use crate::real::Real;
 
 /// Live features whose traces are all 0 stop being live every this many
-/// steps. Finding them is a scan of the live prefix, and a feature that
-/// stops being live and becomes active again soon after costs two swaps;
-/// kept live, it costs one more element of the pass. On the learning
-/// pendulum (λ = 0.5, θ = 1e-8) 64 steps measured fastest of 4–1024.
+/// steps. Finding them is a vector scan of the live blocks
+/// ([`dead_masks`]), and a feature that stops being live and becomes active
+/// again soon after costs two swaps; kept live, it costs one more element
+/// of the pass. On the learning pendulum 64 measured fastest of 16, 64 and
+/// 128 at λ = 0, 0.5 and 0.75 alike (callgrind; the scan then costs ~1 % of
+/// a step), and retiring at a period adapted to the deaths found was
+/// slower: at λ = 0 features die and come back within a few steps, and the
+/// swaps cost more than the positions they save.
 const RETIRE_EVERY: u32 = 64;
 
 /// Positions per [`Block`]: the pass works on whole blocks (fixed-length
@@ -142,6 +146,8 @@ pub(super) struct Compact<R> {
     len: usize,
     /// Steps since live features with zero traces were last retired.
     since_retire: u32,
+    /// Per live block, the lanes [`dead_masks`] found dead (scratch space).
+    dead: Vec<u32>,
     /// The feature at each position.
     feature: Vec<u32>,
     /// The position of each feature.
@@ -202,6 +208,7 @@ impl<R: Real> Compact<R> {
         Self {
             len: 0,
             since_retire: 0,
+            dead: vec![0; n.div_ceil(LANES)],
             feature: (0..n as u32).collect(),
             position: (0..n as u32).collect(),
             blocks,
@@ -316,12 +323,20 @@ impl<R: Real> Compact<R> {
     /// features of s; panics when one repeats).
     #[inline(always)]
     pub(super) fn step(&mut self, x: &[u32], s: &Step<R>) {
+        // Making features live first (rare: they are mostly live already)
+        // leaves the second loop free of swaps, so its slices stay in
+        // registers.
+        let (position, len) = (&self.position[..], self.len);
+        if x.iter().any(|&i| position[i as usize] as usize >= len) {
+            self.make_all_live(x);
+        }
         // An a already 1 is a repeat: the sum of the a found (each 0 or 1)
         // is then not 0, one test after the loop.
         let mut set = R::ZERO;
+        let (position, blocks) = (&self.position[..], &mut self.blocks[..]);
         for &i in x {
-            let p = self.make_live(i as usize);
-            let a = &mut self.blocks[p / LANES].active[p % LANES];
+            let p = position[i as usize] as usize;
+            let a = &mut blocks[p / LANES].active[p % LANES];
             set += *a;
             *a = R::ONE;
         }
@@ -395,20 +410,21 @@ impl<R: Real> Compact<R> {
         t
     }
 
-    /// Feature `i` made live (moved to position len if it was not); its
-    /// position.
-    fn make_live(&mut self, i: usize) -> usize {
-        let p = self.position[i] as usize;
-        if p < self.len {
-            return p;
+    /// The features `x` made live (each moved to position len if it was
+    /// not).
+    #[cold]
+    #[inline(never)]
+    fn make_all_live(&mut self, x: &[u32]) {
+        for &i in x {
+            let (i, p) = (i as usize, self.position[i as usize] as usize);
+            if p >= self.len {
+                if self.natural.is_some() {
+                    self.catch_up(i, p);
+                }
+                self.swap(p, self.len);
+                self.len += 1;
+            }
         }
-        if self.natural.is_some() {
-            self.catch_up(i, p);
-        }
-        let q = self.len;
-        self.swap(p, q);
-        self.len += 1;
-        q
     }
 
     /// Feature `i`, at position `p`, not live: its stored u caught up to now
@@ -425,9 +441,17 @@ impl<R: Real> Compact<R> {
     /// position down (each swapped with the last live one, which by then
     /// has a non-zero trace).
     fn retire_dead(&mut self) {
-        for p in (0..self.len).rev() {
-            let (k, l) = (&self.blocks[p / LANES], p % LANES);
-            if k.e_v[l] == R::ZERO && k.e_mu[l] == R::ZERO && k.e_sigma[l] == R::ZERO {
+        let used = self.len.div_ceil(LANES);
+        dead_masks(&self.blocks[..used], &mut self.dead[..used]);
+        for b in (0..used).rev() {
+            // Swaps only move positions above p, so the masks below stay
+            // true; positions past the live prefix are left out.
+            let live_lanes = (self.len - b * LANES).min(LANES);
+            let mut dead = self.dead[b] & ((1u32 << live_lanes) - 1);
+            while dead != 0 {
+                let l = 31 - dead.leading_zeros() as usize;
+                dead &= !(1 << l);
+                let p = b * LANES + l;
                 if let Some(nat) = &mut self.natural {
                     nat.stamp[self.feature[p] as usize] = nat.now;
                 }
@@ -457,6 +481,19 @@ impl<R: Real> Compact<R> {
             (nat.w[kp].w_mu[lp], nat.w[kp].w_sigma[lp]) = y;
             (nat.w[kq].w_mu[lq], nat.w[kq].w_sigma[lq]) = x;
         }
+    }
+}
+
+/// For each block, bit l set where lane l's three traces are all 0.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+fn dead_masks<R: Real>(blocks: &[Block<R>], masks: &mut [u32]) {
+    for (k, m) in blocks.iter().zip(masks.iter_mut()) {
+        let mut bits = 0u32;
+        for l in 0..LANES {
+            let zero = (k.e_v[l] == R::ZERO) & (k.e_mu[l] == R::ZERO) & (k.e_sigma[l] == R::ZERO);
+            bits |= u32::from(zero) << l;
+        }
+        *m = bits;
     }
 }
 
