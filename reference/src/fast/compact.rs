@@ -59,65 +59,53 @@ const RETIRE_EVERY: u32 = 64;
 /// loops the compiler turns into vector instructions, no remainder).
 const LANES: usize = 16;
 
-/// [`LANES`] consecutive positions, each array one field of them.
-#[derive(Clone, Debug)]
-struct Block<R> {
-    /// 1 where the position's feature is active in the current step, else 0.
-    active: [R; LANES],
-    e_v: [R; LANES],
-    e_mu: [R; LANES],
-    e_sigma: [R; LANES],
-    v: [R; LANES],
-    u_mu: [R; LANES],
-    u_sigma: [R; LANES],
+/// [`LANES`] consecutive positions, each array one field of them (indexed
+/// by [`ACTIVE`], [`E_V`], …): an array of arrays, so that the blocks read
+/// as one flat slice too (`as_flattened`), where a feature's field is one
+/// load at its [`slot_of`] plus the field's offset.
+type Block<R> = [[R; LANES]; FIELDS];
+
+/// The fields of a [`Block`].
+const FIELDS: usize = 7;
+/// 1 where the position's feature is active in the current step, else 0.
+const ACTIVE: usize = 0;
+const E_V: usize = 1;
+const E_MU: usize = 2;
+const E_SIGMA: usize = 3;
+const V: usize = 4;
+const U_MU: usize = 5;
+const U_SIGMA: usize = 6;
+// The passes take blocks apart with array patterns that list the fields in
+// this order.
+const _: () = assert!(
+    ACTIVE == 0 && E_V == 1 && E_MU == 2 && E_SIGMA == 3 && V == 4 && U_MU == 5 && U_SIGMA == 6
+);
+
+/// Position p's index in the blocks' flat view (field [`ACTIVE`]; field F
+/// is F·[`LANES`] further).
+fn slot_of(p: usize) -> u32 {
+    ((p / LANES) * FIELDS * LANES + p % LANES) as u32
 }
 
-impl<R: Real> Block<R> {
-    fn zeros() -> Self {
-        let z = [R::ZERO; LANES];
-        Self {
-            active: z,
-            e_v: z,
-            e_mu: z,
-            e_sigma: z,
-            v: z,
-            u_mu: z,
-            u_sigma: z,
-        }
-    }
+/// The seven fields of position `p`.
+fn lane<R: Real>(blocks: &[Block<R>], p: usize) -> [R; FIELDS] {
+    let k = &blocks[p / LANES];
+    std::array::from_fn(|f| k[f][p % LANES])
+}
 
-    /// The seven fields of lane `l`.
-    fn lane(&self, l: usize) -> [R; 7] {
-        [
-            self.active[l],
-            self.e_v[l],
-            self.e_mu[l],
-            self.e_sigma[l],
-            self.v[l],
-            self.u_mu[l],
-            self.u_sigma[l],
-        ]
-    }
-
-    fn set_lane(&mut self, l: usize, x: [R; 7]) {
-        [
-            self.active[l],
-            self.e_v[l],
-            self.e_mu[l],
-            self.e_sigma[l],
-            self.v[l],
-            self.u_mu[l],
-            self.u_sigma[l],
-        ] = x;
+/// Position `p`'s seven fields set to `x`.
+fn set_lane<R: Real>(blocks: &mut [Block<R>], p: usize, x: [R; FIELDS]) {
+    let k = &mut blocks[p / LANES];
+    for (f, x) in x.into_iter().enumerate() {
+        k[f][p % LANES] = x;
     }
 }
 
-/// INAC's w_μ and w_σ of [`LANES`] consecutive positions.
-#[derive(Clone, Debug)]
-struct WBlock<R> {
-    w_mu: [R; LANES],
-    w_sigma: [R; LANES],
-}
+/// INAC's w_μ and w_σ of [`LANES`] consecutive positions (indexed by
+/// [`W_MU`], [`W_SIGMA`]).
+type WBlock<R> = [[R; LANES]; 2];
+const W_MU: usize = 0;
+const W_SIGMA: usize = 1;
 
 /// The natural actor's part (INAC, INAC-S): w, and how far each feature's
 /// u is current.
@@ -152,6 +140,8 @@ pub(super) struct Compact<R> {
     feature: Vec<u32>,
     /// The position of each feature.
     position: Vec<u32>,
+    /// The [`slot_of`] each feature's position.
+    slot: Vec<u32>,
     blocks: Vec<Block<R>>,
     /// INAC and INAC-S.
     natural: Option<Natural<R>>,
@@ -179,24 +169,21 @@ impl<R: Real> Compact<R> {
     /// `alpha_u`; else w stays where it is), no live feature, every trace 0.
     pub(super) fn new(w: &Weights<R>, natural_alpha_u: Option<R>) -> Self {
         let n = w.v.len();
-        let mut blocks = vec![Block::zeros(); n.div_ceil(LANES)];
+        assert!(
+            u32::try_from(n.div_ceil(LANES) * FIELDS * LANES).is_ok(),
+            "compact mode indexes its {n} features' fields with u32"
+        );
+        let mut blocks: Vec<Block<R>> = vec![[[R::ZERO; LANES]; FIELDS]; n.div_ceil(LANES)];
         for i in 0..n {
             let k = &mut blocks[i / LANES];
             let l = i % LANES;
-            (k.v[l], k.u_mu[l], k.u_sigma[l]) = (w.v[i], w.u_mu[i], w.u_sigma[i]);
+            (k[V][l], k[U_MU][l], k[U_SIGMA][l]) = (w.v[i], w.u_mu[i], w.u_sigma[i]);
         }
         let natural = natural_alpha_u.map(|alpha_u| {
-            let zero = [R::ZERO; LANES];
-            let mut wb = vec![
-                WBlock {
-                    w_mu: zero,
-                    w_sigma: zero
-                };
-                n.div_ceil(LANES)
-            ];
+            let mut wb: Vec<WBlock<R>> = vec![[[R::ZERO; LANES]; 2]; n.div_ceil(LANES)];
             for i in 0..n {
                 let k = &mut wb[i / LANES];
-                (k.w_mu[i % LANES], k.w_sigma[i % LANES]) = (w.w_mu[i], w.w_sigma[i]);
+                (k[W_MU][i % LANES], k[W_SIGMA][i % LANES]) = (w.w_mu[i], w.w_sigma[i]);
             }
             Natural {
                 w: wb,
@@ -211,6 +198,7 @@ impl<R: Real> Compact<R> {
             dead: vec![0; n.div_ceil(LANES)],
             feature: (0..n as u32).collect(),
             position: (0..n as u32).collect(),
+            slot: (0..n).map(slot_of).collect(),
             blocks,
             natural,
         }
@@ -222,33 +210,26 @@ impl<R: Real> Compact<R> {
     #[inline]
     fn u_now(&self, i: usize, p: usize) -> (R, R) {
         let (k, l) = (&self.blocks[p / LANES], p % LANES);
-        let (u_mu, u_sigma) = (k.u_mu[l], k.u_sigma[l]);
+        let (u_mu, u_sigma) = (k[U_MU][l], k[U_SIGMA][l]);
         match &self.natural {
             Some(nat) if p >= self.len => {
                 let wk = &nat.w[p / LANES];
                 let n = nat.now - nat.stamp[i];
                 (
-                    add_repeated(u_mu, nat.alpha_u * wk.w_mu[l], n),
-                    add_repeated(u_sigma, nat.alpha_u * wk.w_sigma[l], n),
+                    add_repeated(u_mu, nat.alpha_u * wk[W_MU][l], n),
+                    add_repeated(u_sigma, nat.alpha_u * wk[W_SIGMA][l], n),
                 )
             }
             _ => (u_mu, u_sigma),
         }
     }
 
-    /// Block and lane of feature `i`.
-    #[inline]
-    fn at(&self, i: usize) -> (&Block<R>, usize) {
-        let p = self.position[i] as usize;
-        (&self.blocks[p / LANES], p % LANES)
-    }
-
     /// vᵀx, summed in the order of `x` from 0.
     pub(super) fn value(&self, x: &[u32]) -> R {
+        let (slot, flat) = (&self.slot[..], self.blocks.as_flattened().as_flattened());
         let mut sum = R::ZERO;
         for &i in x {
-            let (k, l) = self.at(i as usize);
-            sum += k.v[l];
+            sum += flat[slot[i as usize] as usize + V * LANES];
         }
         sum
     }
@@ -260,12 +241,13 @@ impl<R: Real> Compact<R> {
         if self.natural.is_some() {
             return self.active_dots_caught_up(x);
         }
+        let (slot, flat) = (&self.slot[..], self.blocks.as_flattened().as_flattened());
         let (mut u_mu, mut u_sigma, mut v) = (R::ZERO, R::ZERO, R::ZERO);
         for &i in x {
-            let (k, l) = self.at(i as usize);
-            u_mu += k.u_mu[l];
-            u_sigma += k.u_sigma[l];
-            v += k.v[l];
+            let s = slot[i as usize] as usize;
+            u_mu += flat[s + U_MU * LANES];
+            u_sigma += flat[s + U_SIGMA * LANES];
+            v += flat[s + V * LANES];
         }
         (u_mu, u_sigma, v, (R::ZERO, R::ZERO))
     }
@@ -281,16 +263,16 @@ impl<R: Real> Compact<R> {
             let p = self.position[i as usize] as usize;
             let (k, l) = (&self.blocks[p / LANES], p % LANES);
             let (um, us) = if p < self.len {
-                (k.u_mu[l], k.u_sigma[l])
+                (k[U_MU][l], k[U_SIGMA][l])
             } else {
                 self.u_now(i as usize, p)
             };
             let wk = &nat.w[p / LANES];
             u_mu += um;
             u_sigma += us;
-            v += k.v[l];
-            w_mu += wk.w_mu[l];
-            w_sigma += wk.w_sigma[l];
+            v += k[V][l];
+            w_mu += wk[W_MU][l];
+            w_sigma += wk[W_SIGMA][l];
         }
         (u_mu, u_sigma, v, (w_mu, w_sigma))
     }
@@ -333,10 +315,12 @@ impl<R: Real> Compact<R> {
         // An a already 1 is a repeat: the sum of the a found (each 0 or 1)
         // is then not 0, one test after the loop.
         let mut set = R::ZERO;
-        let (position, blocks) = (&self.position[..], &mut self.blocks[..]);
+        let (slot, flat) = (
+            &self.slot[..],
+            self.blocks.as_flattened_mut().as_flattened_mut(),
+        );
         for &i in x {
-            let p = position[i as usize] as usize;
-            let a = &mut blocks[p / LANES].active[p % LANES];
+            let a = &mut flat[slot[i as usize] as usize + ACTIVE * LANES];
             set += *a;
             *a = R::ONE;
         }
@@ -374,7 +358,7 @@ impl<R: Real> Compact<R> {
         for p in 0..self.len {
             let k = &mut self.blocks[p / LANES];
             let l = p % LANES;
-            (k.e_v[l], k.e_mu[l], k.e_sigma[l]) = (R::ZERO, R::ZERO, R::ZERO);
+            (k[E_V][l], k[E_MU][l], k[E_SIGMA][l]) = (R::ZERO, R::ZERO, R::ZERO);
         }
         self.len = 0;
     }
@@ -385,11 +369,11 @@ impl<R: Real> Compact<R> {
         let mut out = w.clone();
         for (i, &p) in self.position.iter().enumerate() {
             let (p, l) = (p as usize, p as usize % LANES);
-            out.v[i] = self.blocks[p / LANES].v[l];
+            out.v[i] = self.blocks[p / LANES][V][l];
             (out.u_mu[i], out.u_sigma[i]) = self.u_now(i, p);
             if let Some(nat) = &self.natural {
                 let wk = &nat.w[p / LANES];
-                (out.w_mu[i], out.w_sigma[i]) = (wk.w_mu[l], wk.w_sigma[l]);
+                (out.w_mu[i], out.w_sigma[i]) = (wk[W_MU][l], wk[W_SIGMA][l]);
             }
         }
         out
@@ -403,9 +387,9 @@ impl<R: Real> Compact<R> {
             e_mu: vec![R::ZERO; n],
             e_sigma: vec![R::ZERO; n],
         };
-        for i in 0..n {
-            let (k, l) = self.at(i);
-            (t.e_v[i], t.e_mu[i], t.e_sigma[i]) = (k.e_v[l], k.e_mu[l], k.e_sigma[l]);
+        for (i, &p) in self.position.iter().enumerate() {
+            let (k, l) = (&self.blocks[p as usize / LANES], p as usize % LANES);
+            (t.e_v[i], t.e_mu[i], t.e_sigma[i]) = (k[E_V][l], k[E_MU][l], k[E_SIGMA][l]);
         }
         t
     }
@@ -434,7 +418,7 @@ impl<R: Real> Compact<R> {
     fn catch_up(&mut self, i: usize, p: usize) {
         let (u_mu, u_sigma) = self.u_now(i, p);
         let k = &mut self.blocks[p / LANES];
-        (k.u_mu[p % LANES], k.u_sigma[p % LANES]) = (u_mu, u_sigma);
+        (k[U_MU][p % LANES], k[U_SIGMA][p % LANES]) = (u_mu, u_sigma);
     }
 
     /// Live features with zero traces stop being live, from the last
@@ -470,16 +454,17 @@ impl<R: Real> Compact<R> {
         let (a, b) = (self.feature[p], self.feature[q]);
         (self.feature[p], self.feature[q]) = (b, a);
         (self.position[a as usize], self.position[b as usize]) = (q as u32, p as u32);
-        let x = self.blocks[p / LANES].lane(p % LANES);
-        let y = self.blocks[q / LANES].lane(q % LANES);
-        self.blocks[p / LANES].set_lane(p % LANES, y);
-        self.blocks[q / LANES].set_lane(q % LANES, x);
+        (self.slot[a as usize], self.slot[b as usize]) = (slot_of(q), slot_of(p));
+        let x = lane(&self.blocks, p);
+        let y = lane(&self.blocks, q);
+        set_lane(&mut self.blocks, p, y);
+        set_lane(&mut self.blocks, q, x);
         if let Some(nat) = &mut self.natural {
             let (kp, lp, kq, lq) = (p / LANES, p % LANES, q / LANES, q % LANES);
-            let x = (nat.w[kp].w_mu[lp], nat.w[kp].w_sigma[lp]);
-            let y = (nat.w[kq].w_mu[lq], nat.w[kq].w_sigma[lq]);
-            (nat.w[kp].w_mu[lp], nat.w[kp].w_sigma[lp]) = y;
-            (nat.w[kq].w_mu[lq], nat.w[kq].w_sigma[lq]) = x;
+            for f in [W_MU, W_SIGMA] {
+                let (x, y) = (nat.w[kp][f][lp], nat.w[kq][f][lq]);
+                (nat.w[kp][f][lp], nat.w[kq][f][lq]) = (y, x);
+            }
         }
     }
 }
@@ -488,9 +473,10 @@ impl<R: Real> Compact<R> {
 #[multiversion::multiversion(targets("x86_64+avx2"))]
 fn dead_masks<R: Real>(blocks: &[Block<R>], masks: &mut [u32]) {
     for (k, m) in blocks.iter().zip(masks.iter_mut()) {
+        let (e_v, e_mu, e_sigma) = (&k[E_V], &k[E_MU], &k[E_SIGMA]);
         let mut bits = 0u32;
         for l in 0..LANES {
-            let zero = (k.e_v[l] == R::ZERO) & (k.e_mu[l] == R::ZERO) & (k.e_sigma[l] == R::ZERO);
+            let zero = (e_v[l] == R::ZERO) & (e_mu[l] == R::ZERO) & (e_sigma[l] == R::ZERO);
             bits |= u32::from(zero) << l;
         }
         *m = bits;
@@ -512,32 +498,33 @@ fn pass<R: Real>(blocks: &mut [Block<R>], s: &Step<R>) {
     let (gl, c) = (s.gl, s.actor_step);
     let (pm, ps) = (s.psi_mean, s.psi_sigma);
     let actor = |k: &mut Block<R>| {
+        let [a, _, e_mu, e_sigma, _, u_mu, u_sigma] = k;
         for l in 0..LANES {
-            let a = k.active[l];
-            let m = prune(gl * k.e_mu[l] + a * pm);
-            let s = prune(gl * k.e_sigma[l] + a * ps);
-            k.e_mu[l] = m;
-            k.e_sigma[l] = s;
-            k.u_mu[l] += c * m;
-            k.u_sigma[l] += c * s;
+            let m = prune(gl * e_mu[l] + a[l] * pm);
+            let s = prune(gl * e_sigma[l] + a[l] * ps);
+            e_mu[l] = m;
+            e_sigma[l] = s;
+            u_mu[l] += c * m;
+            u_sigma[l] += c * s;
         }
     };
     match s.critic_step {
         Some(cv) => {
             for k in blocks {
                 actor(k);
+                let [a, e_v, _, _, v, _, _] = k;
                 for l in 0..LANES {
-                    let e = prune(gl * k.e_v[l] + k.active[l]);
-                    k.e_v[l] = e;
-                    k.v[l] += cv * e;
+                    let e = prune(gl * e_v[l] + a[l]);
+                    e_v[l] = e;
+                    v[l] += cv * e;
                 }
-                k.active = [R::ZERO; LANES];
+                *a = [R::ZERO; LANES];
             }
         }
         None => {
             for k in blocks {
                 actor(k);
-                k.active = [R::ZERO; LANES];
+                k[ACTIVE] = [R::ZERO; LANES];
             }
         }
     }
@@ -560,7 +547,7 @@ fn natural_step<R: Real>(
     let (last, from) = (used.saturating_sub(1), len % LANES);
     let kept = (used > 0 && from > 0).then(|| {
         let k = &blocks[last];
-        (k.u_mu, k.u_sigma)
+        (k[U_MU], k[U_SIGMA])
     });
     let p = NaturalStep {
         fisher_mean: fisher_step * s.psi_mean,
@@ -571,8 +558,8 @@ fn natural_step<R: Real>(
     pass_natural(&mut blocks[..used], &mut nat.w[..used], s, &p);
     if let Some((u_mu, u_sigma)) = kept {
         let k = &mut blocks[last];
-        k.u_mu[from..].copy_from_slice(&u_mu[from..]);
-        k.u_sigma[from..].copy_from_slice(&u_sigma[from..]);
+        k[U_MU][from..].copy_from_slice(&u_mu[from..]);
+        k[U_SIGMA][from..].copy_from_slice(&u_sigma[from..]);
     }
     nat.now += 1;
 }
@@ -607,39 +594,29 @@ fn pass_natural<R: Real>(
     let gl = s.gl;
     let cv = s.critic_step.expect("INAC and INAC-S have a critic");
     for (k, wk) in blocks.iter_mut().zip(w.iter_mut()) {
+        let [active, e_v, e_mu, e_sigma, v, u_mu, u_sigma] = k;
+        let [w_mu, w_sigma] = wk;
         for l in 0..LANES {
-            let e = prune(gl * k.e_v[l] + k.active[l]);
-            k.e_v[l] = e;
-            k.v[l] += cv * e;
+            let e = prune(gl * e_v[l] + active[l]);
+            e_v[l] = e;
+            v[l] += cv * e;
         }
         let actor = [
-            (
-                &mut k.e_mu,
-                &mut wk.w_mu,
-                &mut k.u_mu,
-                s.psi_mean,
-                p.fisher_mean,
-            ),
-            (
-                &mut k.e_sigma,
-                &mut wk.w_sigma,
-                &mut k.u_sigma,
-                s.psi_sigma,
-                p.fisher_sigma,
-            ),
+            (e_mu, w_mu, u_mu, s.psi_mean, p.fisher_mean),
+            (e_sigma, w_sigma, u_sigma, s.psi_sigma, p.fisher_sigma),
         ];
         for (e, w, u, psi, fisher) in actor {
             if fisher.is_finite() {
-                natural_lanes(e, w, u, &k.active, (gl, psi, bound), p, |a| a * fisher);
+                natural_lanes(e, w, u, active, (gl, psi, bound), p, |a| a * fisher);
             } else {
                 // 0·∞ would make the inactive ones' w NaN: the subtraction
                 // only where active (a diverging run's last steps); w − (+0)
                 // is w for every w.
                 let only_active = |a: R| if a != R::ZERO { fisher } else { R::ZERO };
-                natural_lanes(e, w, u, &k.active, (gl, psi, bound), p, only_active);
+                natural_lanes(e, w, u, active, (gl, psi, bound), p, only_active);
             }
         }
-        k.active = [R::ZERO; LANES];
+        *active = [R::ZERO; LANES];
     }
 }
 
