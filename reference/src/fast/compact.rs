@@ -65,8 +65,9 @@ const LANES: usize = 16;
 /// load at its [`slot_of`] plus the field's offset.
 type Block<R> = [[R; LANES]; FIELDS];
 
-/// The fields of a [`Block`].
-const FIELDS: usize = 7;
+/// The fields of a [`Block`] (the last two, INAC's w, stay 0 for the other
+/// algorithms).
+const FIELDS: usize = 9;
 /// 1 where the position's feature is active in the current step, else 0.
 const ACTIVE: usize = 0;
 const E_V: usize = 1;
@@ -75,10 +76,20 @@ const E_SIGMA: usize = 3;
 const V: usize = 4;
 const U_MU: usize = 5;
 const U_SIGMA: usize = 6;
+const W_MU: usize = 7;
+const W_SIGMA: usize = 8;
 // The passes take blocks apart with array patterns that list the fields in
 // this order.
 const _: () = assert!(
-    ACTIVE == 0 && E_V == 1 && E_MU == 2 && E_SIGMA == 3 && V == 4 && U_MU == 5 && U_SIGMA == 6
+    ACTIVE == 0
+        && E_V == 1
+        && E_MU == 2
+        && E_SIGMA == 3
+        && V == 4
+        && U_MU == 5
+        && U_SIGMA == 6
+        && W_MU == 7
+        && W_SIGMA == 8
 );
 
 /// Position p's index in the blocks' flat view (field [`ACTIVE`]; field F
@@ -87,25 +98,28 @@ fn slot_of(p: usize) -> u32 {
     ((p / LANES) * FIELDS * LANES + p % LANES) as u32
 }
 
-/// The seven fields of position `p`.
+/// The fields of the position at `slot` in the blocks' flat view: field F
+/// at F·[`LANES`] (one bounds check for all of them).
+#[inline(always)]
+fn fields_at<R>(flat: &[R], slot: usize) -> &[R; (FIELDS - 1) * LANES + 1] {
+    flat[slot..slot + (FIELDS - 1) * LANES + 1]
+        .try_into()
+        .expect("a slice of the length asked for")
+}
+
+/// The fields of position `p`.
 fn lane<R: Real>(blocks: &[Block<R>], p: usize) -> [R; FIELDS] {
     let k = &blocks[p / LANES];
     std::array::from_fn(|f| k[f][p % LANES])
 }
 
-/// Position `p`'s seven fields set to `x`.
+/// Position `p`'s fields set to `x`.
 fn set_lane<R: Real>(blocks: &mut [Block<R>], p: usize, x: [R; FIELDS]) {
     let k = &mut blocks[p / LANES];
     for (f, x) in x.into_iter().enumerate() {
         k[f][p % LANES] = x;
     }
 }
-
-/// INAC's w_μ and w_σ of [`LANES`] consecutive positions (indexed by
-/// [`W_MU`], [`W_SIGMA`]).
-type WBlock<R> = [[R; LANES]; 2];
-const W_MU: usize = 0;
-const W_SIGMA: usize = 1;
 
 /// The natural actor's part (INAC, INAC-S): w, and how far each feature's
 /// u is current.
@@ -117,8 +131,6 @@ const W_SIGMA: usize = 1;
 /// live, instead of being added to at every step.
 #[derive(Clone, Debug)]
 struct Natural<R> {
-    /// w at each position, blocks parallel to [`Compact::blocks`].
-    w: Vec<WBlock<R>>,
     /// Per feature: the updates its stored u has had, when it is not live.
     stamp: Vec<u64>,
     alpha_u: R,
@@ -178,19 +190,14 @@ impl<R: Real> Compact<R> {
             let k = &mut blocks[i / LANES];
             let l = i % LANES;
             (k[V][l], k[U_MU][l], k[U_SIGMA][l]) = (w.v[i], w.u_mu[i], w.u_sigma[i]);
+            if natural_alpha_u.is_some() {
+                (k[W_MU][l], k[W_SIGMA][l]) = (w.w_mu[i], w.w_sigma[i]);
+            }
         }
-        let natural = natural_alpha_u.map(|alpha_u| {
-            let mut wb: Vec<WBlock<R>> = vec![[[R::ZERO; LANES]; 2]; n.div_ceil(LANES)];
-            for i in 0..n {
-                let k = &mut wb[i / LANES];
-                (k[W_MU][i % LANES], k[W_SIGMA][i % LANES]) = (w.w_mu[i], w.w_sigma[i]);
-            }
-            Natural {
-                w: wb,
-                stamp: vec![0; n],
-                alpha_u,
-                now: 0,
-            }
+        let natural = natural_alpha_u.map(|alpha_u| Natural {
+            stamp: vec![0; n],
+            alpha_u,
+            now: 0,
         });
         Self {
             len: 0,
@@ -213,11 +220,10 @@ impl<R: Real> Compact<R> {
         let (u_mu, u_sigma) = (k[U_MU][l], k[U_SIGMA][l]);
         match &self.natural {
             Some(nat) if p >= self.len => {
-                let wk = &nat.w[p / LANES];
                 let n = nat.now - nat.stamp[i];
                 (
-                    add_repeated(u_mu, nat.alpha_u * wk[W_MU][l], n),
-                    add_repeated(u_sigma, nat.alpha_u * wk[W_SIGMA][l], n),
+                    add_repeated(u_mu, nat.alpha_u * k[W_MU][l], n),
+                    add_repeated(u_sigma, nat.alpha_u * k[W_SIGMA][l], n),
                 )
             }
             _ => (u_mu, u_sigma),
@@ -244,10 +250,10 @@ impl<R: Real> Compact<R> {
         let (slot, flat) = (&self.slot[..], self.blocks.as_flattened().as_flattened());
         let (mut u_mu, mut u_sigma, mut v) = (R::ZERO, R::ZERO, R::ZERO);
         for &i in x {
-            let s = slot[i as usize] as usize;
-            u_mu += flat[s + U_MU * LANES];
-            u_sigma += flat[s + U_SIGMA * LANES];
-            v += flat[s + V * LANES];
+            let f = fields_at(flat, slot[i as usize] as usize);
+            u_mu += f[U_MU * LANES];
+            u_sigma += f[U_SIGMA * LANES];
+            v += f[V * LANES];
         }
         (u_mu, u_sigma, v, (R::ZERO, R::ZERO))
     }
@@ -256,23 +262,22 @@ impl<R: Real> Compact<R> {
     /// (kept out of line, away from the other algorithms' loop).
     #[inline(never)]
     fn active_dots_caught_up(&self, x: &[u32]) -> (R, R, R, (R, R)) {
-        let nat = self.natural.as_ref().expect("the natural actor");
+        let flat = self.blocks.as_flattened().as_flattened();
         let (mut u_mu, mut u_sigma, mut v) = (R::ZERO, R::ZERO, R::ZERO);
         let (mut w_mu, mut w_sigma) = (R::ZERO, R::ZERO);
         for &i in x {
             let p = self.position[i as usize] as usize;
-            let (k, l) = (&self.blocks[p / LANES], p % LANES);
+            let f = fields_at(flat, self.slot[i as usize] as usize);
             let (um, us) = if p < self.len {
-                (k[U_MU][l], k[U_SIGMA][l])
+                (f[U_MU * LANES], f[U_SIGMA * LANES])
             } else {
                 self.u_now(i as usize, p)
             };
-            let wk = &nat.w[p / LANES];
             u_mu += um;
             u_sigma += us;
-            v += k[V][l];
-            w_mu += wk[W_MU][l];
-            w_sigma += wk[W_SIGMA][l];
+            v += f[V * LANES];
+            w_mu += f[W_MU * LANES];
+            w_sigma += f[W_SIGMA * LANES];
         }
         (u_mu, u_sigma, v, (w_mu, w_sigma))
     }
@@ -371,9 +376,9 @@ impl<R: Real> Compact<R> {
             let (p, l) = (p as usize, p as usize % LANES);
             out.v[i] = self.blocks[p / LANES][V][l];
             (out.u_mu[i], out.u_sigma[i]) = self.u_now(i, p);
-            if let Some(nat) = &self.natural {
-                let wk = &nat.w[p / LANES];
-                (out.w_mu[i], out.w_sigma[i]) = (wk[W_MU][l], wk[W_SIGMA][l]);
+            if self.natural.is_some() {
+                let k = &self.blocks[p / LANES];
+                (out.w_mu[i], out.w_sigma[i]) = (k[W_MU][l], k[W_SIGMA][l]);
             }
         }
         out
@@ -459,13 +464,6 @@ impl<R: Real> Compact<R> {
         let y = lane(&self.blocks, q);
         set_lane(&mut self.blocks, p, y);
         set_lane(&mut self.blocks, q, x);
-        if let Some(nat) = &mut self.natural {
-            let (kp, lp, kq, lq) = (p / LANES, p % LANES, q / LANES, q % LANES);
-            for f in [W_MU, W_SIGMA] {
-                let (x, y) = (nat.w[kp][f][lp], nat.w[kq][f][lq]);
-                (nat.w[kp][f][lp], nat.w[kq][f][lq]) = (y, x);
-            }
-        }
     }
 }
 
@@ -498,7 +496,7 @@ fn pass<R: Real>(blocks: &mut [Block<R>], s: &Step<R>) {
     let (gl, c) = (s.gl, s.actor_step);
     let (pm, ps) = (s.psi_mean, s.psi_sigma);
     let actor = |k: &mut Block<R>| {
-        let [a, _, e_mu, e_sigma, _, u_mu, u_sigma] = k;
+        let [a, _, e_mu, e_sigma, _, u_mu, u_sigma, _, _] = k;
         for l in 0..LANES {
             let m = prune(gl * e_mu[l] + a[l] * pm);
             let s = prune(gl * e_sigma[l] + a[l] * ps);
@@ -512,7 +510,7 @@ fn pass<R: Real>(blocks: &mut [Block<R>], s: &Step<R>) {
         Some(cv) => {
             for k in blocks {
                 actor(k);
-                let [a, e_v, _, _, v, _, _] = k;
+                let [a, e_v, _, _, v, _, _, _, _] = k;
                 for l in 0..LANES {
                     let e = prune(gl * e_v[l] + a[l]);
                     e_v[l] = e;
@@ -555,7 +553,7 @@ fn natural_step<R: Real>(
         td_step,
         alpha_u: nat.alpha_u,
     };
-    pass_natural(&mut blocks[..used], &mut nat.w[..used], s, &p);
+    pass_natural(&mut blocks[..used], s, &p);
     if let Some((u_mu, u_sigma)) = kept {
         let k = &mut blocks[last];
         k[U_MU][from..].copy_from_slice(&u_mu[from..]);
@@ -583,39 +581,43 @@ struct NaturalStep<R> {
 /// the subtraction takes a branch), then + d·e; then u + α_u·w with the w
 /// just made.
 #[multiversion::multiversion(targets("x86_64+avx2"))]
-fn pass_natural<R: Real>(
+fn pass_natural<R: Real>(blocks: &mut [Block<R>], s: &Step<R>, p: &NaturalStep<R>) {
+    let (fm, fs) = (p.fisher_mean, p.fisher_sigma);
+    if fm.is_finite() && fs.is_finite() {
+        natural_blocks(blocks, s, p, (|a| a * fm, |a| a * fs));
+    } else {
+        // 0·∞ would make the inactive ones' w NaN: the subtraction only
+        // where active (a diverging run's last steps), where a·f is f;
+        // elsewhere w − (+0) is w for every w, as w − a·f is for a finite f.
+        let only_active = |f: R| move |a: R| if a != R::ZERO { f } else { R::ZERO };
+        natural_blocks(blocks, s, p, (only_active(fm), only_active(fs)));
+    }
+}
+
+/// [`pass_natural`]'s loop, `fisher` giving the subtraction from w_μ and
+/// w_σ at a position with activity a (one loop for each, so that the test
+/// of which is out of the loop).
+#[inline(always)]
+fn natural_blocks<R: Real>(
     blocks: &mut [Block<R>],
-    w: &mut [WBlock<R>],
     s: &Step<R>,
     p: &NaturalStep<R>,
+    (fisher_mean, fisher_sigma): (impl Fn(R) -> R, impl Fn(R) -> R),
 ) {
     let bound = prune_bound(s.theta);
-    let prune = |e: R| prune_le(e, bound);
     let gl = s.gl;
     let cv = s.critic_step.expect("INAC and INAC-S have a critic");
-    for (k, wk) in blocks.iter_mut().zip(w.iter_mut()) {
-        let [active, e_v, e_mu, e_sigma, v, u_mu, u_sigma] = k;
-        let [w_mu, w_sigma] = wk;
+    for k in blocks {
+        let [active, e_v, e_mu, e_sigma, v, u_mu, u_sigma, w_mu, w_sigma] = k;
         for l in 0..LANES {
-            let e = prune(gl * e_v[l] + active[l]);
+            let e = prune_le(gl * e_v[l] + active[l], bound);
             e_v[l] = e;
             v[l] += cv * e;
         }
-        let actor = [
-            (e_mu, w_mu, u_mu, s.psi_mean, p.fisher_mean),
-            (e_sigma, w_sigma, u_sigma, s.psi_sigma, p.fisher_sigma),
-        ];
-        for (e, w, u, psi, fisher) in actor {
-            if fisher.is_finite() {
-                natural_lanes(e, w, u, active, (gl, psi, bound), p, |a| a * fisher);
-            } else {
-                // 0·∞ would make the inactive ones' w NaN: the subtraction
-                // only where active (a diverging run's last steps); w − (+0)
-                // is w for every w.
-                let only_active = |a: R| if a != R::ZERO { fisher } else { R::ZERO };
-                natural_lanes(e, w, u, active, (gl, psi, bound), p, only_active);
-            }
-        }
+        let mean = (gl, s.psi_mean, bound);
+        natural_lanes(e_mu, w_mu, u_mu, active, mean, p, &fisher_mean);
+        let sigma = (gl, s.psi_sigma, bound);
+        natural_lanes(e_sigma, w_sigma, u_sigma, active, sigma, p, &fisher_sigma);
         *active = [R::ZERO; LANES];
     }
 }
