@@ -245,7 +245,7 @@ impl<R: Real> Compact<R> {
     /// in the order of `x` from 0.
     pub(super) fn active_dots(&self, x: &[u32]) -> (R, R, R, (R, R)) {
         if self.natural.is_some() {
-            return self.active_dots_caught_up(x);
+            return self.active_dots_caught_up(x, None);
         }
         let (slot, flat) = (&self.slot[..], self.blocks.as_flattened().as_flattened());
         let (mut u_mu, mut u_sigma, mut v) = (R::ZERO, R::ZERO, R::ZERO);
@@ -258,10 +258,31 @@ impl<R: Real> Compact<R> {
         (u_mu, u_sigma, v, (R::ZERO, R::ZERO))
     }
 
+    /// [`Compact::active_dots`], and in `caught` (cleared first) the
+    /// natural actor's (feature, u_μ, u_σ) caught up at the features of `x`
+    /// that are not live: what [`Compact::step`] at the same `x` and
+    /// weights would compute again.
+    pub(super) fn active_dots_noting(
+        &self,
+        x: &[u32],
+        caught: &mut Vec<(u32, R, R)>,
+    ) -> (R, R, R, (R, R)) {
+        caught.clear();
+        match self.natural {
+            Some(_) => self.active_dots_caught_up(x, Some(caught)),
+            None => self.active_dots(x),
+        }
+    }
+
     /// [`Compact::active_dots`] for the natural actor, each u caught up
-    /// (kept out of line, away from the other algorithms' loop).
+    /// (and noted in `caught`; kept out of line, away from the other
+    /// algorithms' loop).
     #[inline(never)]
-    fn active_dots_caught_up(&self, x: &[u32]) -> (R, R, R, (R, R)) {
+    fn active_dots_caught_up(
+        &self,
+        x: &[u32],
+        mut caught: Option<&mut Vec<(u32, R, R)>>,
+    ) -> (R, R, R, (R, R)) {
         let flat = self.blocks.as_flattened().as_flattened();
         let (mut u_mu, mut u_sigma, mut v) = (R::ZERO, R::ZERO, R::ZERO);
         let (mut w_mu, mut w_sigma) = (R::ZERO, R::ZERO);
@@ -271,7 +292,11 @@ impl<R: Real> Compact<R> {
             let (um, us) = if p < self.len {
                 (f[U_MU * LANES], f[U_SIGMA * LANES])
             } else {
-                self.u_now(i as usize, p)
+                let (um, us) = self.u_now(i as usize, p);
+                if let Some(c) = caught.as_deref_mut() {
+                    c.push((i, um, us));
+                }
+                (um, us)
             };
             u_mu += um;
             u_sigma += us;
@@ -307,15 +332,17 @@ impl<R: Real> Compact<R> {
     }
 
     /// One step's update of the traces and weights (`x`: the active
-    /// features of s; panics when one repeats).
+    /// features of s; panics when one repeats). `caught`: what
+    /// [`Compact::active_dots_noting`] noted at `x` with these weights, or
+    /// nothing.
     #[inline(always)]
-    pub(super) fn step(&mut self, x: &[u32], s: &Step<R>) {
+    pub(super) fn step(&mut self, x: &[u32], s: &Step<R>, caught: &[(u32, R, R)]) {
         // Making features live first (rare: they are mostly live already)
         // leaves the second loop free of swaps, so its slices stay in
         // registers.
         let (position, len) = (&self.position[..], self.len);
         if x.iter().any(|&i| position[i as usize] as usize >= len) {
-            self.make_all_live(x);
+            self.make_all_live(x, caught);
         }
         // An a already 1 is a repeat: the sum of the a found (each 0 or 1)
         // is then not 0, one test after the loop.
@@ -403,12 +430,18 @@ impl<R: Real> Compact<R> {
     /// not).
     #[cold]
     #[inline(never)]
-    fn make_all_live(&mut self, x: &[u32]) {
+    fn make_all_live(&mut self, x: &[u32], caught: &[(u32, R, R)]) {
         for &i in x {
             let (i, p) = (i as usize, self.position[i as usize] as usize);
             if p >= self.len {
                 if self.natural.is_some() {
-                    self.catch_up(i, p);
+                    match caught.iter().find(|c| c.0 as usize == i) {
+                        Some(&(_, u_mu, u_sigma)) => {
+                            let k = &mut self.blocks[p / LANES];
+                            (k[U_MU][p % LANES], k[U_SIGMA][p % LANES]) = (u_mu, u_sigma);
+                        }
+                        None => self.catch_up(i, p),
+                    }
                 }
                 self.swap(p, self.len);
                 self.len += 1;

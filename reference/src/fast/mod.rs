@@ -65,6 +65,9 @@ struct CachedPolicy<R> {
     pi: Gaussian<R>,
     /// w_μᵀx and w_σᵀx (compact mode's natural actor; else +0).
     w: (R, R),
+    /// Compact mode's natural actor: (feature, u_μ, u_σ) caught up at the
+    /// features of `x` that are not live (`Compact::active_dots_noting`).
+    caught: Vec<(u32, R, R)>,
 }
 
 /// What a [`CachedPolicy`] knows: vᵀx, u_σᵀx, π, (w_μᵀx, w_σᵀx).
@@ -262,6 +265,7 @@ impl<R: Real> FastAgent<R> {
                     sigma: R::ONE,
                 },
                 w: (R::ZERO, R::ZERO),
+                caught: Vec::new(),
             }),
             active: vec![false; n],
             cfg,
@@ -327,9 +331,10 @@ impl<R: Real> FastAgent<R> {
     /// The policy at features `x`.
     pub fn policy(&self, x: &[u32]) -> Gaussian<R> {
         if let Some(c) = &self.compact {
-            let (u_mu, u_sigma, v, w) = c.active_dots(x);
+            let mut cache = self.cached.borrow_mut();
+            let (u_mu, u_sigma, v, w) = c.active_dots_noting(x, &mut cache.caught);
             let pi = Gaussian::from_dots(u_mu, u_sigma, &self.cfg.policy);
-            self.cached.borrow_mut().store(x, v, u_sigma, pi, w);
+            cache.store(x, v, u_sigma, pi, w);
             return pi;
         }
         let (u_mu, u_sigma, v) = policy_dots(&self.weights, x);
@@ -474,7 +479,10 @@ impl<R: Real> FastAgent<R> {
         let cfg = self.cfg;
         let c = self.compact.as_mut().expect("compact mode");
         let w = &mut self.weights;
-        let known = self.cached.get_mut().take_if_at(t.x);
+        let cache = self.cached.get_mut();
+        let known = cache.take_if_at(t.x);
+        // The caught-up u hold for the weights the policy saw, as `known`.
+        let caught: &[_] = if known.is_some() { &cache.caught } else { &[] };
         let dots = c.dots(t, &cfg.policy, known);
         let prologue = match self.diverged {
             Some(_) => None,
@@ -506,7 +514,7 @@ impl<R: Real> FastAgent<R> {
             psi_mean: psi.mean,
             psi_sigma: psi.sigma,
         };
-        c.step(t.x, &step);
+        c.step(t.x, &step, caught);
         report
     }
 }
@@ -802,6 +810,72 @@ mod tests {
             SPARSE_MIN_FEATURES,
             Mode::Sparse,
         );
+    }
+
+    /// The natural actor's u caught up by `policy(y)` serve only the update
+    /// right after it: an update at other features in between, or none
+    /// with an update at x ≠ y, must catch up again (one more addition of
+    /// α_u·w each update, so a reused value would be one short).
+    #[test]
+    fn caught_up_u_serve_only_the_next_update() {
+        let n = 40;
+        let mut cfg = AgentConfig::new(
+            Algorithm::INACS,
+            Setting::StartingState,
+            n,
+            0.5f32,
+            0.05,
+            0.02,
+            0.0,
+        );
+        cfg.alpha_w = 0.03;
+        let mut fast = FastAgent::new(cfg).unwrap();
+        let mut reference = crate::agent::Agent::new(cfg).unwrap();
+        assert_eq!(fast.mode(), Mode::Compact);
+        let step = |fast: &mut FastAgent<f32>,
+                    reference: &mut crate::agent::Agent<f32>,
+                    x: &[u32],
+                    t: usize| {
+            let tr = Transition {
+                x,
+                a: ((t * 37) % 11) as f32 / 5.0 - 1.0,
+                r: if t.is_multiple_of(3) { 1.0 } else { -0.5 },
+                x_next: Some(x),
+            };
+            assert_eq!(
+                format!("{:?}", fast.update(&tr)),
+                format!("{:?}", reference.update(&tr)),
+                "step {t}"
+            );
+        };
+        // w ≠ 0 at features 0..12, then no feature live.
+        for t in 0..30 {
+            let x: Vec<u32> = (0..4).map(|k| ((t + 3 * k) % 12) as u32).collect();
+            let _ = (fast.policy(&x), reference.policy(&x));
+            step(&mut fast, &mut reference, &x, t);
+        }
+        fast.begin_episode();
+        reference.begin_episode();
+        // The policy at y catches up 0..4; the updates at x1 (without them)
+        // and then at y without a policy call must not use those values.
+        let (y, x1) = ([0u32, 1, 2, 3], [20u32, 21, 22, 23]);
+        let _ = (fast.policy(&y), reference.policy(&y));
+        step(&mut fast, &mut reference, &x1, 30);
+        step(&mut fast, &mut reference, &y, 31);
+        // And with no update in between, a policy at y then the update at
+        // x2 ∋ 4..8 (not caught up at y) then at y again.
+        fast.begin_episode();
+        reference.begin_episode();
+        let _ = (fast.policy(&y), reference.policy(&y));
+        step(&mut fast, &mut reference, &[4, 5, 6, 7], 32);
+        step(&mut fast, &mut reference, &y, 33);
+        let bits = |w: &Weights<f32>| -> Vec<u32> {
+            w.vectors()
+                .iter()
+                .flat_map(|v| v.iter().map(|x| x.to_bits()))
+                .collect()
+        };
+        assert_eq!(bits(fast.weights()), bits(reference.weights()));
     }
 
     fn the_policy_cache_never_serves_stale_weights_in(algorithm: Algorithm, n: usize, mode: Mode) {
