@@ -1,7 +1,9 @@
 //! The fast agent (`acrl_reference::fast`) gives the reference agent's bits:
 //! whole learning runs of all five algorithms, on both Section V tasks (so
 //! both settings) and the robot, in f32 and f64, dense and with RLPark's 1e-8 trace threshold
-//! (sparse traces), with step sizes that learn and step sizes that diverge.
+//! (sparse traces), with step sizes that learn and step sizes that diverge,
+//! at λ = 0.75 and at λ = 0 (where the fast agent takes its memoryless
+//! step).
 //! Equality is `RunResult`'s bitwise equality: every curve value, the
 //! divergence step and the FNV fingerprint of every final weight.
 
@@ -16,7 +18,7 @@ use acrl_reference::{Real, TileCoder};
 fn spec<R: Real>(
     task: Task,
     algorithm: Algorithm,
-    threshold: f64,
+    (lambda, threshold): (f64, f64),
     factors: (f64, f64),
 ) -> RunSpec<R> {
     let tiles: TileCoder<R> = task.tile_coder();
@@ -26,7 +28,7 @@ fn spec<R: Real>(
         algorithm,
         task.setting(),
         tiles.n_features(),
-        R::from_f64(0.75),
+        R::from_f64(lambda),
         R::from_f64(alpha_v / m),
         R::from_f64(alpha_u / m),
         R::from_f64(if task == Task::Pendulum {
@@ -51,7 +53,7 @@ fn spec<R: Real>(
     }
 }
 
-fn check<R: Real>() {
+fn check<R: Real>(lambda: f64) {
     let (mut compared, mut diverged) = (0, 0);
     // The robot (50,001 features: the sparse path with the threshold),
     // switched to the ground after two episodes.
@@ -64,14 +66,14 @@ fn check<R: Real>() {
         for algorithm in Algorithm::ALL {
             for threshold in [0.0, 1e-8] {
                 for factors in [(0.1, 0.01), (1.0, 1.0)] {
-                    let s = spec::<R>(task, algorithm, threshold, factors);
+                    let s = spec::<R>(task, algorithm, (lambda, threshold), factors);
                     let reference =
                         run_with_progress(&s, Implementation::Reference, &mut |_| {}).unwrap();
                     let fast = run_with_progress(&s, Implementation::Fast, &mut |_| {}).unwrap();
                     assert_eq!(
                         reference,
                         fast,
-                        "{} {} {} threshold {threshold} factors {factors:?}: fast path differs",
+                        "{} {} {} λ {lambda} threshold {threshold} factors {factors:?}: fast path differs",
                         R::NAME,
                         task.name(),
                         algorithm
@@ -83,7 +85,7 @@ fn check<R: Real>() {
         }
     }
     println!(
-        "{}: {compared} runs bit-identical, {diverged} of them diverged",
+        "{} λ {lambda}: {compared} runs bit-identical, {diverged} of them diverged",
         R::NAME
     );
     assert!(
@@ -94,12 +96,20 @@ fn check<R: Real>() {
 
 #[test]
 fn fast_agent_equals_reference_bit_for_bit_f32() {
-    check::<f32>();
+    check::<f32>(0.75);
 }
 
 #[test]
 fn fast_agent_equals_reference_bit_for_bit_f64() {
-    check::<f64>();
+    check::<f64>(0.75);
+}
+
+/// γλ = 0 (the sweeps' τ = 1), where the fast agent updates only each
+/// step's own features.
+#[test]
+fn memoryless_fast_agent_equals_reference_bit_for_bit() {
+    check::<f32>(0.0);
+    check::<f64>(0.0);
 }
 
 /// The sparse path (threshold > 0 and at least `SPARSE_MIN_FEATURES`

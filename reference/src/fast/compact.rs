@@ -107,6 +107,14 @@ fn fields_at<R>(flat: &[R], slot: usize) -> &[R; (FIELDS - 1) * LANES + 1] {
         .expect("a slice of the length asked for")
 }
 
+/// [`fields_at`], to write.
+#[inline(always)]
+fn fields_at_mut<R>(flat: &mut [R], slot: usize) -> &mut [R; (FIELDS - 1) * LANES + 1] {
+    (&mut flat[slot..slot + (FIELDS - 1) * LANES + 1])
+        .try_into()
+        .expect("a slice of the length asked for")
+}
+
 /// The fields of position `p`.
 fn lane<R: Real>(blocks: &[Block<R>], p: usize) -> [R; FIELDS] {
     let k = &blocks[p / LANES];
@@ -157,6 +165,11 @@ pub(super) struct Compact<R> {
     blocks: Vec<Block<R>>,
     /// INAC and INAC-S.
     natural: Option<Natural<R>>,
+    /// γλ = 0 (λ = 0, the sweeps' τ = 1) without the natural actor: the
+    /// features of the last step, the only ones with non-zero traces. No
+    /// feature is ever live, and a step touches its own features alone
+    /// ([`Compact::step_memoryless`]).
+    memoryless: Option<Vec<u32>>,
 }
 
 /// The scalars of one step's update.
@@ -178,8 +191,10 @@ pub(super) struct Step<R> {
 
 impl<R: Real> Compact<R> {
     /// The weights `w` (v, u_μ, u_σ, and w_μ, w_σ with the natural actor's
-    /// `alpha_u`; else w stays where it is), no live feature, every trace 0.
-    pub(super) fn new(w: &Weights<R>, natural_alpha_u: Option<R>) -> Self {
+    /// `alpha_u`; else w stays where it is), no live feature, every trace 0;
+    /// `memoryless` when every step's γλ will be 0 (not with the natural
+    /// actor).
+    pub(super) fn new(w: &Weights<R>, natural_alpha_u: Option<R>, memoryless: bool) -> Self {
         let n = w.v.len();
         assert!(
             u32::try_from(n.div_ceil(LANES) * FIELDS * LANES).is_ok(),
@@ -208,6 +223,7 @@ impl<R: Real> Compact<R> {
             slot: (0..n).map(slot_of).collect(),
             blocks,
             natural,
+            memoryless: memoryless.then(Vec::new),
         }
     }
 
@@ -337,6 +353,10 @@ impl<R: Real> Compact<R> {
     /// nothing.
     #[inline(always)]
     pub(super) fn step(&mut self, x: &[u32], s: &Step<R>, caught: &[(u32, R, R)]) {
+        if self.memoryless.is_some() {
+            self.step_memoryless(x, s);
+            return;
+        }
         // Making features live first (rare: they are mostly live already)
         // leaves the second loop free of swaps, so its slices stay in
         // registers.
@@ -374,6 +394,59 @@ impl<R: Real> Compact<R> {
         }
     }
 
+    /// [`Compact::step`] when γλ = 0, touching the features of `x` alone
+    /// (not for the natural actor: its u ← u + α_u·w would then be caught
+    /// up at every feature read, where the live window spares it most of
+    /// that): the pass's formulas with γλ = 0 give every trace outside `x`
+    /// prune(0·e + 0) = 0 and leave its weights as they are (w + c·0 = w); at
+    /// `x` they give prune(0·e + add), which is prune(add) whatever e was
+    /// (0·e is ±0 for a finite e, and ±0 + add is add, or ±0 pruned to +0
+    /// when add is ±0). So the last step's traces are zeroed, and `x`'s
+    /// computed from a zero e with the pass's own expressions at a = 1.
+    #[inline(never)]
+    fn step_memoryless(&mut self, x: &[u32], s: &Step<R>) {
+        assert!(s.gl == R::ZERO, "a memoryless step needs γλ = 0");
+        assert!(
+            self.natural.is_none(),
+            "the natural actor keeps its live window"
+        );
+        let last = self.memoryless.as_mut().expect("memoryless mode");
+        let slot = &self.slot[..];
+        let flat = self.blocks.as_flattened_mut().as_flattened_mut();
+        for &i in last.iter() {
+            let f = fields_at_mut(flat, slot[i as usize] as usize);
+            (f[E_V * LANES], f[E_MU * LANES], f[E_SIGMA * LANES]) = (R::ZERO, R::ZERO, R::ZERO);
+        }
+        let bound = prune_bound(s.theta);
+        let (gl, a, cu) = (s.gl, R::ONE, s.actor_step);
+        // A repeat is refused as in the pass (the a found already 1), after
+        // the loop: the agent is not used after the panic.
+        let mut set = R::ZERO;
+        for &i in x {
+            let f = fields_at_mut(flat, slot[i as usize] as usize);
+            set += f[ACTIVE * LANES];
+            f[ACTIVE * LANES] = R::ONE;
+            if let Some(cv) = s.critic_step {
+                let e = prune_le(gl * f[E_V * LANES] + a, bound);
+                f[E_V * LANES] = e;
+                f[V * LANES] += cv * e;
+            }
+            let m = prune_le(gl * f[E_MU * LANES] + a * s.psi_mean, bound);
+            let g = prune_le(gl * f[E_SIGMA * LANES] + a * s.psi_sigma, bound);
+            (f[E_MU * LANES], f[E_SIGMA * LANES]) = (m, g);
+            f[U_MU * LANES] += cu * m;
+            f[U_SIGMA * LANES] += cu * g;
+        }
+        for &i in x {
+            flat[slot[i as usize] as usize + ACTIVE * LANES] = R::ZERO;
+        }
+        if set != R::ZERO {
+            super::refuse_repeats(x);
+        }
+        last.clear();
+        last.extend_from_slice(x);
+    }
+
     /// How many features are live (the pass covers them).
     pub(super) fn live(&self) -> usize {
         self.len
@@ -382,6 +455,16 @@ impl<R: Real> Compact<R> {
     /// Every trace 0, no feature live (an episode start in the
     /// starting-state setting).
     pub(super) fn clear(&mut self) {
+        if let Some(last) = &mut self.memoryless {
+            let flat = self.blocks.as_flattened_mut().as_flattened_mut();
+            for &i in last.iter() {
+                let s = self.slot[i as usize] as usize;
+                for f in [E_V, E_MU, E_SIGMA] {
+                    flat[s + f * LANES] = R::ZERO;
+                }
+            }
+            last.clear();
+        }
         if let Some(nat) = &mut self.natural {
             for &i in &self.feature[..self.len] {
                 nat.stamp[i as usize] = nat.now;

@@ -15,7 +15,9 @@
 //!   ones stays put, so its u is caught up when it is read
 //!   (`fast/repeat.rs`: the same rounded additions, taken a binade at a
 //!   time). The learning loop's `policy(x)` followed by `update` at the
-//!   same x computes π once.
+//!   same x computes π once. With γλ = 0 (τ = 1) and no natural actor the
+//!   only non-zero traces are the current step's, and a step touches its
+//!   own active features alone, with no pass.
 //! - **sparse** (INAC and INAC-S with a threshold and at least
 //!   [`SPARSE_MIN_FEATURES`] features): each trace keeps the
 //!   list of its non-zero entries and only those are touched.
@@ -237,7 +239,11 @@ impl<R: Real> FastAgent<R> {
             r_bar: cfg.r_bar0,
         };
         Ok(Self {
-            compact: compact.then(|| Compact::new(&weights, natural.then_some(cfg.alpha_u))),
+            compact: compact.then(|| {
+                // γλ = 0 (τ = 1): each step's traces are its features' alone.
+                let memoryless = cfg.gamma * cfg.lambda == R::ZERO && !natural;
+                Compact::new(&weights, natural.then_some(cfg.alpha_u), memoryless)
+            }),
             weights,
             // Compact mode keeps the traces in `compact`.
             traces: if compact {
@@ -313,8 +319,9 @@ impl<R: Real> FastAgent<R> {
 
     /// How many features each step's passes cover. Compact mode: every
     /// feature with a non-zero trace, and those whose traces have been 0 for
-    /// fewer than 64 steps (dead features leave every 64 steps); sparse: how
-    /// many the traces' lists hold.
+    /// fewer than 64 steps (dead features leave every 64 steps), or 0 when
+    /// γλ = 0 without the natural actor (each step touches its own active
+    /// features alone); sparse: how many the traces' lists hold.
     pub fn live_features(&self) -> usize {
         match (&self.compact, &self.support) {
             (Some(c), _) => c.live(),
@@ -803,13 +810,13 @@ mod tests {
     fn the_policy_cache_never_serves_stale_weights() {
         // Compact mode (AC-S, and INAC-S with its caught-up u) and sparse
         // mode (INAC with a threshold over 4096 features).
-        the_policy_cache_never_serves_stale_weights_in(Algorithm::ACS, 64, Mode::Compact);
-        the_policy_cache_never_serves_stale_weights_in(Algorithm::INACS, 64, Mode::Compact);
-        the_policy_cache_never_serves_stale_weights_in(
-            Algorithm::INAC,
-            SPARSE_MIN_FEATURES,
-            Mode::Sparse,
-        );
+        // And γλ = 0, compact mode's memoryless step.
+        for lambda in [0.9, 0.0] {
+            let stale = the_policy_cache_never_serves_stale_weights_in;
+            stale(Algorithm::ACS, 64, Mode::Compact, lambda);
+            stale(Algorithm::INACS, 64, Mode::Compact, lambda);
+            stale(Algorithm::INAC, SPARSE_MIN_FEATURES, Mode::Sparse, lambda);
+        }
     }
 
     /// The natural actor's u caught up by `policy(y)` serve only the update
@@ -878,12 +885,17 @@ mod tests {
         assert_eq!(bits(fast.weights()), bits(reference.weights()));
     }
 
-    fn the_policy_cache_never_serves_stale_weights_in(algorithm: Algorithm, n: usize, mode: Mode) {
+    fn the_policy_cache_never_serves_stale_weights_in(
+        algorithm: Algorithm,
+        n: usize,
+        mode: Mode,
+        lambda: f32,
+    ) {
         let mut cfg = AgentConfig::new(
             algorithm,
             Setting::StartingState,
             n,
-            0.9f32,
+            lambda,
             0.05,
             0.02,
             0.0,
@@ -938,9 +950,20 @@ mod tests {
                 assert_eq!(
                     format!("{:?}", fast.update(&tr)),
                     format!("{:?}", reference.update(&tr)),
-                    "{algorithm}, step {t}"
+                    "{algorithm} λ {lambda}, step {t}"
                 );
             }
+            let traces = |t: &Traces<f32>| -> Vec<u32> {
+                [&t.e_v, &t.e_mu, &t.e_sigma]
+                    .iter()
+                    .flat_map(|v| v.iter().map(|x| x.to_bits()))
+                    .collect()
+            };
+            assert_eq!(
+                traces(fast.traces()),
+                traces(reference.traces()),
+                "{algorithm} λ {lambda}, step {t}"
+            );
             if t % 13 == 12 {
                 fast.begin_episode();
                 reference.begin_episode();
