@@ -65,9 +65,12 @@ const LANES: usize = 16;
 /// load at its [`slot_of`] plus the field's offset.
 type Block<R> = [[R; LANES]; FIELDS];
 
-/// The fields of a [`Block`] (the last two, INAC's w, stay 0 for the other
-/// algorithms).
-const FIELDS: usize = 9;
+/// The fields of a [`Block`]. INAC's w_μ and w_σ are in [`WBlock`]s of
+/// their own: in the blocks they would make every algorithm's pass stream
+/// 9·64 bytes per 16 features, and a whole pendulum grid's (1001 features)
+/// 36 KB, past this machine's 32 KB L1 data cache (callgrind's simulation
+/// at λ = 0.97: 7.5× the L1 misses of seven fields).
+const FIELDS: usize = 7;
 /// 1 where the position's feature is active in the current step, else 0.
 const ACTIVE: usize = 0;
 const E_V: usize = 1;
@@ -76,8 +79,6 @@ const E_SIGMA: usize = 3;
 const V: usize = 4;
 const U_MU: usize = 5;
 const U_SIGMA: usize = 6;
-const W_MU: usize = 7;
-const W_SIGMA: usize = 8;
 // The passes take blocks apart with array patterns that list the fields in
 // this order.
 const _: () = assert!(
@@ -88,9 +89,15 @@ const _: () = assert!(
         && V == 4
         && U_MU == 5
         && U_SIGMA == 6
-        && W_MU == 7
-        && W_SIGMA == 8
+        && W_MU == 0
+        && W_SIGMA == 1
 );
+
+/// INAC's w_μ and w_σ of [`LANES`] consecutive positions (indexed by
+/// [`W_MU`], [`W_SIGMA`]), parallel to the [`Block`]s.
+type WBlock<R> = [[R; LANES]; 2];
+const W_MU: usize = 0;
+const W_SIGMA: usize = 1;
 
 /// Position p's index in the blocks' flat view (field [`ACTIVE`]; field F
 /// is F·[`LANES`] further).
@@ -144,6 +151,8 @@ struct Natural<R> {
     alpha_u: R,
     /// The updates made.
     now: u64,
+    /// w at each position, blocks parallel to [`Compact`]'s.
+    w: Vec<WBlock<R>>,
 }
 
 /// Every feature's weights and traces at its position (position p is lane
@@ -205,14 +214,19 @@ impl<R: Real> Compact<R> {
             let k = &mut blocks[i / LANES];
             let l = i % LANES;
             (k[V][l], k[U_MU][l], k[U_SIGMA][l]) = (w.v[i], w.u_mu[i], w.u_sigma[i]);
-            if natural_alpha_u.is_some() {
-                (k[W_MU][l], k[W_SIGMA][l]) = (w.w_mu[i], w.w_sigma[i]);
-            }
         }
-        let natural = natural_alpha_u.map(|alpha_u| Natural {
-            stamp: vec![0; n],
-            alpha_u,
-            now: 0,
+        let natural = natural_alpha_u.map(|alpha_u| {
+            let mut wb: Vec<WBlock<R>> = vec![[[R::ZERO; LANES]; 2]; n.div_ceil(LANES)];
+            for i in 0..n {
+                let k = &mut wb[i / LANES];
+                (k[W_MU][i % LANES], k[W_SIGMA][i % LANES]) = (w.w_mu[i], w.w_sigma[i]);
+            }
+            Natural {
+                stamp: vec![0; n],
+                alpha_u,
+                now: 0,
+                w: wb,
+            }
         });
         Self {
             len: 0,
@@ -236,10 +250,10 @@ impl<R: Real> Compact<R> {
         let (u_mu, u_sigma) = (k[U_MU][l], k[U_SIGMA][l]);
         match &self.natural {
             Some(nat) if p >= self.len => {
-                let n = nat.now - nat.stamp[i];
+                let (n, wk) = (nat.now - nat.stamp[i], &nat.w[p / LANES]);
                 (
-                    add_repeated(u_mu, nat.alpha_u * k[W_MU][l], n),
-                    add_repeated(u_sigma, nat.alpha_u * k[W_SIGMA][l], n),
+                    add_repeated(u_mu, nat.alpha_u * wk[W_MU][l], n),
+                    add_repeated(u_sigma, nat.alpha_u * wk[W_SIGMA][l], n),
                 )
             }
             _ => (u_mu, u_sigma),
@@ -299,6 +313,7 @@ impl<R: Real> Compact<R> {
         x: &[u32],
         mut caught: Option<&mut Vec<(u32, R, R)>>,
     ) -> (R, R, R, (R, R)) {
+        let nat = self.natural.as_ref().expect("the natural actor");
         let flat = self.blocks.as_flattened().as_flattened();
         let (mut u_mu, mut u_sigma, mut v) = (R::ZERO, R::ZERO, R::ZERO);
         let (mut w_mu, mut w_sigma) = (R::ZERO, R::ZERO);
@@ -317,8 +332,9 @@ impl<R: Real> Compact<R> {
             u_mu += um;
             u_sigma += us;
             v += f[V * LANES];
-            w_mu += f[W_MU * LANES];
-            w_sigma += f[W_SIGMA * LANES];
+            let wk = &nat.w[p / LANES];
+            w_mu += wk[W_MU][p % LANES];
+            w_sigma += wk[W_SIGMA][p % LANES];
         }
         (u_mu, u_sigma, v, (w_mu, w_sigma))
     }
@@ -486,9 +502,9 @@ impl<R: Real> Compact<R> {
             let (p, l) = (p as usize, p as usize % LANES);
             out.v[i] = self.blocks[p / LANES][V][l];
             (out.u_mu[i], out.u_sigma[i]) = self.u_now(i, p);
-            if self.natural.is_some() {
-                let k = &self.blocks[p / LANES];
-                (out.w_mu[i], out.w_sigma[i]) = (k[W_MU][l], k[W_SIGMA][l]);
+            if let Some(nat) = &self.natural {
+                let wk = &nat.w[p / LANES];
+                (out.w_mu[i], out.w_sigma[i]) = (wk[W_MU][l], wk[W_SIGMA][l]);
             }
         }
         out
@@ -580,6 +596,13 @@ impl<R: Real> Compact<R> {
         let y = lane(&self.blocks, q);
         set_lane(&mut self.blocks, p, y);
         set_lane(&mut self.blocks, q, x);
+        if let Some(nat) = &mut self.natural {
+            let (kp, lp, kq, lq) = (p / LANES, p % LANES, q / LANES, q % LANES);
+            for f in [W_MU, W_SIGMA] {
+                let (x, y) = (nat.w[kp][f][lp], nat.w[kq][f][lq]);
+                (nat.w[kp][f][lp], nat.w[kq][f][lq]) = (y, x);
+            }
+        }
     }
 }
 
@@ -612,7 +635,7 @@ fn pass<R: Real>(blocks: &mut [Block<R>], s: &Step<R>) {
     let (gl, c) = (s.gl, s.actor_step);
     let (pm, ps) = (s.psi_mean, s.psi_sigma);
     let actor = |k: &mut Block<R>| {
-        let [a, _, e_mu, e_sigma, _, u_mu, u_sigma, _, _] = k;
+        let [a, _, e_mu, e_sigma, _, u_mu, u_sigma] = k;
         for l in 0..LANES {
             let m = prune(gl * e_mu[l] + a[l] * pm);
             let s = prune(gl * e_sigma[l] + a[l] * ps);
@@ -626,7 +649,7 @@ fn pass<R: Real>(blocks: &mut [Block<R>], s: &Step<R>) {
         Some(cv) => {
             for k in blocks {
                 actor(k);
-                let [a, e_v, _, _, v, _, _, _, _] = k;
+                let [a, e_v, _, _, v, _, _] = k;
                 for l in 0..LANES {
                     let e = prune(gl * e_v[l] + a[l]);
                     e_v[l] = e;
@@ -669,7 +692,7 @@ fn natural_step<R: Real>(
         td_step,
         alpha_u: nat.alpha_u,
     };
-    pass_natural(&mut blocks[..used], s, &p);
+    pass_natural(&mut blocks[..used], &mut nat.w[..used], s, &p);
     if let Some((u_mu, u_sigma)) = kept {
         let k = &mut blocks[last];
         k[U_MU][from..].copy_from_slice(&u_mu[from..]);
@@ -697,16 +720,21 @@ struct NaturalStep<R> {
 /// the subtraction takes a branch), then + d·e; then u + α_u·w with the w
 /// just made.
 #[multiversion::multiversion(targets("x86_64+avx2"))]
-fn pass_natural<R: Real>(blocks: &mut [Block<R>], s: &Step<R>, p: &NaturalStep<R>) {
+fn pass_natural<R: Real>(
+    blocks: &mut [Block<R>],
+    w: &mut [WBlock<R>],
+    s: &Step<R>,
+    p: &NaturalStep<R>,
+) {
     let (fm, fs) = (p.fisher_mean, p.fisher_sigma);
     if fm.is_finite() && fs.is_finite() {
-        natural_blocks(blocks, s, p, (|a| a * fm, |a| a * fs));
+        natural_blocks(blocks, w, s, p, (|a| a * fm, |a| a * fs));
     } else {
         // 0·∞ would make the inactive ones' w NaN: the subtraction only
         // where active (a diverging run's last steps), where a·f is f;
         // elsewhere w − (+0) is w for every w, as w − a·f is for a finite f.
         let only_active = |f: R| move |a: R| if a != R::ZERO { f } else { R::ZERO };
-        natural_blocks(blocks, s, p, (only_active(fm), only_active(fs)));
+        natural_blocks(blocks, w, s, p, (only_active(fm), only_active(fs)));
     }
 }
 
@@ -716,6 +744,7 @@ fn pass_natural<R: Real>(blocks: &mut [Block<R>], s: &Step<R>, p: &NaturalStep<R
 #[inline(always)]
 fn natural_blocks<R: Real>(
     blocks: &mut [Block<R>],
+    w: &mut [WBlock<R>],
     s: &Step<R>,
     p: &NaturalStep<R>,
     (fisher_mean, fisher_sigma): (impl Fn(R) -> R, impl Fn(R) -> R),
@@ -723,8 +752,9 @@ fn natural_blocks<R: Real>(
     let bound = prune_bound(s.theta);
     let gl = s.gl;
     let cv = s.critic_step.expect("INAC and INAC-S have a critic");
-    for k in blocks {
-        let [active, e_v, e_mu, e_sigma, v, u_mu, u_sigma, w_mu, w_sigma] = k;
+    for (k, wk) in blocks.iter_mut().zip(w) {
+        let [active, e_v, e_mu, e_sigma, v, u_mu, u_sigma] = k;
+        let [w_mu, w_sigma] = wk;
         for l in 0..LANES {
             let e = prune_le(gl * e_v[l] + active[l], bound);
             e_v[l] = e;
