@@ -12,7 +12,8 @@
 //! over the live prefix, a few hundred contiguous elements the compiler
 //! vectorises, instead of passes over every feature or gathers and scatters
 //! through an index list; a feature's weights are always at its position,
-//! so reading them takes no branch.
+//! so reading them takes no branch, and each feature keeps its *slot* in
+//! the blocks' flat view, so reading one is one load.
 //!
 //! Exactness, element by element against [`crate::agent::Agent::update`]:
 //! - a live feature's traces and weights get the reference's operations in
@@ -37,6 +38,10 @@
 //! addition every step, and its u is caught up over the steps since it
 //! stopped being live when it is read or made live again
 //! ([`super::repeat::add_repeated`]: the same additions, bit for bit).
+//!
+//! With γλ = 0 and no natural actor ([`Compact::step_memoryless`]) no
+//! feature is ever live: a step's traces are its own active features'
+//! alone, and the step touches those alone.
 
 use super::repeat::add_repeated;
 use super::{prune_bound, prune_le};
@@ -52,7 +57,8 @@ use crate::real::Real;
 /// 128 at λ = 0, 0.5 and 0.75 alike (callgrind; the scan then costs ~1 % of
 /// a step), and retiring at a period adapted to the deaths found was
 /// slower: at λ = 0 features die and come back within a few steps, and the
-/// swaps cost more than the positions they save.
+/// swaps cost more than the positions they save (λ = 0 has since its own
+/// step, except for the natural actor).
 const RETIRE_EVERY: u32 = 64;
 
 /// Positions per [`Block`]: the pass works on whole blocks (fixed-length

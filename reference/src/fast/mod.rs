@@ -819,6 +819,22 @@ mod tests {
         }
     }
 
+    /// Every weight's bits, vector after vector.
+    fn weight_bits(w: &Weights<f32>) -> Vec<u32> {
+        w.vectors()
+            .iter()
+            .flat_map(|v| v.iter().map(|x| x.to_bits()))
+            .collect()
+    }
+
+    /// Every trace's bits, e_v, e_μ, then e_σ.
+    fn trace_bits(t: &Traces<f32>) -> Vec<u32> {
+        [&t.e_v, &t.e_mu, &t.e_sigma]
+            .iter()
+            .flat_map(|v| v.iter().map(|x| x.to_bits()))
+            .collect()
+    }
+
     /// The natural actor's u caught up by `policy(y)` serve only the update
     /// right after it: an update at other features in between, or none
     /// with an update at x ≠ y, must catch up again (one more addition of
@@ -876,13 +892,10 @@ mod tests {
         let _ = (fast.policy(&y), reference.policy(&y));
         step(&mut fast, &mut reference, &[4, 5, 6, 7], 32);
         step(&mut fast, &mut reference, &y, 33);
-        let bits = |w: &Weights<f32>| -> Vec<u32> {
-            w.vectors()
-                .iter()
-                .flat_map(|v| v.iter().map(|x| x.to_bits()))
-                .collect()
-        };
-        assert_eq!(bits(fast.weights()), bits(reference.weights()));
+        assert_eq!(
+            weight_bits(fast.weights()),
+            weight_bits(reference.weights())
+        );
     }
 
     fn the_policy_cache_never_serves_stale_weights_in(
@@ -953,15 +966,9 @@ mod tests {
                     "{algorithm} λ {lambda}, step {t}"
                 );
             }
-            let traces = |t: &Traces<f32>| -> Vec<u32> {
-                [&t.e_v, &t.e_mu, &t.e_sigma]
-                    .iter()
-                    .flat_map(|v| v.iter().map(|x| x.to_bits()))
-                    .collect()
-            };
             assert_eq!(
-                traces(fast.traces()),
-                traces(reference.traces()),
+                trace_bits(fast.traces()),
+                trace_bits(reference.traces()),
                 "{algorithm} λ {lambda}, step {t}"
             );
             if t % 13 == 12 {
@@ -969,12 +976,9 @@ mod tests {
                 reference.begin_episode();
             }
         }
-        let bits = |w: &Weights<f32>| -> Vec<u32> {
-            w.vectors()
-                .iter()
-                .flat_map(|v| v.iter().map(|x| x.to_bits()))
-                .collect()
-        };
-        assert_eq!(bits(fast.weights()), bits(reference.weights()));
+        assert_eq!(
+            weight_bits(fast.weights()),
+            weight_bits(reference.weights())
+        );
     }
 }
