@@ -379,24 +379,28 @@ impl<R: Real> Compact<R> {
             self.step_memoryless(x, s);
             return;
         }
-        // Making features live first (rare: they are mostly live already)
-        // leaves the second loop free of swaps, so its slices stay in
-        // registers.
-        let (position, len) = (&self.position[..], self.len);
-        if x.iter().any(|&i| position[i as usize] as usize >= len) {
-            self.make_all_live(x, caught);
-        }
         // An a already 1 is a repeat: the sum of the a found (each 0 or 1)
-        // is then not 0, one test after the loop.
+        // is then not 0, one test after the loop. A slot at or past the
+        // live prefix's end is a feature not live (slots grow with the
+        // position); those are made live after the loop (rare: features
+        // are mostly live already), their a moving with them, so that the
+        // loop has no swap and its slices stay in registers.
         let mut set = R::ZERO;
+        let live_end = slot_of(self.len);
+        let mut all_live = true;
         let (slot, flat) = (
             &self.slot[..],
             self.blocks.as_flattened_mut().as_flattened_mut(),
         );
         for &i in x {
-            let a = &mut flat[slot[i as usize] as usize + ACTIVE * LANES];
+            let s = slot[i as usize];
+            all_live &= s < live_end;
+            let a = &mut flat[s as usize + ACTIVE * LANES];
             set += *a;
             *a = R::ONE;
+        }
+        if !all_live {
+            self.make_all_live(x, caught);
         }
         if set != R::ZERO {
             super::refuse_repeats(x);
