@@ -128,6 +128,15 @@ fn fields_at_mut<R>(flat: &mut [R], slot: usize) -> &mut [R; (FIELDS - 1) * LANE
         .expect("a slice of the length asked for")
 }
 
+/// The three traces of the `features` set to 0, in the blocks' flat view
+/// (`slot`: [`Compact`]'s).
+fn zero_traces<R: Real>(flat: &mut [R], slot: &[u32], features: &[u32]) {
+    for &i in features {
+        let f = fields_at_mut(flat, slot[i as usize] as usize);
+        (f[E_V * LANES], f[E_MU * LANES], f[E_SIGMA * LANES]) = (R::ZERO, R::ZERO, R::ZERO);
+    }
+}
+
 /// The fields of position `p`.
 fn lane<R: Real>(blocks: &[Block<R>], p: usize) -> [R; FIELDS] {
     let k = &blocks[p / LANES];
@@ -175,7 +184,9 @@ pub(super) struct Compact<R> {
     feature: Vec<u32>,
     /// The position of each feature.
     position: Vec<u32>,
-    /// The [`slot_of`] each feature's position.
+    /// The [`slot_of`] each feature's position: kept, not derived from
+    /// `position` where read (deriving it there measured 5 % more
+    /// instructions on pendulum AC-S: 245.9 M against 233.4 M).
     slot: Vec<u32>,
     blocks: Vec<Block<R>>,
     /// INAC and INAC-S.
@@ -439,10 +450,7 @@ impl<R: Real> Compact<R> {
         let last = self.memoryless.as_mut().expect("memoryless mode");
         let slot = &self.slot[..];
         let flat = self.blocks.as_flattened_mut().as_flattened_mut();
-        for &i in last.iter() {
-            let f = fields_at_mut(flat, slot[i as usize] as usize);
-            (f[E_V * LANES], f[E_MU * LANES], f[E_SIGMA * LANES]) = (R::ZERO, R::ZERO, R::ZERO);
-        }
+        zero_traces(flat, slot, last);
         let bound = prune_bound(s.theta);
         let (gl, a, cu) = (s.gl, R::ONE, s.actor_step);
         // A repeat is refused as in the pass (the a found already 1), after
@@ -483,12 +491,7 @@ impl<R: Real> Compact<R> {
     pub(super) fn clear(&mut self) {
         if let Some(last) = &mut self.memoryless {
             let flat = self.blocks.as_flattened_mut().as_flattened_mut();
-            for &i in last.iter() {
-                let s = self.slot[i as usize] as usize;
-                for f in [E_V, E_MU, E_SIGMA] {
-                    flat[s + f * LANES] = R::ZERO;
-                }
-            }
+            zero_traces(flat, &self.slot, last);
             last.clear();
         }
         if let Some(nat) = &mut self.natural {
@@ -544,28 +547,19 @@ impl<R: Real> Compact<R> {
             let (i, p) = (i as usize, self.position[i as usize] as usize);
             if p >= self.len {
                 if self.natural.is_some() {
-                    match caught.iter().find(|c| c.0 as usize == i) {
-                        Some(&(_, u_mu, u_sigma)) => {
-                            let k = &mut self.blocks[p / LANES];
-                            (k[U_MU][p % LANES], k[U_SIGMA][p % LANES]) = (u_mu, u_sigma);
-                        }
-                        None => self.catch_up(i, p),
-                    }
+                    // Its stored u caught up to now: as the policy noted
+                    // it, or computed here.
+                    let u = match caught.iter().find(|c| c.0 as usize == i) {
+                        Some(&(_, u_mu, u_sigma)) => (u_mu, u_sigma),
+                        None => self.u_now(i, p),
+                    };
+                    let k = &mut self.blocks[p / LANES];
+                    (k[U_MU][p % LANES], k[U_SIGMA][p % LANES]) = u;
                 }
                 self.swap(p, self.len);
                 self.len += 1;
             }
         }
-    }
-
-    /// Feature `i`, at position `p`, not live: its stored u caught up to now
-    /// (the natural actor; out of line, away from the other algorithms'
-    /// loop).
-    #[inline(never)]
-    fn catch_up(&mut self, i: usize, p: usize) {
-        let (u_mu, u_sigma) = self.u_now(i, p);
-        let k = &mut self.blocks[p / LANES];
-        (k[U_MU][p % LANES], k[U_SIGMA][p % LANES]) = (u_mu, u_sigma);
     }
 
     /// Live features with zero traces stop being live, from the last
@@ -660,11 +654,7 @@ fn pass<R: Real>(blocks: &mut [Block<R>], s: &Step<R>) {
             for k in blocks {
                 actor(k);
                 let [a, e_v, _, _, v, _, _] = k;
-                for l in 0..LANES {
-                    let e = prune(gl * e_v[l] + a[l]);
-                    e_v[l] = e;
-                    v[l] += cv * e;
-                }
+                critic_lanes(a, e_v, v, (gl, cv, bound));
                 *a = [R::ZERO; LANES];
             }
         }
@@ -674,6 +664,23 @@ fn pass<R: Real>(blocks: &mut [Block<R>], s: &Step<R>) {
                 k[ACTIVE] = [R::ZERO; LANES];
             }
         }
+    }
+}
+
+/// One block of the critic, [`pass`]'s and [`pass_natural`]'s: e_v ←
+/// prune(γλ·e_v + a), v ← v + (α_v δ)·e_v (`gl_cv_bound`: γλ, α_v δ, the
+/// prune bound).
+#[inline(always)]
+fn critic_lanes<R: Real>(
+    a: &[R; LANES],
+    e_v: &mut [R; LANES],
+    v: &mut [R; LANES],
+    (gl, cv, bound): (R, R, R),
+) {
+    for l in 0..LANES {
+        let e = prune_le(gl * e_v[l] + a[l], bound);
+        e_v[l] = e;
+        v[l] += cv * e;
     }
 }
 
@@ -765,11 +772,7 @@ fn natural_blocks<R: Real>(
     for (k, wk) in blocks.iter_mut().zip(w) {
         let [active, e_v, e_mu, e_sigma, v, u_mu, u_sigma] = k;
         let [w_mu, w_sigma] = wk;
-        for l in 0..LANES {
-            let e = prune_le(gl * e_v[l] + active[l], bound);
-            e_v[l] = e;
-            v[l] += cv * e;
-        }
+        critic_lanes(active, e_v, v, (gl, cv, bound));
         let mean = (gl, s.psi_mean, bound);
         natural_lanes(e_mu, w_mu, u_mu, active, mean, p, &fisher_mean);
         let sigma = (gl, s.psi_sigma, bound);
