@@ -139,3 +139,93 @@ fn a_plan_refuses_bad_flags_and_damaged_journals() {
     std::fs::write(&journal, text).unwrap();
     assert_refused(&acrl(&sweep_args(spec, out, &["--plan"])), "journal.jsonl");
 }
+
+/// `--pilot-instances N` runs the same N instances at every call, evenly
+/// spaced (the middle of each of N equal stretches of the instances to
+/// run, moved on by one): two plans give the same steps, and those are the
+/// steps the sweep's own run of those instances took.
+#[test]
+fn a_pilot_of_a_fixed_size_runs_the_same_instances_every_time() {
+    let dir = temp();
+    let spec = write_spec(dir.path(), "s.toml", &small_spec(1000));
+    let spec = spec.to_str().unwrap();
+    let out_dir = dir.path().join("out");
+    let out = out_dir.to_str().unwrap();
+    let plan = || {
+        stdout(&acrl_ok(&sweep_args(
+            spec,
+            out,
+            &["--plan", "--pilot-instances", "7"],
+        )))
+    };
+    let steps_line = |text: &str| {
+        let at = text
+            .find("mean ")
+            .unwrap_or_else(|| panic!("no mean in {text}"));
+        text[at..]
+            .split(" steps per instance")
+            .next()
+            .unwrap()
+            .to_string()
+    };
+    let (first, second) = (plan(), plan());
+    assert!(first.contains("pilot: 7 instances"), "{first}");
+    assert_eq!(steps_line(&first), steps_line(&second), "{first}\n{second}");
+
+    acrl_ok(&sweep_args(spec, out, &[]));
+    let csv = std::fs::read_to_string(out_dir.join("instances.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (instance, steps) = (col("instance"), col("steps"));
+    let mut steps_of = std::collections::BTreeMap::new();
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        steps_of.insert(
+            f[instance].parse::<u64>().unwrap(),
+            f[steps].parse::<u64>().unwrap(),
+        );
+    }
+    assert_eq!(steps_of.len(), 60);
+    let stride = 60.0 / 7.0;
+    let sample: Vec<u64> = (0..7)
+        .map(|j| ((j as f64 + 0.5) * stride) as u64 + 1)
+        .collect();
+    let mean = sample.iter().map(|i| steps_of[i] as f64).sum::<f64>() / 7.0;
+    assert_eq!(steps_line(&first), format!("mean {mean:.0}"), "{first}");
+    // Not every instance takes the same steps here, so a different sample
+    // would show.
+    let all: Vec<u64> = steps_of.values().copied().collect();
+    assert!(all.iter().any(|&s| s != all[0]));
+}
+
+#[test]
+fn a_pilot_size_is_a_count_of_two_or_more_and_not_a_budget_too() {
+    let dir = temp();
+    let spec = write_spec(dir.path(), "s.toml", &small_spec(500));
+    let spec = spec.to_str().unwrap();
+    let out = dir.path().join("out");
+    let out = out.to_str().unwrap();
+    for bad in ["0", "1", "-3", "2.5", "many"] {
+        assert_refused(
+            &acrl(&sweep_args(
+                spec,
+                out,
+                &["--plan", "--pilot-instances", bad],
+            )),
+            "--pilot-instances",
+        );
+    }
+    assert_refused(
+        &acrl(&sweep_args(
+            spec,
+            out,
+            &["--plan", "--pilot-instances", "5", "--pilot-seconds", "1"],
+        )),
+        "--pilot-seconds",
+    );
+    assert_refused(
+        &acrl(&sweep_args(spec, out, &["--pilot-instances", "5"])),
+        "--plan",
+    );
+}

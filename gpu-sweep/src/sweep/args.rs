@@ -93,6 +93,30 @@ pub struct SweepArgs {
         value_parser = pilot_seconds
     )]
     pub pilot_seconds: f64,
+
+    /// --plan: a pilot of exactly this many instances, evenly spaced and
+    /// the same every time (no timed gauge, no time budget), so that plans
+    /// taken minutes, engines or machines apart time the same instances.
+    #[arg(
+        long,
+        value_name = "N",
+        requires = "plan",
+        conflicts_with = "pilot_seconds",
+        allow_negative_numbers = true,
+        value_parser = pilot_instances
+    )]
+    pub pilot_instances: Option<usize>,
+}
+
+/// `--pilot-instances`: a whole number of instances, at least 2 (the
+/// estimate's spread needs two).
+fn pilot_instances(text: &str) -> Result<usize, String> {
+    match text.trim().parse::<usize>() {
+        Ok(n) if n >= 2 => Ok(n),
+        _ => Err(format!(
+            "expected a whole number of instances, at least 2, got `{text}`"
+        )),
+    }
 }
 
 /// `--pilot-seconds`: a positive, finite number of seconds.

@@ -103,7 +103,10 @@ pub fn main(args: &SweepArgs) -> Result<(), CliError> {
             shard,
             &dir_path,
             backend.as_mut(),
-            args.pilot_seconds,
+            match args.pilot_instances {
+                Some(n) => super::plan::PilotSize::Instances(n),
+                None => super::plan::PilotSize::Seconds(args.pilot_seconds),
+            },
         );
     }
 

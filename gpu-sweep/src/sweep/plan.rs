@@ -13,6 +13,10 @@
 //! spread of the pilot's steps per instance (sampling error only: a machine
 //! busier than during the pilot runs slower).
 //!
+//! `--pilot-instances N` instead runs exactly N instances of that sample,
+//! with no gauge: the same instances at every call, so that two plans differ
+//! only in how fast the machine and the engine ran them.
+//!
 //! Nothing is written: the pilot's results are thrown away (the sweep runs
 //! those instances again), and a results directory is only read, to leave
 //! out the instances its journal already holds.
@@ -37,6 +41,16 @@ use crate::experiment::Length;
 const PILOT_MIN: usize = 48;
 /// …and the first round's, which gauges how many fit in the time budget.
 const PILOT_GAUGE: usize = 16;
+
+/// How large a pilot to run.
+#[derive(Clone, Copy, Debug)]
+pub enum PilotSize {
+    /// As many instances as fit in about this many seconds, gauged by a
+    /// first round (at least [`PILOT_MIN`]).
+    Seconds(f64),
+    /// Exactly this many (or all of them), evenly spaced.
+    Instances(usize),
+}
 
 /// What one pilot instance did.
 #[derive(Clone, Copy, Debug)]
@@ -132,30 +146,41 @@ fn run_sample(
     Ok((runs, start.elapsed().as_secs_f64()))
 }
 
-/// The pilot: a gauge round of [`PILOT_GAUGE`] instances, then a measured
-/// round sized to take about `budget` seconds (at least [`PILOT_MIN`]
-/// instances, at most all of them).
+/// The pilot. For a time budget: a gauge round of [`PILOT_GAUGE`]
+/// instances, then a measured round sized to take about that long (at
+/// least [`PILOT_MIN`] instances, at most all of them). For a count: that
+/// many, with no gauge.
 fn pilot(
     backend: &mut dyn Backend,
     spec: &SweepSpec,
     configs: &[SweepConfig],
     todo: &[u64],
-    budget: f64,
+    size: PilotSize,
 ) -> Result<Pilot, CliError> {
-    let gauge = systematic(todo, PILOT_GAUGE, 0);
-    eprintln!("plan: gauging with {} instances…", gauge.len());
-    let (_, gauge_seconds) = run_sample(backend, spec, configs, &gauge)?;
-    let per_instance = gauge_seconds / gauge.len() as f64;
-    let fit = (budget / per_instance.max(1e-9)) as usize;
-    let n = fit.max(PILOT_MIN).min(todo.len());
-    // A different offset than the gauge's, so the measured instances are
-    // not the ones just run (the CPU's caches are warm either way).
-    let sample = systematic(todo, n, 1);
-    eprintln!(
-        "plan: pilot of {} instances (about {:.0} s)…",
-        sample.len(),
-        per_instance * sample.len() as f64
-    );
+    // The measured round's offset differs from the gauge's, so that its
+    // instances are not the ones just run (the CPU's caches are warm
+    // either way).
+    let sample = match size {
+        PilotSize::Seconds(budget) => {
+            let gauge = systematic(todo, PILOT_GAUGE, 0);
+            eprintln!("plan: gauging with {} instances…", gauge.len());
+            let (_, gauge_seconds) = run_sample(backend, spec, configs, &gauge)?;
+            let per_instance = gauge_seconds / gauge.len() as f64;
+            let fit = (budget / per_instance.max(1e-9)) as usize;
+            let sample = systematic(todo, fit.max(PILOT_MIN).min(todo.len()), 1);
+            eprintln!(
+                "plan: pilot of {} instances (about {:.0} s)…",
+                sample.len(),
+                per_instance * sample.len() as f64
+            );
+            sample
+        }
+        PilotSize::Instances(n) => {
+            let sample = systematic(todo, n.min(todo.len()), 1);
+            eprintln!("plan: pilot of {} instances…", sample.len());
+            sample
+        }
+    };
     let (runs, seconds) = run_sample(backend, spec, configs, &sample)?;
     let k = runs.len() as f64;
     let mean = runs.iter().map(|r| r.steps as f64).sum::<f64>() / k;
@@ -209,7 +234,7 @@ pub fn human_duration(s: f64) -> String {
 
 /// `acrl sweep --plan`: prints the plan of `spec` (its shard `shard`, less
 /// what the journal in `dir` already holds) on stdout. The pilot runs on
-/// `backend` for about `budget` seconds.
+/// `backend`, sized by `size`.
 #[allow(clippy::too_many_arguments)]
 pub fn main(
     spec: &SweepSpec,
@@ -218,7 +243,7 @@ pub fn main(
     shard: Option<Shard>,
     dir: &Path,
     backend: &mut dyn Backend,
-    budget: f64,
+    size: PilotSize,
 ) -> Result<(), CliError> {
     let total = configs.len() as u64 * u64::from(spec.runs);
     let rules = Rules::new(spec, spec_text, total, shard);
@@ -239,7 +264,7 @@ pub fn main(
         pilot: None,
     };
     if !todo.is_empty() {
-        plan.pilot = Some(pilot(backend, spec, configs, &todo, budget)?);
+        plan.pilot = Some(pilot(backend, spec, configs, &todo, size)?);
     }
     print!(
         "{}",
