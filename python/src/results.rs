@@ -213,6 +213,7 @@ pub fn sweep(
         no_progress: !progress,
         plan: false,
         pilot_seconds: 20.0,
+        pilot_instances: None,
     };
     py.detach(|| std::panic::catch_unwind(|| acrl_gpu_sweep::sweep::command::main(&args)))
         .map_err(|_| {
