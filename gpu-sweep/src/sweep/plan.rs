@@ -38,7 +38,7 @@ use crate::cli_error::CliError;
 use crate::experiment::Length;
 
 /// The pilot's sizes: at least this many instances (or all of them)…
-const PILOT_MIN: usize = 48;
+pub const PILOT_MIN: usize = 48;
 /// …and the first round's, which gauges how many fit in the time budget.
 const PILOT_GAUGE: usize = 16;
 
