@@ -10,9 +10,15 @@
 # INSTRUCTIONS=1 it then counts, under valgrind's callgrind, the
 # instructions of both binaries on each workload (--steps 20000 --instances
 # 2 --episodes 3): deterministic, the figure to trust on a noisy machine.
+# With CPU_TIME=1 it also runs each workload alone (`--only W`, the same
+# bench arguments) pinned to one core (taskset), PAIRS interleaved pairs,
+# and prints the ratio of the two processes' CPU time (user + system, from
+# bash's `time`): steadier here than two threads' wall time, which moves
+# with the other core's load and the threads' balance.
 #
-# Usage: [INSTRUCTIONS=1] scripts/throughput-vs.sh [REV (default d8ca327, the
-#        engine before issue 13's work)] [PAIRS (default 3)] [-- BENCH ARGS]
+# Usage: [INSTRUCTIONS=1] [CPU_TIME=1] scripts/throughput-vs.sh [REV (default
+#        d8ca327, the engine before issue 13's work)] [PAIRS (default 3)]
+#        [-- BENCH ARGS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -24,6 +30,11 @@ bench_args=("$@")
 [ ${#bench_args[@]} -eq 0 ] && bench_args=(--no-gpu)
 [[ "$pairs" =~ ^[1-9][0-9]*$ ]] || { echo "throughput-vs: PAIRS must be a whole number ≥ 1, got \`$pairs\`" >&2; exit 2; }
 git rev-parse --verify --quiet "$rev^{commit}" >/dev/null || { echo "throughput-vs: \`$rev\` is not a commit here" >&2; exit 2; }
+case "${CPU_TIME:-0}" in
+  0) ;;
+  1) command -v taskset >/dev/null || { echo "throughput-vs: CPU_TIME=1 needs taskset on PATH (Debian: util-linux)" >&2; exit 2; } ;;
+  *) echo "throughput-vs: CPU_TIME must be 0 or 1, got \`$CPU_TIME\`" >&2; exit 2 ;;
+esac
 case "${INSTRUCTIONS:-0}" in
   0) ;;
   1) command -v valgrind >/dev/null || { echo "throughput-vs: INSTRUCTIONS=1 needs valgrind on PATH (Debian: apt-get install valgrind)" >&2; exit 2; } ;;
@@ -84,6 +95,36 @@ awk '{ r = $NF; sub("×", "", r); print $3, r }' "$work/pairs.txt" | sort -k1,1 
       printf "median %-18s ratio %.2f× (%.2f–%.2f, %d pairs)\n", w[i], m, r[i], r[j - 1], n
     }
   }'
+
+# Prints the CPU seconds (user + system) of one pinned run of binary $1 on
+# workload $2.
+cpu_seconds() {
+  local TIMEFORMAT='%U %S' t
+  t="$( { time taskset -c 0 "$1" --only "$2" "${bench_args[@]}" >/dev/null 2>"$work/cpu.log"; } 2>&1 )" \
+    || { cat "$work/cpu.log" >&2; echo "throughput-vs: $1 failed on $2" >&2; exit 1; }
+  awk -v t="$t" 'BEGIN { split(t, a, " "); printf "%.3f", a[1] + a[2] }'
+}
+
+if [ "${CPU_TIME:-0}" = 1 ]; then
+  echo "CPU time, each workload alone on one core (taskset -c 0), $(date -u '+%H:%M UTC'), load $(cut -d' ' -f1-3 /proc/loadavg):"
+  for w in $(awk '{ print $3 }' "$work/pairs.txt" | sort -u); do
+    for p in $(seq 1 "$pairs"); do
+      o="$(cpu_seconds "$work/bench-old" "$w")"
+      n="$(cpu_seconds "$work/bench-new" "$w")"
+      awk -v p="$p" -v w="$w" -v o="$o" -v n="$n" \
+        'BEGIN { printf "cpu pair %d  %-18s %s %8.3f s  this tree %8.3f s  ratio %.2f×\n", p, w, "'"$rev"'", o, n, o / n }'
+    done
+  done | tee "$work/cpu.txt"
+  awk '{ r = $NF; sub("×", "", r); print $4, r }' "$work/cpu.txt" | sort -k1,1 -k2,2g | awk '
+    { w[NR] = $1; r[NR] = $2 }
+    END {
+      for (i = 1; i <= NR; i = j) {
+        for (j = i; j <= NR && w[j] == w[i]; j++) {}
+        n = j - i; m = (n % 2) ? r[i + (n - 1) / 2] : (r[i + n / 2 - 1] + r[i + n / 2]) / 2
+        printf "cpu median %-18s ratio %.2f× (%.2f–%.2f, %d pairs)\n", w[i], m, r[i], r[j - 1], n
+      }
+    }'
+fi
 
 if [ "${INSTRUCTIONS:-0}" = 1 ]; then
   echo "instructions (callgrind; --steps 20000 --instances 2 --episodes 3):"
