@@ -13,8 +13,8 @@
 # With CPU_TIME=1 it also runs each workload alone (`--only W`, the same
 # bench arguments) pinned to one core (taskset), PAIRS interleaved pairs,
 # and prints the ratio of the two processes' CPU time (user + system, from
-# bash's `time`): steadier here than two threads' wall time, which moves
-# with the other core's load and the threads' balance.
+# bash's `time`): a figure free of the threads' balance and of the other
+# core's load (it still moves with the machine's speed).
 #
 # Usage: [INSTRUCTIONS=1] [CPU_TIME=1] scripts/throughput-vs.sh [REV (default
 #        d8ca327, the engine before issue 13's work)] [PAIRS (default 3)]
