@@ -85,16 +85,21 @@ for p in $(seq 1 "$pairs"); do
   done
 done | tee "$work/pairs.txt"
 echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
-# The median ratio of each workload's pairs, with the smallest and largest.
-awk '{ r = $NF; sub("×", "", r); print $3, r }' "$work/pairs.txt" | sort -k1,1 -k2,2g | awk '
-  { w[NR] = $1; r[NR] = $2 }
-  END {
-    for (i = 1; i <= NR; i = j) {
-      for (j = i; j <= NR && w[j] == w[i]; j++) {}
-      n = j - i; m = (n % 2) ? r[i + (n - 1) / 2] : (r[i + n / 2 - 1] + r[i + n / 2]) / 2
-      printf "median %-18s ratio %.2f× (%.2f–%.2f, %d pairs)\n", w[i], m, r[i], r[j - 1], n
-    }
-  }'
+# Prints the median ratio of each workload's pairs in file $1 (the workload
+# in field $2, the ratio last), with the smallest and largest, each line
+# starting with $3.
+medians() {
+  awk -v f="$2" '{ r = $NF; sub("×", "", r); print $f, r }' "$1" | sort -k1,1 -k2,2g | awk -v label="$3" '
+    { w[NR] = $1; r[NR] = $2 }
+    END {
+      for (i = 1; i <= NR; i = j) {
+        for (j = i; j <= NR && w[j] == w[i]; j++) {}
+        n = j - i; m = (n % 2) ? r[i + (n - 1) / 2] : (r[i + n / 2 - 1] + r[i + n / 2]) / 2
+        printf "%s %-18s ratio %.2f× (%.2f–%.2f, %d pairs)\n", label, w[i], m, r[i], r[j - 1], n
+      }
+    }'
+}
+medians "$work/pairs.txt" 3 median
 
 # Prints the CPU seconds (user + system) of one pinned run of binary $1 on
 # workload $2.
@@ -115,15 +120,7 @@ if [ "${CPU_TIME:-0}" = 1 ]; then
         'BEGIN { printf "cpu pair %d  %-18s %s %8.3f s  this tree %8.3f s  ratio %.2f×\n", p, w, "'"$rev"'", o, n, o / n }'
     done
   done | tee "$work/cpu.txt"
-  awk '{ r = $NF; sub("×", "", r); print $4, r }' "$work/cpu.txt" | sort -k1,1 -k2,2g | awk '
-    { w[NR] = $1; r[NR] = $2 }
-    END {
-      for (i = 1; i <= NR; i = j) {
-        for (j = i; j <= NR && w[j] == w[i]; j++) {}
-        n = j - i; m = (n % 2) ? r[i + (n - 1) / 2] : (r[i + n / 2 - 1] + r[i + n / 2]) / 2
-        printf "cpu median %-18s ratio %.2f× (%.2f–%.2f, %d pairs)\n", w[i], m, r[i], r[j - 1], n
-      }
-    }'
+  medians "$work/cpu.txt" 4 "cpu median"
 fi
 
 if [ "${INSTRUCTIONS:-0}" = 1 ]; then
