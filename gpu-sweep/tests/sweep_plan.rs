@@ -173,19 +173,11 @@ fn a_pilot_of_a_fixed_size_runs_the_same_instances_every_time() {
     assert_eq!(steps_line(&first), steps_line(&second), "{first}\n{second}");
 
     acrl_ok(&sweep_args(spec, out, &[]));
-    let csv = std::fs::read_to_string(out_dir.join("instances.csv")).unwrap();
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let (instance, steps) = (col("instance"), col("steps"));
-    let mut steps_of = std::collections::BTreeMap::new();
-    for line in lines {
-        let f: Vec<&str> = line.split(',').collect();
-        steps_of.insert(
-            f[instance].parse::<u64>().unwrap(),
-            f[steps].parse::<u64>().unwrap(),
-        );
-    }
+    let steps_of: std::collections::BTreeMap<u64, u64> =
+        journal_records(&out_dir.join("journal.jsonl"))
+            .iter()
+            .map(|r| (r["index"].as_u64().unwrap(), r["steps"].as_u64().unwrap()))
+            .collect();
     assert_eq!(steps_of.len(), 60);
     let stride = 60.0 / 7.0;
     let sample: Vec<u64> = (0..7)
