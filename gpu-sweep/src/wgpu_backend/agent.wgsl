@@ -107,6 +107,8 @@ struct Slot {
 struct Dense {
     critic: bool,
     natural: bool,
+    // This step ends an episode in the starting-state setting: its caller
+    // clears the traces after the update (`traces_cleared`).
     clear: bool,
     gl: f32,
     // `prune_cut` of the trace threshold θ.
@@ -155,16 +157,19 @@ fn prune_cut(theta: f32) -> f32 {
 // One step's update of four features, `act` marking the active ones
 // (agent.rs Agent::update and the fast agent's passes, per element in their
 // order; every vector operation is the scalar one on each component):
-// inactive: e ← prune(γλ e);  active: e ← prune(γλ e + add).
+// inactive: e ← prune(γλ e);  active: e ← prune(γλ e + add). A step that
+// ends an episode in the starting-state setting then clears the traces
+// (`traces_cleared`; `c.clear` is for the caller, this update leaves it be):
+// kept out of this function, the update carries no select for it, which
+// llvmpipe would run at every feature of every step (docs/lavapipe.md).
 fn dense_update(x: Slot, act: vec4<bool>, c: Dense) -> Slot {
-    let zero = vec4<f32>(0.0);
     var o = x;
     // Critic: e_v ← prune(γλ e_v [+ 1]); v += (α_v δ) e_v.
     if (c.critic) {
         var e = vec4<f32>(c.gl) * x.ev;
         e = prune(select(e, e + vec4<f32>(1.0), act), c.cut);
         o.v = x.v + (vec4<f32>(c.u.critic_step) * e);
-        o.ev = select(e, zero, c.clear);
+        o.ev = e;
     }
     // Actor trace: e_u ← prune(γλ e_u [+ ψ]).
     var m = vec4<f32>(c.gl) * x.em;
@@ -186,9 +191,20 @@ fn dense_update(x: Slot, act: vec4<bool>, c: Dense) -> Slot {
         o.um = x.um + (vec4<f32>(c.u.actor_step) * m);
         o.us = x.us + (vec4<f32>(c.u.actor_step) * s);
     }
-    // Starting-state setting: the traces restart with the episode.
-    o.em = select(m, zero, c.clear);
-    o.es = select(s, zero, c.clear);
+    o.em = m;
+    o.es = s;
+    return o;
+}
+
+// Starting-state setting: the traces restart with the episode (agent.rs
+// `begin_episode`), after the update of the step that ended it; the
+// weights are kept.
+fn traces_cleared(x: Slot) -> Slot {
+    let zero = vec4<f32>(0.0);
+    var o = x;
+    o.ev = zero;
+    o.em = zero;
+    o.es = zero;
     return o;
 }
 

@@ -51,7 +51,9 @@ pub const LOOP_MARGIN: u32 = 64;
 pub const FIXED_ITERATIONS: u32 = 0;
 /// Loop iterations per step: the step loop itself; the dot products over the
 /// 11 active features, the 10 tilings and the dense update of the slots are
-/// written out.
+/// written out. A step that ends an episode in the starting-state setting
+/// also takes a trip of the loop around the step loop (the traces are
+/// cleared there): kernel.wgsl counts such a step two against the budget.
 pub const ITERATIONS_PER_STEP: u32 = 1;
 
 /// The most steps one dispatch may run without reaching the loop limit:
@@ -310,8 +312,10 @@ mod tests {
     fn the_documented_budget_is_the_computed_one() {
         assert_eq!(steps_per_dispatch(), 65_471);
         assert!(KERNEL_WGSL.contains("65,471 steps per dispatch"));
-        // The step loop is the kernel's only loop.
+        // The step loop and the loop around it (the traces' restart between
+        // episodes) are the kernel's only loops.
         assert_eq!(KERNEL_WGSL.matches("for (").count(), 1);
-        assert!(!KERNEL_WGSL.contains("loop {") && !KERNEL_WGSL.contains("while ("));
+        assert_eq!(KERNEL_WGSL.matches("loop {").count(), 1);
+        assert!(!KERNEL_WGSL.contains("while ("));
     }
 }

@@ -44,10 +44,14 @@
 // five workgroup stores per slot per step.
 //
 // Loop budget: llvmpipe stops a loop after 65,535 iterations per invocation
-// summed over every loop of the shader. The only loop is the step loop: the
-// dot products over the 11 active features, the 10 tilings, the slots, the
-// Threefry rounds and the reduction of sin/cos are written out. kernel.rs
-// (`steps_per_dispatch`) keeps a margin of 64: 65,471 steps per dispatch.
+// summed over every loop of the shader. The only loops are the step loop
+// and the one around it that clears the traces between episodes of the
+// starting-state setting: the dot products over the 11 active features,
+// the 10 tilings, the slots, the Threefry rounds and the reduction of
+// sin/cos are written out. kernel.rs (`steps_per_dispatch`) keeps a margin
+// of 64: 65,471 steps per dispatch, where a step that ends such an episode
+// counts two (its trip and the enclosing loop's after it), so that the two
+// loops' trips stay within the budget and the last checks.
 
 //@ CONSTS
 // vec4 entries per vector: NQ = WG · SLOTS.
@@ -363,15 +367,34 @@ fn main(
     c.critic = CRITIC;
     c.natural = NATURAL;
     let budget = dparams.budget;
-    for (var it = 0u; it < budget; it = it + 1u) {
-        let sh = scalar_step(b, p);
-        if (!sh.go) {
+    // The step loop. A step that ends an episode in the starting-state
+    // setting leaves it after its update, the traces are cleared here, and
+    // the loop goes on: the dense update in the loop then carries no select
+    // for the restart, which llvmpipe would run at every feature of every
+    // step (a fifth of the pendulum's step on lavapipe, docs/lavapipe.md).
+    // That step counts two against the budget: its own trip and the
+    // enclosing loop's (the loop budget above).
+    var it = 0u;
+    loop {
+        var restart = false;
+        for (; it < budget; it = it + 1u) {
+            let sh = scalar_step(b, p);
+            if (!sh.go) {
+                break;
+            }
+            c.u = sh.u;
+//@ DENSE
+            x_cur = x_new;
+            if (sh.clear) {
+                restart = true;
+                it = it + 2u;
+                break;
+            }
+        }
+        if (!restart) {
             break;
         }
-        c.clear = sh.clear;
-        c.u = sh.u;
-//@ DENSE
-        x_cur = x_new;
+//@ RESTART
     }
 
     // Store.

@@ -307,10 +307,15 @@ impl LearnerLayout {
                     let xs: Vec<String> = ks.iter().map(|k| format!("x_cur[{k}]")).collect();
                     let _ = writeln!(
                         s,
-                        "        s{i} = dense_update(s{i}, act{}({i}u, {}), c);",
+                        "            s{i} = dense_update(s{i}, act{}({i}u, {}), c);",
                         ks.len(),
                         xs.join(", ")
                     );
+                }
+            }
+            "RESTART" => {
+                for i in slots {
+                    let _ = writeln!(s, "        s{i} = traces_cleared(s{i});");
                 }
             }
             other => panic!("kernel.wgsl names an unknown section `{other}`"),
@@ -487,6 +492,7 @@ mod tests {
         let src = l.kernel_source();
         assert!(src.contains("@compute @workgroup_size(8, 1, 1)"));
         assert!(src.contains("s31 = dense_update(s31, act2(31u, x_cur[9], x_cur[10]), c);"));
+        assert!(src.contains("s31 = traces_cleared(s31);"));
         assert!(!src.lines().any(|l| l.starts_with("//@")));
         assert!(!src.contains("(/*@ WG */"));
         let d = LearnerLayout {

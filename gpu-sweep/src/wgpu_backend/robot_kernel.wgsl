@@ -323,7 +323,11 @@ fn main(
                 let es = vecs[a + VEC_E_SIGMA * NQR + q];
                 let idle = !any(act) && all(ev == zero) && all(em == zero) && all(es == zero);
                 if (c.natural || !idle) {
-                    store_slot(a, q, dense_update(load_slot(a, q), act, c));
+                    var o = dense_update(load_slot(a, q), act, c);
+                    if (c.clear) {
+                        o = traces_cleared(o);
+                    }
+                    store_slot(a, q, o);
                 }
             }
         }
