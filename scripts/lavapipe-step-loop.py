@@ -117,13 +117,16 @@ def main():
         if m:
             instructions.append((int(m.group(1), 16), m.group(2)))
     sampled = [pc for pc in pcs if lo <= pc < hi]
-    # The backward jump that spans the most samples, the longest of those.
+    # The backward jump that spans the most samples, the shortest of those:
+    # the innermost loop the threads were in (the kernel's step loop lies in
+    # the loop that clears the traces between episodes, whose code runs only
+    # at a restart).
     loop, best = None, (0, 0)
     for at, text in instructions:
         m = re.match(r"j\w+\s+0x([0-9a-f]+)", text)
         if m:
             target = int(m.group(1), 16)
-            key = (sum(target <= pc <= at for pc in sampled), at - target)
+            key = (sum(target <= pc <= at for pc in sampled), target - at)
             if target < at and key > best:
                 loop, best = (target, at), key
     if loop is None:
