@@ -7,7 +7,7 @@ Mesa 22.3's release build prints nothing of the code it compiles
 AVX-512 code LLVM emits for this machine. So this script runs the
 sweep_throughput bench's lavapipe batch, samples the program counters of its
 threads with gdb, takes the executable anonymous mapping they fall in (the
-JIT code), disassembles it with objdump, and reports the longest backward
+JIT code), disassembles it with objdump, and reports the innermost backward
 jump that spans the sampled counters: the step loop.
 
 Usage: scripts/lavapipe-step-loop.py [BENCH]
@@ -76,7 +76,13 @@ def main():
         if shutil.which(tool) is None:
             die(f"needs {tool} on PATH (Debian: apt-get install {'binutils' if tool == 'objdump' else tool})")
     bench = bench_binary()
-    work = tempfile.mkdtemp(prefix="lavapipe-step-loop-")
+    # Removed on every way out, die() included.
+    with tempfile.TemporaryDirectory(prefix="lavapipe-step-loop-") as work:
+        report(bench, work)
+
+
+def report(bench, work):
+    """Runs `bench`, reads its step loop (files in `work`) and prints it."""
     log_path = os.path.join(work, "bench.txt")
     with open(log_path, "w") as log:
         proc = subprocess.Popen(
@@ -138,7 +144,6 @@ def main():
           f"{moves} of them vector moves ({100 * moves / len(body):.0f} %); "
           f"{best[0]} of {len(sampled)} sampled counters in it")
     print("most frequent: " + ", ".join(f"{op} {n}" for op, n in mix.most_common(12)))
-    shutil.rmtree(work)
 
 
 if __name__ == "__main__":
