@@ -14,14 +14,16 @@ mod sweep_support;
 
 use std::path::{Path, PathBuf};
 use std::process::Output;
-use std::sync::LazyLock;
 
 use proptest::prelude::*;
 use proptest::sample::Index;
+use proptest::test_runner::TestRunner;
 use sweep_support::*;
 
-/// Clean runs, made once: the sweep whole, in three shards, and another
-/// sweep (another seed) whose journal lines are spliced in.
+/// Clean runs, made once per test: the sweep whole, in three shards, and
+/// another sweep (another seed) whose journal lines are spliced in. It is
+/// owned by the test, not a static, so that its directory is removed when
+/// the test ends (a static is never dropped).
 struct Fixture {
     _dir: tempfile::TempDir,
     spec: PathBuf,
@@ -32,7 +34,7 @@ struct Fixture {
 
 const SHARDS: usize = 3;
 
-static FIXTURE: LazyLock<Fixture> = LazyLock::new(|| {
+fn fixture() -> Fixture {
     let dir = temp();
     let text = small_spec(1000);
     let spec = write_spec(dir.path(), "s.toml", &text);
@@ -60,7 +62,7 @@ static FIXTURE: LazyLock<Fixture> = LazyLock::new(|| {
         shards,
         foreign,
     }
-});
+}
 
 /// The lines of `path`, newlines kept (empty if absent).
 fn lines(path: &Path) -> Vec<String> {
@@ -233,20 +235,20 @@ fn same_as_clean(dir: &Path, clean: &Path) -> Result<(), String> {
     Ok(())
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig {
+#[test]
+fn damaged_directories_never_pass_for_complete() {
+    let fx = fixture();
+    let mut runner = TestRunner::new(ProptestConfig {
         cases: 96,
         failure_persistence: None,
         ..ProptestConfig::default()
-    })]
-
-    #[test]
-    fn damaged_directories_never_pass_for_complete(
-        sharded in any::<bool>(),
-        resume_shards in any::<bool>(),
-        mutations in prop::collection::vec(mutation(), 1..=3),
-    ) {
-        let fx = &*FIXTURE;
+    });
+    let cases = (
+        any::<bool>(),
+        any::<bool>(),
+        prop::collection::vec(mutation(), 1..=3),
+    );
+    let result = runner.run(&cases, |(sharded, resume_shards, mutations)| {
         let work = temp();
         let root = work.path().join("sweep");
         copy_dir(if sharded { &fx.shards } else { &fx.clean }, &root);
@@ -259,14 +261,31 @@ proptest! {
             if resume_shards {
                 for k in 0..SHARDS {
                     let shard = format!("{k}/{SHARDS}");
-                    no_panic("acrl sweep --shard", &acrl(&sweep_args(spec, out, &["--shard", &shard])));
+                    no_panic(
+                        "acrl sweep --shard",
+                        &acrl(&sweep_args(spec, out, &["--shard", &shard])),
+                    );
                 }
             }
             if no_panic("acrl merge", &acrl(&["merge", out])) {
-                prop_assert_eq!(same_as_clean(&root, &fx.clean), Ok(()), "merge exited 0 after {:?}", mutations);
+                prop_assert_eq!(
+                    same_as_clean(&root, &fx.clean),
+                    Ok(()),
+                    "merge exited 0 after {:?}",
+                    mutations
+                );
             }
         } else if no_panic("acrl sweep", &acrl(&sweep_args(spec, out, &[]))) {
-            prop_assert_eq!(same_as_clean(&root, &fx.clean), Ok(()), "sweep exited 0 after {:?}", mutations);
+            prop_assert_eq!(
+                same_as_clean(&root, &fx.clean),
+                Ok(()),
+                "sweep exited 0 after {:?}",
+                mutations
+            );
         }
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
     }
 }
