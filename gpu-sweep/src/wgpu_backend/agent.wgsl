@@ -107,9 +107,6 @@ struct Slot {
 struct Dense {
     critic: bool,
     natural: bool,
-    // This step ends an episode in the starting-state setting: its caller
-    // clears the traces after the update (`traces_cleared`).
-    clear: bool,
     gl: f32,
     // `prune_cut` of the trace threshold θ.
     cut: f32,
@@ -159,7 +156,7 @@ fn prune_cut(theta: f32) -> f32 {
 // order; every vector operation is the scalar one on each component):
 // inactive: e ← prune(γλ e);  active: e ← prune(γλ e + add). A step that
 // ends an episode in the starting-state setting then clears the traces
-// (`traces_cleared`; `c.clear` is for the caller, this update leaves it be):
+// (`traces_cleared`, which the caller applies after this update):
 // kept out of this function, the update carries no select for it, which
 // llvmpipe would run at every feature of every step (docs/lavapipe.md).
 fn dense_update(x: Slot, act: vec4<bool>, c: Dense) -> Slot {

@@ -314,7 +314,7 @@ fn main(
         workgroupBarrier();
         if (sh.go == 1u) {
             let stamp = vec4<u32>(sh.stamp);
-            c.clear = sh.clear == 1u;
+            let clear = sh.clear == 1u;
             c.u = sh.u;
             for (var q = lid; q < NQR; q = q + WG) {
                 let act = tags[tb + q] == stamp;
@@ -324,7 +324,7 @@ fn main(
                 let idle = !any(act) && all(ev == zero) && all(em == zero) && all(es == zero);
                 if (c.natural || !idle) {
                     var o = dense_update(load_slot(a, q), act, c);
-                    if (c.clear) {
+                    if (clear) {
                         o = traces_cleared(o);
                     }
                     store_slot(a, q, o);
