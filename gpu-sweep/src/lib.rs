@@ -18,6 +18,7 @@ pub mod curve;
 pub mod experiment;
 pub mod output_dir;
 pub mod plot;
+pub mod regular_file;
 pub mod report;
 pub mod robot;
 pub mod run_args;

@@ -58,10 +58,23 @@ impl OutputDir {
         self.dir.join(staged)
     }
 
-    /// Writes `contents` to `name`'s staging path.
+    /// Writes `contents` to `name`'s staging path, as a new file: whatever
+    /// had that name (a left-over stage, or a symbolic link planted there)
+    /// is removed first, never written through.
     pub fn stage(&self, name: &str, contents: &[u8]) -> Result<(), CliError> {
+        use std::io::Write;
         let path = self.staging_path(name);
-        fs::write(&path, contents).map_err(|e| CliError::io("cannot write", &path, e))
+        match fs::remove_file(&path) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(CliError::io("cannot remove", &path, e)),
+        }
+        fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&path)
+            .and_then(|mut f| f.write_all(contents))
+            .map_err(|e| CliError::io("cannot write", &path, e))
     }
 
     /// Renames `name`'s staged file into place.

@@ -8,13 +8,16 @@
 //! holder's pid. The lock is the kernel's (`flock` on Unix): it dies with
 //! its process, so a killed sweep never blocks the next one. The lock file
 //! itself is never removed (removing it would let two processes lock two
-//! different files).
+//! different files). It is opened without following a symbolic link
+//! ([`regular_file::open_lock`]): the pid is written into it, and a link
+//! would have acrl overwrite the file it points to.
 
-use std::fs::{self, File, OpenOptions, TryLockError};
+use std::fs::{self, File, TryLockError};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 use crate::cli_error::CliError;
+use crate::regular_file;
 
 /// The lock file's name in a results directory.
 pub const LOCK_FILE: &str = ".acrl.lock";
@@ -27,7 +30,7 @@ pub struct DirLock {
 
 fn busy(dir: &Path, path: &Path) -> CliError {
     let mut holder = String::new();
-    if let Ok(mut f) = File::open(path) {
+    if let Ok(mut f) = regular_file::open_lock_shared(path) {
         let _ = f.read_to_string(&mut holder);
     }
     let holder: String = holder.trim().chars().take(20).collect();
@@ -49,13 +52,8 @@ impl DirLock {
     pub fn exclusive(dir: &Path) -> Result<Self, CliError> {
         fs::create_dir_all(dir).map_err(|e| CliError::io("cannot create directory", dir, e))?;
         let path = dir.join(LOCK_FILE);
-        let mut file = OpenOptions::new()
-            .read(true)
-            .write(true)
-            .create(true)
-            .truncate(false)
-            .open(&path)
-            .map_err(|e| CliError::io("cannot open", &path, e))?;
+        let mut file =
+            regular_file::open_lock(&path).map_err(|e| CliError::io("cannot open", &path, e))?;
         match file.try_lock() {
             Ok(()) => {}
             Err(TryLockError::WouldBlock) => return Err(busy(dir, &path)),
@@ -74,7 +72,7 @@ impl DirLock {
     /// read-only).
     pub fn shared(dir: &Path) -> Result<Self, CliError> {
         let path: PathBuf = dir.join(LOCK_FILE);
-        let file = match File::open(&path) {
+        let file = match regular_file::open_lock_shared(&path) {
             Ok(f) => f,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Self { _file: None }),
             Err(e) => return Err(CliError::io("cannot open", &path, e)),

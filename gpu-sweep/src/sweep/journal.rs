@@ -78,7 +78,7 @@ fn parse_line(line: &[u8]) -> Parsed {
 /// journal at all), is refused.
 pub fn read(path: &Path) -> Result<Recovered, CliError> {
     let mut bytes = Vec::new();
-    match File::open(path) {
+    match crate::regular_file::open(path) {
         Ok(mut f) => {
             f.read_to_end(&mut bytes)
                 .map_err(|e| CliError::io("cannot read", path, e))?;

@@ -168,10 +168,10 @@ fn locate(args: &MergeArgs) -> Result<(Vec<PathBuf>, PathBuf), CliError> {
 fn read_shard(dir: &Path) -> Result<ShardDir, CliError> {
     let lock = DirLock::shared(dir)?;
     let spec_path = dir.join(SPEC_TOML);
-    let spec_text =
-        fs::read_to_string(&spec_path).map_err(|e| CliError::io("cannot read", &spec_path, e))?;
+    let spec_text = crate::regular_file::read_to_string(&spec_path)
+        .map_err(|e| CliError::io("cannot read", &spec_path, e))?;
     let summary_path = dir.join(SUMMARY_JSON);
-    let summary_text = match fs::read_to_string(&summary_path) {
+    let summary_text = match crate::regular_file::read_to_string(&summary_path) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             return Err(CliError::Usage(format!(

@@ -2,7 +2,6 @@
 //! `spec.toml` (the spec as run, verbatim), so that a rerun resumes only the
 //! same sweep, and takes one process at a time ([`DirLock`]).
 
-use std::fs;
 use std::path::{Path, PathBuf};
 
 use super::dir_lock::DirLock;
@@ -26,7 +25,7 @@ impl SweepDir {
     pub fn lock(dir: &Path, spec_text: &str) -> Result<Self, CliError> {
         let lock = DirLock::exclusive(dir)?;
         let spec_path = dir.join(SPEC_TOML);
-        match fs::read(&spec_path) {
+        match crate::regular_file::read(&spec_path) {
             Ok(existing) if existing == spec_text.as_bytes() => {}
             Ok(_) => {
                 return Err(CliError::Usage(format!(
