@@ -87,7 +87,14 @@ fn gunzip(path: &Path) -> String {
     t
 }
 
+/// Writes `text` as a compact file whose digest is recomputed: a
+/// deliberate edit, which only the row checks and reruns can catch.
 fn gzip_to(path: &Path, text: &str) {
+    fs::write(path, acrl_gpu_sweep::report::compact::gzip(text)).unwrap();
+}
+
+/// Writes `text` gzipped by another tool: no digest in the header.
+fn plain_gzip_to(path: &Path, text: &str) {
     let mut e = GzEncoder::new(Vec::new(), Compression::default());
     e.write_all(text.as_bytes()).unwrap();
     fs::write(path, e.finish().unwrap()).unwrap();
@@ -217,6 +224,47 @@ fn damaged_or_incomplete_compact_results_are_refused() {
     let with = |lines: &[String]| gzip_to(&file, &(lines.join("\n") + "\n"));
     let orig: Vec<String> = rows.iter().map(|r| r.to_string()).collect();
 
+    // An edit recompressed by another tool (no digest), and one that keeps
+    // the old digest: both caught before any row is read.
+    let mut edited = orig.clone();
+    edited[2].push('0');
+    assert_ne!(edited, orig);
+    plain_gzip_to(&file, &(edited.join("\n") + "\n"));
+    report_fails(&compact, "no digest of its rows in its gzip header");
+    let stale = flate2::GzBuilder::new()
+        .comment(acrl_gpu_sweep::report::compact::digest(&text))
+        .write(Vec::new(), Compression::default());
+    let mut stale = stale;
+    stale
+        .write_all((edited.join("\n") + "\n").as_bytes())
+        .unwrap();
+    fs::write(&file, stale.finish().unwrap()).unwrap();
+    report_fails(&compact, "its rows do not match its digest");
+    // Cut short, and with bytes after the gzip data: malformed, exit 2.
+    let whole = acrl_gpu_sweep::report::compact::gzip(&text);
+    fs::write(&file, &whole[..whole.len() - 9]).unwrap();
+    report_fails(&compact, "not a whole gzip file");
+    fs::write(&file, [whole.as_slice(), b"x"].concat()).unwrap();
+    report_fails(&compact, "holds bytes after its gzip data");
+
+    // Every column is checked against what the spec can produce: steps of
+    // a run that did not diverge, and a divergence step that is not the
+    // steps run.
+    let mut bad = orig.clone();
+    let i = bad.iter().position(|r| r.contains(",false,,")).unwrap();
+    let mut cells: Vec<String> = bad[i].split(',').map(String::from).collect();
+    cells[4] = (cells[4].parse::<u64>().unwrap() - 1).to_string();
+    bad[i] = cells.join(",");
+    with(&bad);
+    report_fails(&compact, "steps in a run of");
+    let mut bad = orig.clone();
+    let i = bad.iter().position(|r| r.contains(",true,")).unwrap();
+    let mut cells: Vec<String> = bad[i].split(',').map(String::from).collect();
+    cells[4] = "18446744073709551615".into();
+    bad[i] = cells.join(",");
+    with(&bad);
+    report_fails(&compact, "after 18446744073709551615 steps");
+
     // A row of another spec.
     let mut bad = orig.clone();
     bad[3] = bad[3].replacen(&bad[3][..16], "0123456789abcdef", 1);
@@ -269,7 +317,7 @@ fn damaged_or_incomplete_compact_results_are_refused() {
     cells[8] = "-1.5".into();
     bad[1] = cells.join(",");
     with(&bad);
-    report_fails(&compact, "score -1.5 is below the task's worst value -1");
+    report_fails(&compact, "score -1.5 is outside the task's range [-1, 1]");
 
     // Not gzip at all.
     fs::write(&file, text.as_bytes()).unwrap();
@@ -320,9 +368,9 @@ fn a_forged_winning_score_is_caught_by_the_rerun() {
             .collect();
         gzip_to(&file, &(forged.join("\n") + "\n"));
     }
-    let msg = report_fails(&compact, "rerunning it gives score");
+    let msg = report_fails(&compact, "but rerunning the instance gives");
     assert!(
-        msg.contains(&format!("(config {loser}, run ")) && msg.contains("the file says score 0.9"),
+        msg.contains(&format!("(config {loser}, run ")) && msg.contains(",false,,4,0.9,"),
         "{msg}"
     );
 }

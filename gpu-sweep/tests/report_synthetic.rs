@@ -1,14 +1,21 @@
-//! `acrl report` on a hand-written results directory whose answers are known:
-//! the best configuration by the criterion, a standard error computed by
-//! hand, a diverged run counted by the divergence rule, the findings'
-//! verdicts, and the files written.
+//! The report of hand-made results whose answers are known: the best
+//! configuration by the criterion, a standard error computed by hand, a
+//! diverged run counted by the divergence rule, the findings' verdicts, and
+//! the files written. (The results are built in memory, as `report::read`
+//! returns them: a hand-made grid is no spec's enumeration, so no journal
+//! could hold it. What reading a directory checks is tested on real sweeps,
+//! in report_sweep.rs.)
 
-use std::fmt::Write as _;
+use std::collections::HashMap;
 use std::fs;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use acrl_gpu_sweep::report::figures::FigureSize;
+use acrl_gpu_sweep::report::read::{ConfigRow, InstanceRow, SweepResults};
 use acrl_gpu_sweep::report::{self, findings::Verdict};
+use acrl_gpu_sweep::sweep::results::{Summary, spec_fingerprint};
+use acrl_gpu_sweep::sweep::spec;
 use acrl_reference::algorithm::Algorithm;
 
 const SPEC: &str = r#"task = "pendulum"
@@ -76,76 +83,79 @@ fn known() -> Vec<Config> {
     ]
 }
 
-/// Writes a complete results directory for `configs` into `dir`.
-fn write_results(dir: &Path, configs: &[Config]) {
-    fs::create_dir_all(dir).unwrap();
-    fs::write(dir.join("spec.toml"), SPEC).unwrap();
-    let mut c = String::from(
-        "config,algorithm,sigma_scaling,tau,lambda,alpha_v_factor,alpha_v,alpha_u_factor,alpha_u,\
-         alpha_r_factor,alpha_r,alpha_w_factor,alpha_w\n",
-    );
-    let mut inst = String::from(
-        "instance,config,run,steps,episodes,curve_points,curve_mean,curve_final,diverged,\
-         divergence_step,divergence_cause,fingerprint,sum_v,sum_u_mu,sum_u_sigma,sum_w_mu,sum_w_sigma,r_bar\n",
-    );
-    let mut curves = String::from("config,run,bin,end_step,mean_reward\n");
-    let (mut instances, mut diverged) = (0, 0);
+/// The sweep results of `configs`, as `report::read` would give them for a
+/// directory holding them (config `i` is `configs[i]`; a journal could not
+/// hold this hand-made grid, which is no spec's enumeration).
+fn results(configs: &[Config]) -> SweepResults {
+    let spec = spec::parse("synthetic.toml", SPEC).unwrap();
+    let mut rows = Vec::new();
+    let mut instances = Vec::new();
+    let mut curves = HashMap::new();
+    let mut diverged = 0;
     for (id, cfg) in configs.iter().enumerate() {
-        let alg = Algorithm::from_name(cfg.algorithm).unwrap();
-        let v = if alg.has_critic() { "0.1,0.00909" } else { "," };
-        let w = if alg.is_natural() { "0.1,0.00909" } else { "," };
-        let lambda = 1.0 - 1.0 / cfg.tau;
-        writeln!(
-            c,
-            "{id},{},none,{},{lambda},{v},{},{},0.001,0.0000909,{w}",
-            cfg.algorithm,
-            cfg.tau,
-            cfg.alpha_u,
-            cfg.alpha_u / 11.0
-        )
-        .unwrap();
+        let algorithm = Algorithm::from_name(cfg.algorithm).unwrap();
+        rows.push(ConfigRow {
+            id: id as u64,
+            algorithm,
+            tau: cfg.tau,
+            alpha_v: algorithm.has_critic().then_some(0.1),
+            alpha_u: cfg.alpha_u,
+            alpha_r: Some(0.001),
+            alpha_w: algorithm.is_natural().then_some(0.1),
+        });
         for (r, (bins, div)) in cfg.runs.iter().enumerate() {
             let mean = bins.iter().sum::<f64>() / bins.len() as f64;
-            let (dstep, dcause) = if *div {
-                ("15", "compatible-features")
-            } else {
-                ("", "")
-            };
-            writeln!(
-                inst,
-                "{instances},{id},{r},{},0,{},{mean},{},{div},{dstep},{dcause},0000000000000000,0,0,0,0,0,0",
-                bins.len() * 10,
-                bins.len(),
-                bins.last().unwrap()
-            )
-            .unwrap();
-            for (b, m) in bins.iter().enumerate() {
-                writeln!(curves, "{id},{r},{},{},{m}", b + 1, (b + 1) * 10).unwrap();
-            }
-            instances += 1;
-            diverged += usize::from(*div);
+            instances.push(InstanceRow {
+                instance: instances.len() as u64,
+                config: id as u64,
+                run: r as u32,
+                steps: bins.len() as u64 * 10,
+                curve_points: bins.len() as u64,
+                curve_mean: Some(mean),
+                curve_final: bins.last().copied(),
+                diverged: *div,
+                divergence_step: div.then_some(15),
+            });
+            curves.insert((id as u64, r as u32), bins.clone());
+            diverged += u64::from(*div);
         }
     }
-    fs::write(dir.join("configs.csv"), c).unwrap();
-    fs::write(dir.join("instances.csv"), inst).unwrap();
-    fs::write(dir.join("curves.csv"), curves).unwrap();
-    let summary = format!(
-        r#"{{"format":1,"spec_fingerprint":"0000000000000000","task":"pendulum","precision":"f32","shard":null,
-"configs":{},"runs":4,"instances_in_sweep":{instances},"instances":{instances},"diverged":{diverged},
-"instance_steps":{},"bit_exact":true,"curve":"mean reward per step",
-"files":["spec.toml","configs.csv","instances.csv","curves.csv","summary.json"]}}"#,
-        configs.len(),
-        instances * 30
-    );
-    fs::write(dir.join("summary.json"), summary).unwrap();
+    let summary = Summary {
+        format: 1,
+        spec_fingerprint: spec_fingerprint(SPEC),
+        task: "pendulum".into(),
+        precision: "f32".into(),
+        shard: None,
+        configs: rows.len() as u64,
+        runs: 4,
+        instances_in_sweep: instances.len() as u64,
+        instances: instances.len() as u64,
+        diverged,
+        instance_steps: instances.iter().map(|i| i.steps).sum(),
+        bit_exact: true,
+        curve: "mean reward per step".into(),
+        files: vec![],
+    };
+    SweepResults {
+        dir: PathBuf::from("synthetic"),
+        spec,
+        spec_text: SPEC.into(),
+        summary,
+        configs: rows,
+        instances,
+        curves,
+    }
 }
 
-fn analysed(configs: &[Config]) -> (tempfile::TempDir, report::Report) {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("results");
-    write_results(&dir, configs);
-    let results = report::read::read(&dir).unwrap();
-    (tmp, report::analyse(results).unwrap())
+fn analysed(configs: &[Config]) -> report::Report {
+    report::analyse(results(configs)).unwrap()
+}
+
+/// The report of `configs` written into `out` as `acrl report` writes it.
+fn written(configs: &[Config], out: &Path, size: &FigureSize) -> report::Report {
+    let r = analysed(configs);
+    report::write(&r, out, "the sweep", size).unwrap();
+    r
 }
 
 fn best(r: &report::Report, alg: Algorithm) -> usize {
@@ -159,7 +169,7 @@ fn best(r: &report::Report, alg: Algorithm) -> usize {
 
 #[test]
 fn the_best_configuration_is_the_one_with_the_largest_mean_score() {
-    let (_tmp, r) = analysed(&known());
+    let r = analysed(&known());
     assert_eq!(best(&r, Algorithm::A), 0);
     // Config 3 would win (0.4) if its diverged run were left out.
     assert_eq!(best(&r, Algorithm::AC), 2);
@@ -170,7 +180,7 @@ fn the_best_configuration_is_the_one_with_the_largest_mean_score() {
 
 #[test]
 fn the_standard_error_matches_a_hand_computation() {
-    let (_tmp, r) = analysed(&known());
+    let r = analysed(&known());
     // Config 2's runs: 0.3, 0.32, 0.28, 0.3: mean 0.3, s² = 0.0008 / 3,
     // SE = √(s² / 4) = √(0.0008 / 12) = 0.00816496580927726.
     let p = r.stats[2].perf;
@@ -185,7 +195,7 @@ fn the_standard_error_matches_a_hand_computation() {
 
 #[test]
 fn a_diverged_run_is_counted_with_the_worst_value_after_it_diverged() {
-    let (_tmp, r) = analysed(&known());
+    let r = analysed(&known());
     let c3 = &r.stats[3];
     assert_eq!(c3.diverged, 1);
     assert_eq!(c3.scores.len(), 4, "the diverged run is counted");
@@ -208,7 +218,7 @@ fn a_diverged_run_is_counted_with_the_worst_value_after_it_diverged() {
 
 #[test]
 fn the_four_findings_hold_on_data_built_to_satisfy_them() {
-    let (_tmp, r) = analysed(&known());
+    let r = analysed(&known());
     let verdicts: Vec<Verdict> = r.findings.iter().map(|f| f.verdict).collect();
     assert_eq!(verdicts, vec![Verdict::Holds; 4], "{:#?}", r.findings);
 }
@@ -223,7 +233,7 @@ fn the_findings_fail_on_data_built_to_contradict_them() {
     // The natural gradient helps: INAC far above AC; traces hurt INAC.
     data[6] = config("INAC", 4.0, [0.6, 0.62, 0.58, 0.6]);
     data[7] = config("INAC", 1.0, [0.8, 0.82, 0.78, 0.8]);
-    let (_tmp, r) = analysed(&data);
+    let r = analysed(&data);
     let v: Vec<Verdict> = r.findings.iter().map(|f| f.verdict).collect();
     assert_eq!(
         v[1],
@@ -240,7 +250,7 @@ fn noise_alone_leaves_a_finding_inconclusive() {
     // AC-S and AC (and INAC-S and INAC) indistinguishable: finding 3 is undecided.
     data[4] = config("AC-S", 4.0, [0.31, 0.29, 0.3, 0.3]);
     data[8] = config("INAC-S", 4.0, [0.01, -0.01, 0.0, 0.0]);
-    let (_tmp, r) = analysed(&data);
+    let r = analysed(&data);
     assert_eq!(
         r.findings[2].verdict,
         Verdict::Inconclusive,
@@ -257,23 +267,11 @@ fn acrl(args: &[&str]) -> std::process::Output {
 }
 
 #[test]
-fn the_command_writes_report_md_and_the_pictures() {
+fn the_report_writes_report_md_and_the_pictures() {
     let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("results");
-    write_results(&dir, &known());
     let out_dir = tmp.path().join("report");
-    let out = acrl(&[
-        "report",
-        dir.to_str().unwrap(),
-        "--out",
-        out_dir.to_str().unwrap(),
-    ]);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let r = written(&known(), &out_dir, &FigureSize::default());
+    let stdout = report::markdown::text(&r);
     assert!(stdout.contains("finding 1"), "{stdout}");
     assert!(stdout.contains("best AC: config 2"), "{stdout}");
     for name in ["learning-curves", "sensitivity"] {
@@ -295,98 +293,9 @@ fn the_command_writes_report_md_and_the_pictures() {
     }
 }
 
-/// Runs `acrl report` on `dir` and returns stderr, checking exit status 2.
-fn refused(dir: &Path) -> String {
-    let out = acrl(&[
-        "report",
-        dir.to_str().unwrap(),
-        "--out",
-        dir.join("r").to_str().unwrap(),
-    ]);
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert_eq!(out.status.code(), Some(2), "stderr: {stderr}");
-    assert!(!dir.join("r").exists(), "a refused report wrote files");
-    stderr
-}
-
-#[test]
-fn an_unfinished_sweep_is_refused_naming_summary_json() {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("results");
-    write_results(&dir, &known());
-    fs::remove_file(dir.join("summary.json")).unwrap();
-    let e = refused(&dir);
-    assert!(
-        e.contains("summary.json") && e.contains("not a finished sweep"),
-        "{e}"
-    );
-}
-
-#[test]
-fn a_missing_file_is_named() {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("results");
-    write_results(&dir, &known());
-    fs::remove_file(dir.join("configs.csv")).unwrap();
-    let out = acrl(&["report", dir.to_str().unwrap()]);
-    let e = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success());
-    assert!(e.contains("configs.csv"), "{e}");
-    let e = refused(&tmp.path().join("nowhere"));
-    assert!(e.contains("does not exist"), "{e}");
-}
-
-#[test]
-fn a_malformed_cell_is_named_with_its_file_and_line() {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("results");
-    write_results(&dir, &known());
-    let path = dir.join("curves.csv");
-    let text = fs::read_to_string(&path).unwrap();
-    let mut lines: Vec<String> = text.lines().map(String::from).collect();
-    lines[4] = lines[4].replacen(",", ",x", 1); // line 5: run `x…`
-    fs::write(&path, lines.join("\n") + "\n").unwrap();
-    let e = refused(&dir);
-    assert!(
-        e.contains("curves.csv:5:") && e.contains("column `run`"),
-        "{e}"
-    );
-}
-
-#[test]
-fn a_row_with_missing_fields_is_named_with_its_file_and_line() {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("results");
-    write_results(&dir, &known());
-    let path = dir.join("instances.csv");
-    let text = fs::read_to_string(&path).unwrap();
-    let mut lines: Vec<String> = text.lines().map(String::from).collect();
-    lines[2] = "1,0,1".into();
-    fs::write(&path, lines.join("\n") + "\n").unwrap();
-    let e = refused(&dir);
-    assert!(
-        e.contains("instances.csv:3:") && e.contains("malformed CSV"),
-        "{e}"
-    );
-}
-
-#[test]
-fn a_curve_shorter_than_planned_without_divergence_is_refused() {
-    let mut data = known();
-    data[1].runs[2] = (vec![0.1, 0.1], false);
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("results");
-    write_results(&dir, &data);
-    let e = refused(&dir);
-    assert!(
-        e.contains("curves.csv") && e.contains("config 1 run 2 has 2 curve points"),
-        "{e}"
-    );
-}
-
 #[test]
 fn each_result_is_said_in_words_with_its_direction() {
-    let (_tmp, r) = analysed(&known());
+    let r = analysed(&known());
     // INAC (0.0) far below AC (0.3): finding 4 holds because INAC is worse,
     // and the report says so.
     let f4 = &r.findings[3];
@@ -416,7 +325,7 @@ fn each_result_is_said_in_words_with_its_direction() {
     // A non-significant difference says so, and how many runs might decide it.
     let mut data = known();
     data[4] = config("AC-S", 4.0, [0.32, 0.29, 0.3, 0.3]);
-    let (_tmp, r) = analysed(&data);
+    let r = analysed(&data);
     let c = &r.findings[2].comparisons[0];
     assert_eq!(
         c.result_text(),
@@ -428,7 +337,7 @@ fn each_result_is_said_in_words_with_its_direction() {
 
 #[test]
 fn every_best_value_on_a_grid_edge_is_flagged() {
-    let (_tmp, r) = analysed(&known());
+    let r = analysed(&known());
     let ac: Vec<String> = r
         .edges
         .iter()
@@ -467,23 +376,16 @@ fn every_best_value_on_a_grid_edge_is_flagged() {
 #[test]
 fn figures_have_the_size_asked_for_and_ticks_at_the_grid_values() {
     let tmp = tempfile::tempdir().unwrap();
+    // The sizes are refused before the results are read.
     let dir = tmp.path().join("results");
-    write_results(&dir, &known());
     let out_dir = tmp.path().join("report");
-    let out = acrl(&[
-        "report",
-        dir.to_str().unwrap(),
-        "--out",
-        out_dir.to_str().unwrap(),
-        "--figure-size",
-        "3.4x2.5",
-        "--dpi",
-        "100",
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    written(
+        &known(),
+        &out_dir,
+        &FigureSize {
+            inches: Some((3.4, 2.5)),
+            dpi: 100,
+        },
     );
     for name in ["learning-curves", "sensitivity"] {
         let png = fs::read(out_dir.join(format!("{name}.png"))).unwrap();
@@ -541,20 +443,8 @@ fn figures_have_the_size_asked_for_and_ticks_at_the_grid_values() {
 #[test]
 fn the_tidy_files_hold_every_run_padded_and_the_iqm_intervals() {
     let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("results");
-    write_results(&dir, &known());
     let out_dir = tmp.path().join("report");
-    let out = acrl(&[
-        "report",
-        dir.to_str().unwrap(),
-        "--out",
-        out_dir.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    written(&known(), &out_dir, &FigureSize::default());
     let scores = fs::read_to_string(out_dir.join("scores.csv")).unwrap();
     let lines: Vec<&str> = scores.lines().collect();
     assert_eq!(lines.len(), 1 + 40, "one row per instance");

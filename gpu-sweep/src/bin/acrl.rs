@@ -36,6 +36,7 @@ enum Command {
     Merge(sweep::args::MergeArgs),
     Report(acrl_gpu_sweep::report::ReportArgs),
     Compact(acrl_gpu_sweep::report::compact::CompactArgs),
+    Verify(acrl_gpu_sweep::report::verify::VerifyArgs),
     Robot(acrl_gpu_sweep::robot::RobotArgs),
     /// List the Vulkan adapters and the guarantee the wgpu backend gives on each.
     Devices,
@@ -69,6 +70,7 @@ fn main() -> ExitCode {
         Command::Merge(args) => sweep::merge::main(args),
         Command::Report(args) => acrl_gpu_sweep::report::main(args),
         Command::Compact(args) => acrl_gpu_sweep::report::compact::main(args),
+        Command::Verify(args) => acrl_gpu_sweep::report::verify::main(args),
         Command::Robot(args) => acrl_gpu_sweep::robot::main(args),
         #[cfg(feature = "wgpu")]
         Command::Devices => acrl_gpu_sweep::wgpu_backend::devices::main().map_err(CliError::Io),

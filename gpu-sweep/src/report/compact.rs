@@ -39,14 +39,13 @@ use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use flate2::Compression;
-use flate2::read::GzDecoder;
-use flate2::write::GzEncoder;
+use flate2::{Compression, GzBuilder};
 
 use super::read::{self, ConfigRow, SweepResults};
 use super::score::{self, RunScore, Scoring};
 use super::select;
 use crate::cli_error::CliError;
+use crate::experiment::{Length, Task};
 use crate::output_dir::OutputDir;
 use crate::sweep::CpuBackend;
 use crate::sweep::configs;
@@ -167,29 +166,120 @@ pub fn rows(results: &SweepResults) -> Result<String, CliError> {
             .curves
             .get(&(inst.config, inst.run))
             .map_or(&[][..], Vec::as_slice);
-        let r = score::score_instance(inst, points, &scoring, &curves_path)?;
-        s.push_str(&format!(
-            "{fp},{},{},{},{},{},{},{},{},{}\n",
-            inst.instance,
-            inst.config,
-            inst.run,
-            inst.steps,
-            inst.diverged,
-            inst.divergence_step
-                .map_or(String::new(), |d| d.to_string()),
-            r.completed,
-            num(r.score),
-            inst.curve_final.map_or(String::new(), num),
-        ));
+        s.push_str(&row(fp, inst, points, &scoring, &curves_path)?);
     }
     Ok(s)
 }
 
-/// `text` gzipped, with no time stamp or name in the header.
-fn gzip(text: &str) -> Vec<u8> {
-    let mut e = GzEncoder::new(Vec::new(), Compression::best());
+/// The compact row of instance `inst`, whose curve points are `points`
+/// (`curves_path` names them in an error), newline included: the one
+/// function that makes rows, for `acrl compact` and for `acrl verify`'s
+/// reruns alike.
+pub fn row(
+    fp: &str,
+    inst: &read::InstanceRow,
+    points: &[f64],
+    scoring: &Scoring,
+    curves_path: &Path,
+) -> Result<String, CliError> {
+    let r = score::score_instance(inst, points, scoring, curves_path)?;
+    Ok(format!(
+        "{fp},{},{},{},{},{},{},{},{},{}\n",
+        inst.instance,
+        inst.config,
+        inst.run,
+        inst.steps,
+        inst.diverged,
+        inst.divergence_step
+            .map_or(String::new(), |d| d.to_string()),
+        r.completed,
+        num(r.score),
+        inst.curve_final.map_or(String::new(), num),
+    ))
+}
+
+/// The digest of a compact file's text (header and rows) as its gzip
+/// header's comment carries it: `sha256:` and 64 hex digits.
+pub fn digest(text: &str) -> String {
+    use sha2::Digest;
+    let hash = sha2::Sha256::digest(text.as_bytes());
+    let hex: String = hash.iter().map(|b| format!("{b:02x}")).collect();
+    format!("{DIGEST_PREFIX}{hex}")
+}
+
+/// What a digest starts with.
+const DIGEST_PREFIX: &str = "sha256:";
+
+/// `text` gzipped, with no time stamp or name in the header, and the
+/// digest of `text` as the header's comment.
+pub fn gzip(text: &str) -> Vec<u8> {
+    let mut e = GzBuilder::new()
+        .comment(digest(text))
+        .write(Vec::new(), Compression::best());
     e.write_all(text.as_bytes()).expect("writing to memory");
     e.finish().expect("writing to memory")
+}
+
+/// The most bytes a compact row can take: the spec's fingerprint, five
+/// integers, a flag and two floats, with room to spare.
+const MAX_ROW_BYTES: u64 = 256;
+
+/// The text of the compact file `path`, which must hold `rows` rows:
+/// decompressed within the size those rows can have, the whole file one
+/// gzip member, and its digest checked.
+fn read_text(path: &Path, rows: u64) -> Result<String, CliError> {
+    let bad = |why: String| CliError::Usage(format!("`{}`: {why}", path.display()));
+    let limit = (rows + 1).saturating_mul(MAX_ROW_BYTES);
+    let file = crate::regular_file::open(path).map_err(|e| match e.kind() {
+        std::io::ErrorKind::InvalidInput => bad(e.to_string()),
+        _ => CliError::io("cannot open", path, e),
+    })?;
+    let mut bytes = Vec::new();
+    file.take(limit.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(|e| CliError::io("cannot read", path, e))?;
+    if bytes.len() as u64 > limit {
+        return Err(bad(format!(
+            "{} bytes or more, more than a shard of {rows} rows can take: not a compact \
+             results file",
+            bytes.len()
+        )));
+    }
+    let mut decoder = flate2::bufread::GzDecoder::new(bytes.as_slice());
+    let mut text = Vec::new();
+    (&mut decoder)
+        .take(limit.saturating_add(1))
+        .read_to_end(&mut text)
+        .map_err(|e| bad(format!("not a whole gzip file ({e}): damaged or cut short")))?;
+    if text.len() as u64 > limit {
+        return Err(bad(format!(
+            "decompresses to more than {limit} bytes, more than a shard of {rows} rows can take"
+        )));
+    }
+    let comment = decoder
+        .header()
+        .and_then(|h| h.comment())
+        .map(|c| String::from_utf8_lossy(c).into_owned());
+    if !decoder.into_inner().is_empty() {
+        return Err(bad(
+            "holds bytes after its gzip data: damaged, or more than one file joined".into(),
+        ));
+    }
+    let text = String::from_utf8(text).map_err(|_| bad("not UTF-8 text".into()))?;
+    let want = digest(&text);
+    match comment {
+        Some(c) if c == want => Ok(text),
+        Some(c) if c.starts_with(DIGEST_PREFIX) => Err(bad(format!(
+            "its rows do not match its digest (the header says {}, the rows give {want}): \
+             edited or damaged after `acrl compact` wrote it",
+            super::super::sweep::location::quoted(&c, '`')
+        ))),
+        _ => Err(bad(
+            "no digest of its rows in its gzip header: not written by `acrl compact` (or \
+             recompressed by another tool after an edit)"
+                .into(),
+        )),
+    }
 }
 
 /// Runs `acrl compact` with `args`.
@@ -211,7 +301,7 @@ pub fn main(args: &CompactArgs) -> Result<(), CliError> {
     let out = OutputDir::existing(&args.into);
     let mut written = 0;
     for dir in &dirs {
-        let results = read::read_finished(dir, true)?;
+        let results = read::read_verified(dir)?;
         if !results.summary.bit_exact {
             return Err(CliError::Usage(format!(
                 "`{}`: not every instance is bit-exact (a hardware adapter without the \
@@ -263,34 +353,26 @@ pub fn main(args: &CompactArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Whether `dir` holds compact results (a `spec.toml` and no
-/// `summary.json`, and at least one `shard-K-of-N.csv.gz`).
+/// Whether `dir` holds compact results (no `summary.json`, and at least
+/// one `shard-K-of-N.csv.gz`; [`read`] then requires `spec.toml`).
 pub fn is_compact(dir: &Path) -> bool {
-    dir.join(SPEC_TOML).is_file()
-        && !dir.join(SUMMARY_JSON).exists()
-        && fs::read_dir(dir).is_ok_and(|entries| {
-            entries.filter_map(Result::ok).any(|e| {
-                e.file_name()
-                    .to_str()
-                    .is_some_and(|n| parse_file_name(n).is_some())
-            })
+    !dir.join(SUMMARY_JSON).exists() && has_compact_files(dir)
+}
+
+/// Whether `dir` holds at least one file named `shard-K-of-N.csv.gz`.
+pub fn has_compact_files(dir: &Path) -> bool {
+    fs::read_dir(dir).is_ok_and(|entries| {
+        entries.filter_map(Result::ok).any(|e| {
+            e.file_name()
+                .to_str()
+                .is_some_and(|n| parse_file_name(n).is_some())
         })
+    })
 }
 
 /// The configurations of `spec` as `configs.csv` would give them.
 fn config_rows(spec: &spec::SweepSpec) -> Result<Vec<ConfigRow>, CliError> {
-    Ok(configs::enumerate(spec)?
-        .into_iter()
-        .map(|c| ConfigRow {
-            id: c.id,
-            algorithm: c.algorithm,
-            tau: c.decay.tau,
-            alpha_v: c.alpha_v.map(|s| s.factor),
-            alpha_u: c.alpha_u.factor,
-            alpha_r: c.alpha_r.map(|s| s.factor),
-            alpha_w: c.alpha_w.map(|s| s.factor),
-        })
-        .collect())
+    Ok(read::config_rows(&configs::enumerate(spec)?))
 }
 
 /// One compact row, read and checked.
@@ -302,13 +384,71 @@ struct Row {
     score: f64,
 }
 
+/// The best score a run of `task` can have: every bin's mean reward cos θ
+/// at most 1 on the pendulum; episode returns are sums of negative rewards
+/// on mountain car and the robot.
+fn best_score(task: Task) -> f64 {
+    match task {
+        Task::Pendulum => 1.0,
+        Task::MountainCar | Task::Robot(_) => 0.0,
+    }
+}
+
+/// Why the row's steps, divergence and completed points cannot come from a
+/// run of `spec`, if they cannot (the rules of [`crate::sweep::admit`] for
+/// the journal, as far as a row records them).
+fn shape(
+    spec: &spec::SweepSpec,
+    scoring: &Scoring,
+    r: &Row,
+    divergence: Option<u64>,
+) -> Option<String> {
+    if let Some(d) = divergence
+        && d != r.steps
+    {
+        return Some(format!("diverged at step {d} after {} steps", r.steps));
+    }
+    let longest = spec.task.longest_episode();
+    match (spec.length, r.diverged) {
+        (Length::Steps(n), false) if r.steps != n => {
+            Some(format!("{} steps in a run of {n}", r.steps))
+        }
+        (Length::Steps(n), true) if r.steps >= n => {
+            Some(format!("diverged at step {} of a run of {n}", r.steps))
+        }
+        (Length::Steps(_), _)
+            if scoring
+                .bin_steps
+                .is_some_and(|b| r.completed as u64 > r.steps / b) =>
+        {
+            Some(format!(
+                "{} completed bins in {} steps",
+                r.completed, r.steps
+            ))
+        }
+        (Length::Episodes(n), _) => {
+            let most = longest.map_or(u64::MAX, |l| n.saturating_mul(l));
+            (r.steps > most || (r.completed as u64) > r.steps).then(|| {
+                format!(
+                    "{} steps for {} completed episodes, in a run of {n} episodes of at most {} steps",
+                    r.steps,
+                    r.completed,
+                    longest.map_or("any number of".into(), |l| l.to_string())
+                )
+            })
+        }
+        _ => None,
+    }
+}
+
 fn parse_row(
     at: &str,
     line: &str,
     fp: &str,
-    runs: u32,
+    spec: &spec::SweepSpec,
     scoring: &Scoring,
 ) -> Result<(usize, u32, Row), CliError> {
+    let runs = spec.runs;
     let bad = |why: String| CliError::Usage(format!("{at}: {why}"));
     let cells: Vec<&str> = line.split(',').collect();
     if cells.len() != 10 {
@@ -319,8 +459,8 @@ fn parse_row(
     }
     if cells[0] != fp {
         return Err(bad(format!(
-            "the row belongs to the spec `{}`, this directory's spec.toml is `{fp}`",
-            cells[0]
+            "the row belongs to the spec {}, this directory's spec.toml is `{fp}`",
+            crate::sweep::location::quoted(cells[0], '`')
         )));
     }
     fn parse<T: std::str::FromStr>(
@@ -328,8 +468,12 @@ fn parse_row(
         cell: &str,
         name: &str,
     ) -> Result<T, CliError> {
-        cell.parse()
-            .map_err(|_| bad(format!("column `{name}`: cannot parse `{cell}`")))
+        cell.parse().map_err(|_| {
+            bad(format!(
+                "column `{name}`: cannot parse {}",
+                crate::sweep::location::quoted(cell, '`')
+            ))
+        })
     }
     let instance: u64 = parse(&bad, cells[1], "instance")?;
     let config: u64 = parse(&bad, cells[2], "config")?;
@@ -342,13 +486,18 @@ fn parse_row(
             if cells[6].is_empty() { "empty" } else { "set" }
         )));
     }
-    if diverged {
-        let _: u64 = parse(&bad, cells[6], "divergence_step")?;
-    }
+    let divergence: Option<u64> = if diverged {
+        Some(parse(&bad, cells[6], "divergence_step")?)
+    } else {
+        None
+    };
     let completed: usize = parse(&bad, cells[7], "completed_points")?;
     let score: f64 = parse(&bad, cells[8], "score")?;
     if !cells[9].is_empty() {
-        let _: f64 = parse(&bad, cells[9], "curve_final")?;
+        let last: f64 = parse(&bad, cells[9], "curve_final")?;
+        if !last.is_finite() {
+            return Err(bad(format!("curve_final {} is not finite", cells[9])));
+        }
     }
     if run >= runs
         || config
@@ -371,24 +520,60 @@ fn parse_row(
             }
         )));
     }
-    if !score.is_finite() || score < scoring.worst {
+    let best = best_score(scoring.task);
+    if !score.is_finite() || score < scoring.worst || score > best {
         return Err(bad(format!(
-            "score {} is below the task's worst value {}",
+            "score {} is outside the task's range [{}, {}]",
             cells[8],
-            num(scoring.worst)
+            num(scoring.worst),
+            num(best)
         )));
     }
-    Ok((
-        config as usize,
-        run,
-        Row {
-            instance,
-            steps,
-            diverged,
-            completed,
-            score,
-        },
-    ))
+    let row = Row {
+        instance,
+        steps,
+        diverged,
+        completed,
+        score,
+    };
+    if let Some(why) = shape(spec, scoring, &row, divergence) {
+        return Err(bad(format!("{why}, which this spec cannot produce")));
+    }
+    Ok((config as usize, run, row))
+}
+
+/// A row that its instance's rerun does not give.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Differs {
+    /// The file that holds the row.
+    pub file: PathBuf,
+    /// The instance.
+    pub instance: u64,
+    /// Its configuration.
+    pub config: usize,
+    /// Its run number.
+    pub run: u32,
+    /// The row as the file holds it.
+    pub stored: String,
+    /// The row its rerun gives.
+    pub rerun: String,
+}
+
+impl std::fmt::Display for Differs {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}: instance {} (config {}, run {}): the file's row is\n  {}\nbut rerunning the \
+             instance gives\n  {}\nthese results are not this spec's (edited, or made by an \
+             acrl whose results differ from this one's)",
+            self.file.display(),
+            self.instance,
+            self.config,
+            self.run,
+            self.stored,
+            self.rerun
+        )
+    }
 }
 
 /// A compact results directory, read: the sweep (with no instance rows or
@@ -401,6 +586,8 @@ pub struct Compact {
     pub scoring: Scoring,
     /// Every run, scored; no curve yet.
     pub runs: Vec<Vec<RunScore>>,
+    /// Every instance's row as the files hold it, newline included.
+    rows: Vec<String>,
     /// The files, shard `K` at index `K`.
     files: Vec<PathBuf>,
 }
@@ -410,8 +597,19 @@ pub fn read(dir: &Path) -> Result<Compact, CliError> {
     let _lock = DirLock::shared(dir)?;
     let spec_path = dir.join(SPEC_TOML);
     let spec_text =
-        fs::read_to_string(&spec_path).map_err(|e| CliError::io("cannot read", &spec_path, e))?;
+        crate::regular_file::read_to_string(&spec_path).map_err(|e| match e.kind() {
+            std::io::ErrorKind::NotFound => CliError::Usage(format!(
+                "`{}` holds compact results (shard-K-of-N.csv.gz) but no spec.toml: it is written \
+             beside them by `acrl compact`, and the rows cannot be read without it; copy it back",
+                dir.display()
+            )),
+            std::io::ErrorKind::InvalidInput | std::io::ErrorKind::InvalidData => {
+                CliError::Usage(format!("`{}`: {e}", spec_path.display()))
+            }
+            _ => CliError::io("cannot read", &spec_path, e),
+        })?;
     let spec = spec::parse(&spec_path.display().to_string(), &spec_text)?;
+    crate::sweep::limits::check(&spec)?;
     let fp = results::spec_fingerprint(&spec_text);
     let configs = config_rows(&spec)?;
     let runs = spec.runs;
@@ -496,11 +694,9 @@ pub fn read(dir: &Path) -> Result<Compact, CliError> {
 
     let mut grid: Vec<Vec<Option<RunScore>>> =
         vec![vec![None; runs as usize]; results.configs.len()];
+    let mut rows: Vec<String> = vec![String::new(); total as usize];
     for (shard, path) in files.values() {
-        let mut text = String::new();
-        GzDecoder::new(fs::File::open(path).map_err(|e| CliError::io("cannot open", path, e))?)
-            .read_to_string(&mut text)
-            .map_err(|e| CliError::io("cannot read (gzip)", path, e))?;
+        let text = read_text(path, shard.size(total))?;
         let mut lines = text.lines();
         if lines.next() != Some(HEADER) {
             return Err(CliError::Usage(format!(
@@ -511,7 +707,7 @@ pub fn read(dir: &Path) -> Result<Compact, CliError> {
         let mut count = 0u64;
         for (i, line) in lines.enumerate() {
             let at = format!("{}:{}", path.display(), i + 2);
-            let (config, run, row) = parse_row(&at, line, &fp, runs, &scoring)?;
+            let (config, run, row) = parse_row(&at, line, &fp, &results.spec, &scoring)?;
             if row.instance >= total {
                 return Err(CliError::Usage(format!(
                     "{at}: instance {} is not in the sweep ({total} instances)",
@@ -531,9 +727,15 @@ pub fn read(dir: &Path) -> Result<Compact, CliError> {
                     row.instance
                 )));
             }
-            results.summary.instances += 1;
-            results.summary.diverged += u64::from(row.diverged);
-            results.summary.instance_steps += row.steps;
+            let sum = &mut results.summary;
+            sum.instances += 1;
+            sum.diverged += u64::from(row.diverged);
+            sum.instance_steps = sum.instance_steps.checked_add(row.steps).ok_or_else(|| {
+                CliError::Usage(format!(
+                    "{at}: the steps of the rows so far add up to more than 2^64"
+                ))
+            })?;
+            rows[row.instance as usize] = format!("{line}\n");
             *slot = Some(RunScore {
                 run,
                 diverged: row.diverged,
@@ -568,39 +770,106 @@ pub fn read(dir: &Path) -> Result<Compact, CliError> {
         results,
         scoring,
         runs,
+        rows,
         files: files.into_values().map(|(_, p)| p).collect(),
     })
 }
 
 impl Compact {
+    /// The finished sweep directory `dir` (a whole sweep, or a merged one)
+    /// as compact results: read from its journal ([`read::read_verified`]),
+    /// each instance's row made as `acrl compact` would make it. A
+    /// directory's journal can be checked by reruns this way as compact
+    /// files are.
+    pub fn from_sweep(dir: &Path) -> Result<Self, CliError> {
+        let results = read::read_verified(dir)?;
+        if let Some(shard) = results.summary.shard {
+            return Err(CliError::Usage(format!(
+                "`{}` holds only shard {} of a sweep: verify the merged sweep (`acrl merge`) \
+                 or its compact results",
+                dir.display(),
+                shard.dir_name()
+            )));
+        }
+        let text = rows(&results)?;
+        let scoring = score::scoring(&results)?;
+        let runs = score::score_runs(&results, &scoring)?;
+        let rows: Vec<String> = text.lines().skip(1).map(|l| format!("{l}\n")).collect();
+        Ok(Compact {
+            results,
+            scoring,
+            runs,
+            rows,
+            files: vec![dir.join(crate::sweep::journal::JOURNAL)],
+        })
+    }
+
     /// The number of shards the results came in.
     pub fn shards(&self) -> usize {
         self.files.len()
     }
 
-    /// Reruns each algorithm's best configuration on the sweep's own run
-    /// numbers (CPU backend, `threads` or every core) to give it its curves,
-    /// after checking every rerun against its row bit for bit.
-    pub fn rerun_best(
-        &mut self,
-        threads: Option<usize>,
-        progress: bool,
-    ) -> Result<Vec<usize>, CliError> {
+    /// The number of instances (rows).
+    pub fn instances(&self) -> u64 {
+        self.rows.len() as u64
+    }
+
+    /// The file that holds instance `i`.
+    pub fn file_of(&self, i: u64) -> &Path {
+        &self.files[(i % self.files.len() as u64) as usize]
+    }
+
+    /// Each algorithm's best configuration, by the report's rule.
+    pub fn best(&self) -> Vec<usize> {
         let stats = select::config_stats(&self.runs);
-        let best: Vec<usize> = self
-            .results
+        self.results
             .spec
             .algorithms
             .iter()
             .filter_map(|&a| select::best_of(&self.results.configs, &stats, a))
-            .collect();
+            .collect()
+    }
+
+    /// Every configuration the findings compare: each algorithm's best,
+    /// its best with traces (τ > 1) and its best without (τ = 1).
+    pub fn compared(&self) -> Vec<usize> {
+        let stats = select::config_stats(&self.runs);
+        super::findings::compared_configs(&self.results.configs, &stats)
+    }
+
+    /// Reruns `instances` (CPU backend, `threads` or every core) and checks
+    /// each rerun's row against the file's, every column bit for bit;
+    /// returns the reruns' scores (with their padded curves), in the order
+    /// given, or the first instance whose row differs.
+    pub fn rerun_and_check(
+        &self,
+        instances: &[u64],
+        threads: Option<usize>,
+        progress: bool,
+    ) -> Result<Vec<RunScore>, CliError> {
+        let (scores, differ) = self.rerun(instances, threads, progress)?;
+        match differ.into_iter().next() {
+            Some(d) => Err(CliError::Usage(d.to_string())),
+            None => Ok(scores),
+        }
+    }
+
+    /// Reruns `instances` as [`Compact::rerun_and_check`] does, and returns
+    /// the reruns' scores (of the instances whose rows agree, in the order
+    /// given) and every row that differs from its rerun.
+    pub fn rerun(
+        &self,
+        instances: &[u64],
+        threads: Option<usize>,
+        progress: bool,
+    ) -> Result<(Vec<RunScore>, Vec<Differs>), CliError> {
         let spec = &self.results.spec;
         let all = configs::enumerate(spec)?;
-        let runs = spec.runs;
-        let items: Vec<(u64, usize, u32)> = best
+        let items: Vec<(u64, usize, u32)> = instances
             .iter()
-            .flat_map(|&c| {
-                (0..runs).map(move |r| (c as u64 * u64::from(runs) + u64::from(r), c, r))
+            .map(|&i| {
+                let (c, r) = configs::config_and_run(spec, i);
+                (i, c as usize, r)
             })
             .collect();
         let mut backend = match threads {
@@ -622,40 +891,68 @@ impl Compact {
             },
             &mut |n| bar_cell.borrow_mut().steps(n),
         )
-        .map_err(|e| CliError::Io(format!("rerunning the best configurations: {e}")))?;
+        .map_err(|e| CliError::Io(format!("rerunning instances: {e}")))?;
         bar.finish();
-        let binned = spec.bin_steps.is_some();
+        let fp = &self.results.summary.spec_fingerprint;
+        let mut scores = Vec::with_capacity(items.len());
+        let mut differ = Vec::new();
         for &(i, c, r) in &items {
             let result = got
                 .get(&i)
                 .ok_or_else(|| CliError::Io(format!("the rerun of instance {i} did not finish")))?;
-            let file = self.files[(i % self.files.len() as u64) as usize].display();
-            let points = score::result_points(result, binned);
-            let diverged = result.diverged.is_some();
-            let rerun = score::score_points(r, diverged, &points, &self.scoring).map_err(|e| {
+            let file = self.file_of(i);
+            let (inst, points) = read::instance_of(spec, i, result);
+            let rerun_row = row(fp, &inst, &points, &self.scoring, file).map_err(|e| {
                 CliError::Usage(format!(
-                    "{file}: instance {i} (config {c}, run {r}): its rerun {e}"
+                    "{}: instance {i} (config {c}, run {r}): its rerun does not fit the spec: {e}",
+                    file.display()
                 ))
             })?;
-            let row = &mut self.runs[c][r as usize];
-            if rerun.score.to_bits() != row.score.to_bits()
-                || diverged != row.diverged
-                || points.len() != row.completed
-            {
-                return Err(CliError::Usage(format!(
-                    "{}: instance {i} (config {c}, run {r}): the file says score {}, diverged \
-                     {}, {} points, but rerunning it gives score {}, diverged {diverged}, {} \
-                     points: these results are not this spec's (edited, or made by an acrl \
-                     whose results differ from this one's)",
-                    file,
-                    num(row.score),
-                    row.diverged,
-                    row.completed,
-                    num(rerun.score),
-                    points.len()
-                )));
+            let stored = &self.rows[i as usize];
+            if &rerun_row != stored {
+                differ.push(Differs {
+                    file: file.to_path_buf(),
+                    instance: i,
+                    config: c,
+                    run: r,
+                    stored: stored.trim_end().to_owned(),
+                    rerun: rerun_row.trim_end().to_owned(),
+                });
+                continue;
             }
-            row.curve = rerun.curve;
+            let binned = spec.bin_steps.is_some();
+            let rerun = score::score_points(
+                r,
+                result.diverged.is_some(),
+                &score::result_points(result, binned),
+                &self.scoring,
+            )
+            .map_err(|e| {
+                CliError::Usage(format!("{}: instance {i}: its rerun {e}", file.display()))
+            })?;
+            scores.push(rerun);
+        }
+        Ok((scores, differ))
+    }
+
+    /// Reruns each algorithm's best configuration on the sweep's own run
+    /// numbers (CPU backend, `threads` or every core) to give it its curves,
+    /// after checking every rerun's row against the file's bit for bit.
+    pub fn rerun_best(
+        &mut self,
+        threads: Option<usize>,
+        progress: bool,
+    ) -> Result<Vec<usize>, CliError> {
+        let best = self.best();
+        let runs = self.results.spec.runs;
+        let instances: Vec<u64> = best
+            .iter()
+            .flat_map(|&c| (0..runs).map(move |r| c as u64 * u64::from(runs) + u64::from(r)))
+            .collect();
+        let reruns = self.rerun_and_check(&instances, threads, progress)?;
+        for (&i, rerun) in instances.iter().zip(reruns) {
+            let (c, r) = configs::config_and_run(&self.results.spec, i);
+            self.runs[c as usize][r as usize].curve = rerun.curve;
         }
         Ok(best)
     }

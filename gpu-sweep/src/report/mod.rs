@@ -33,6 +33,7 @@ pub mod score;
 pub mod select;
 pub mod stats;
 pub mod tidy;
+pub mod verify;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -386,6 +387,21 @@ pub fn write_with(
 /// has 1.2 million).
 pub const MAX_PIXELS: f64 = 100e6;
 
+/// Refuses a `--threads` of 0 or more than [`crate::sweep::limits::max_threads`].
+pub(crate) fn check_threads(threads: Option<usize>) -> Result<(), CliError> {
+    match threads {
+        Some(0) => Err(CliError::flag("--threads", "must be at least 1, got 0")),
+        Some(t) if t > crate::sweep::limits::max_threads() => Err(CliError::flag(
+            "--threads",
+            format!(
+                "at most {} on this machine (four per core), got {t}",
+                crate::sweep::limits::max_threads()
+            ),
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// `acrl report`.
 pub fn main(args: &ReportArgs) -> Result<(), CliError> {
     let size = FigureSize {
@@ -407,19 +423,7 @@ pub fn main(args: &ReportArgs) -> Result<(), CliError> {
             ),
         ));
     }
-    match args.threads {
-        Some(0) => return Err(CliError::flag("--threads", "must be at least 1, got 0")),
-        Some(t) if t > crate::sweep::limits::max_threads() => {
-            return Err(CliError::flag(
-                "--threads",
-                format!(
-                    "at most {} on this machine (four per core), got {t}",
-                    crate::sweep::limits::max_threads()
-                ),
-            ));
-        }
-        _ => {}
-    }
+    check_threads(args.threads)?;
     if args.threads.is_some() && args.confirm.is_none() && !compact::is_compact(&args.dir) {
         return Err(CliError::flag(
             "--threads",

@@ -21,6 +21,7 @@ pub mod checksum;
 pub mod command;
 pub mod configs;
 pub mod cpu_backend;
+pub mod derived;
 pub mod dir_lock;
 pub mod gap;
 pub mod journal;

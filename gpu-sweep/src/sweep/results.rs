@@ -100,8 +100,13 @@ pub struct Finished<'a> {
 }
 
 fn create(dir: &OutputDir, name: &str) -> Result<(BufWriter<File>, std::path::PathBuf), CliError> {
+    // A new file, never one written through whatever had the name.
+    dir.stage(name, b"")?;
     let path = dir.staging_path(name);
-    let file = File::create(&path).map_err(|e| CliError::io("cannot create", &path, e))?;
+    let file = std::fs::OpenOptions::new()
+        .write(true)
+        .open(&path)
+        .map_err(|e| CliError::io("cannot create", &path, e))?;
     Ok((BufWriter::new(file), path))
 }
 
@@ -140,13 +145,30 @@ pub fn write_final(dir: &OutputDir, f: &Finished<'_>) -> Result<Summary, CliErro
         finish(w, &path)?;
     }
 
-    let mut files: Vec<String> = [SPEC_TOML]
-        .into_iter()
-        .chain(names.iter().copied())
-        .map(String::from)
-        .collect();
-    files.push(SUMMARY_JSON.into());
-    let summary = Summary {
+    let summary = summary(f);
+    dir.stage(SUMMARY_JSON, summary_text(&summary).as_bytes())?;
+
+    for name in names {
+        dir.commit(name)?;
+    }
+    dir.commit(SUMMARY_JSON)?;
+    Ok(summary)
+}
+
+/// The summary of the finished directory `f` describes.
+pub fn summary(f: &Finished<'_>) -> Summary {
+    let names: &[&str] = if f.spec.write_curves {
+        &[
+            SPEC_TOML,
+            CONFIGS_CSV,
+            INSTANCES_CSV,
+            CURVES_CSV,
+            SUMMARY_JSON,
+        ]
+    } else {
+        &[SPEC_TOML, CONFIGS_CSV, INSTANCES_CSV, SUMMARY_JSON]
+    };
+    Summary {
         format: 1,
         spec_fingerprint: spec_fingerprint(f.spec_text),
         task: f.spec.task.name().into(),
@@ -163,17 +185,15 @@ pub fn write_final(dir: &OutputDir, f: &Finished<'_>) -> Result<Summary, CliErro
             Some(_) => "mean reward per step".into(),
             None => "steps per episode".into(),
         },
-        files,
-    };
-    let mut json = serde_json::to_string_pretty(&summary).expect("summary serialises");
-    json.push('\n');
-    dir.stage(SUMMARY_JSON, json.as_bytes())?;
-
-    for name in names {
-        dir.commit(name)?;
+        files: names.iter().map(|&n| n.into()).collect(),
     }
-    dir.commit(SUMMARY_JSON)?;
-    Ok(summary)
+}
+
+/// `summary.json`'s text for `summary`.
+pub fn summary_text(summary: &Summary) -> String {
+    let mut json = serde_json::to_string_pretty(summary).expect("summary serialises");
+    json.push('\n');
+    json
 }
 
 fn step_cells(s: Option<StepSize>) -> String {
