@@ -147,6 +147,50 @@ fn duplicate_values() {
 }
 
 #[test]
+fn zero_and_minus_zero_are_the_same_value() {
+    // `==` holds 0 and −0 equal; the duplicate check keeps that meaning.
+    let e = refused(&edited("alpha_v = [0.1, 0.5]", "alpha_v = [0.0, -0.0]"));
+    assert_names(&e, 10, "grid.alpha_v", "is listed twice");
+    let e = refused(&edited("tau = [1, 4]", "lambda = [-0.0, 0.5, 0.0]"));
+    assert_names(&e, 13, "grid.lambda", "is listed twice");
+}
+
+/// A million-value axis whose last value repeats the first: refused, by the
+/// duplicate check, at the last line. The check was a list search (10¹²
+/// comparisons, minutes); a hash set makes it linear, and this test runs in
+/// about a second (release). The τ axis goes through its own check.
+#[test]
+fn a_million_value_axis_is_checked_in_linear_time() {
+    let values = |scale: f64, offset: f64| -> String {
+        let mut v: Vec<String> = (0..1_000_000)
+            .map(|i| format!("{:?}", offset + f64::from(i) * scale))
+            .collect();
+        v.push(v[0].clone());
+        v.join(",\n")
+    };
+    let text = edited(
+        "alpha_v = [0.1, 0.5]",
+        &format!("alpha_v = [\n{}]", values(1e-7, 0.0)),
+    );
+    let e = refused(&text);
+    assert_names(
+        &e,
+        10 + 1_000_001,
+        "grid.alpha_v",
+        "`grid.alpha_v`: 0 is listed twice",
+    );
+
+    let text = edited("tau = [1, 4]", &format!("tau = [\n{}]", values(1e-3, 1.0)));
+    let e = refused(&text);
+    assert_names(
+        &e,
+        13 + 1_000_001,
+        "grid.tau",
+        "`grid.tau`: 1 is listed twice",
+    );
+}
+
+#[test]
 fn bad_shard_flag() {
     let dir = temp();
     let spec = write_spec(dir.path(), "ok.toml", &small_spec(1000));

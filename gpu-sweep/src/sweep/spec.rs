@@ -4,7 +4,7 @@
 //!
 //! Nothing here writes anything; a [`SweepSpec`] is a sweep that can start.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashSet};
 
 use acrl_envs::robot::Contact;
 use acrl_reference::{Algorithm, SigmaScaling};
@@ -187,6 +187,17 @@ struct Checker<'a> {
     file: &'a str,
     text: &'a str,
     lines: BTreeMap<String, usize>,
+}
+
+/// A key under which two non-NaN floats are equal exactly when they are
+/// `==`: their bits, with −0 taken as +0 (the only pair of distinct bit
+/// patterns that `==` holds equal; NaN never reaches here, every list is
+/// checked finite first). The duplicate checks use it in a hash set, so a
+/// long axis is checked in linear time (a list search made a 10⁶-value axis
+/// take minutes).
+fn equality_key(x: f64) -> u64 {
+    debug_assert!(!x.is_nan());
+    if x == 0.0 { 0 } else { x.to_bits() }
 }
 
 impl Checker<'_> {
@@ -492,6 +503,7 @@ impl Checker<'_> {
             return Err(self.err(key, list, "must not be empty"));
         }
         let mut out: Vec<f64> = Vec::new();
+        let mut seen = HashSet::new();
         for x in list.get_ref() {
             let v = *x.get_ref();
             if !(v.is_finite() && v >= 0.0) {
@@ -504,7 +516,7 @@ impl Checker<'_> {
                     ),
                 ));
             }
-            if out.contains(&v) {
+            if !seen.insert(equality_key(v)) {
                 return Err(self.err(key, x, format!("{} is listed twice", number(v))));
             }
             out.push(v);
@@ -623,9 +635,10 @@ impl Checker<'_> {
             return Err(self.err(key, list, "must not be empty"));
         }
         let mut out: Vec<Decay> = Vec::new();
+        let mut seen = HashSet::new();
         for x in list.get_ref() {
             let d = convert(*x.get_ref()).map_err(|r| self.err(key, x, r))?;
-            if out.iter().any(|o| o.lambda == d.lambda) {
+            if !seen.insert(equality_key(d.lambda)) {
                 return Err(self.err(key, x, format!("{} is listed twice", number(*x.get_ref()))));
             }
             out.push(d);
