@@ -11,6 +11,7 @@ use clap::{Args, ValueEnum};
 
 use crate::cli_error::CliError;
 use crate::experiment::{Implementation, Length, Recording, RunOptions, Task};
+use crate::sweep::limits::{self, MAX_POINTS_PER_RUN};
 
 /// Default step-size factors (each is divided by the number of active
 /// features, 11), trace decay and lengths, per task.
@@ -216,7 +217,10 @@ impl From<ImplementationArg> for Implementation {
         complete, run.json last: a directory with run.json holds a complete run, \
         one without it does not.\n\n\
         Bad flags print `error: --flag: …` and exit with status 2 before anything \
-        is written; I/O errors exit with status 1."
+        is written; I/O errors exit with status 1.\n\n\
+        A run's curve is kept in memory and written whole, so it may have at most \
+        1000000 points (reward bins plus episodes, the limit of a sweep's runs): \
+        --steps 4294967295 --bin 1 is refused."
 )]
 pub struct RunArgs {
     /// The task.
@@ -451,6 +455,59 @@ fn unit(flag: &str, x: f64) -> Result<f64, CliError> {
     }
 }
 
+/// Refuses a run whose curve could have more than [`MAX_POINTS_PER_RUN`]
+/// points (the sweep's limit, by the same count, [`limits::curve_points`]):
+/// the whole curve is kept in memory and written at the end, so `--steps
+/// 4294967295 --bin 1` grew by tens of MB a second until allocation failed.
+/// The message names the flags that make the count.
+fn check_points(
+    task: Task,
+    length: Length,
+    bin_steps: Option<u64>,
+    episode_steps: Option<u64>,
+) -> Result<(), CliError> {
+    let bin = bin_steps.unwrap_or(Recording::default().bin_steps);
+    let points = limits::curve_points(task, length, bin, episode_steps);
+    if points <= MAX_POINTS_PER_RUN {
+        return Ok(());
+    }
+    let (what, fix) = match (task, length) {
+        (Task::Pendulum, Length::Steps(n)) => match episode_steps {
+            None => (
+                format!("--steps {n} / --bin {bin} is {points} curve points per run"),
+                "a larger --bin or fewer --steps",
+            ),
+            Some(e) => (
+                format!(
+                    "--steps {n} / --bin {bin} + --steps {n} / --episode-steps {e} is {points} \
+                     curve points per run (reward bins and episodes)"
+                ),
+                "a larger --bin and --episode-steps, or fewer --steps",
+            ),
+        },
+        (_, Length::Steps(n)) => (
+            format!(
+                "--steps {n} is up to {points} curve points per run (a reward bin per {bin} \
+                 steps and an episode, of {} steps or more, each)",
+                task.name()
+            ),
+            "fewer --steps, or --episodes",
+        ),
+        (_, Length::Episodes(n)) => (
+            format!(
+                "--episodes {n} is up to {points} curve points per run (an episode each, and a \
+                 reward bin per {bin} of their up to {} steps each)",
+                task.longest_episode().unwrap_or(0)
+            ),
+            "fewer --episodes",
+        ),
+    };
+    Err(CliError::Usage(format!(
+        "{what}, more than {MAX_POINTS_PER_RUN} (a run's curve is kept in memory and written \
+         whole): use {fix}"
+    )))
+}
+
 impl RunArgs {
     /// Checks every flag and fills in the task's and algorithm's defaults.
     /// Nothing is written.
@@ -561,6 +618,7 @@ impl RunArgs {
                 ));
             }
         };
+        check_points(task, length, bin_steps, episode_steps)?;
         let setting = self.setting.map_or(task.setting(), Setting::from);
         self.check_applies(task, algorithm, setting)?;
 

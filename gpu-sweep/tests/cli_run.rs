@@ -317,6 +317,38 @@ fn other_bad_flags_are_rejected() {
     rejects(&["--alpha-v", "1e40"], "--alpha-v");
 }
 
+/// A curve of more points than a sweep's run may have is refused at once:
+/// `--steps 4294967295 --bin 1` grew by about 45 MB/s until the allocator
+/// aborted the process.
+#[test]
+fn curves_beyond_the_points_limit_are_refused() {
+    rejects(
+        &["--steps", "4294967295", "--bin", "1"],
+        "error: --steps 4294967295 / --bin 1 is 4294967295 curve points per run, more than 1000000",
+    );
+    rejects(
+        &[
+            "--steps",
+            "4294967295",
+            "--bin",
+            "4294967295",
+            "--episode-steps",
+            "1",
+        ],
+        "--steps 4294967295 / --episode-steps 1 is 4294967296 curve points per run",
+    );
+    rejects(
+        &["--task", "mountain-car", "--steps", "4294967295"],
+        "--steps 4294967295 is up to 268864952 curve points per run",
+    );
+    // The most episodes the 32-bit step key allows (858993 of up to 5000
+    // steps) is still more points than the limit, by the sweep's count.
+    rejects(
+        &["--task", "mountain-car", "--episodes", "858993"],
+        "--episodes 858993 is up to 1288489 curve points per run",
+    );
+}
+
 #[test]
 fn unwritable_output_is_an_io_error() {
     let file = temp_out("file");

@@ -6,7 +6,8 @@
 //! starts ([`MAX_CONFIGS`]); every finished instance stays in memory until
 //! the final files are written from it, and `acrl merge` holds the whole
 //! sweep ([`MAX_RESULTS_BYTES`], estimated per instance and per curve
-//! point); a run's curve is kept and written whole ([`MAX_POINTS_PER_RUN`]).
+//! point); a run's curve is kept and written whole ([`MAX_POINTS_PER_RUN`],
+//! which bounds `acrl run` too).
 //! `--threads` is bounded by [`max_threads`]: each CPU instance is
 //! compute-bound, so threads beyond the cores only slow a sweep down.
 
@@ -41,17 +42,36 @@ pub fn max_threads() -> usize {
 /// `bin_steps` steps, and one point per episode.
 pub fn points_per_run(spec: &SweepSpec) -> u64 {
     let bin = spec.bin_steps.unwrap_or(Recording::default().bin_steps);
-    let longest = spec.task.longest_episode().unwrap_or(0);
-    let fastest = match spec.task {
-        Task::Pendulum => 0,
+    curve_points(spec.task, spec.length, bin, None)
+}
+
+/// The most curve points one run of `task` for `length` can record: one bin
+/// per `bin_steps` steps (at least 1), and one point per episode, the
+/// pendulum's being `pendulum_episode_steps` long when given
+/// ([`crate::experiment::RunOptions`], `acrl run --episode-steps`) and
+/// absent otherwise. Both `acrl sweep` ([`points_per_run`]) and `acrl run`
+/// are held to [`MAX_POINTS_PER_RUN`] by it.
+pub fn curve_points(
+    task: Task,
+    length: Length,
+    bin_steps: u64,
+    pendulum_episode_steps: Option<u64>,
+) -> u64 {
+    let longest = task.longest_episode().unwrap_or(0);
+    let fastest = match task {
+        Task::Pendulum => pendulum_episode_steps.unwrap_or(0),
         Task::MountainCar => MOUNTAIN_CAR_FASTEST_EPISODE,
         Task::Robot(_) => 1,
     };
-    let (steps, episodes) = match spec.length {
-        Length::Steps(n) => (n, n.checked_div(fastest).map_or(0, |e| e + 1)),
+    let (steps, episodes) = match length {
+        Length::Steps(n) => match (task, n.checked_div(fastest)) {
+            // The episodic pendulum's episodes are exactly that long.
+            (Task::Pendulum, Some(e)) => (n, e),
+            (_, e) => (n, e.map_or(0, |e| e + 1)),
+        },
         Length::Episodes(n) => (n.saturating_mul(longest), n),
     };
-    (steps / bin).saturating_add(episodes)
+    (steps / bin_steps.max(1)).saturating_add(episodes)
 }
 
 /// The memory `spec`'s results need, estimated.
@@ -120,4 +140,30 @@ pub fn check(spec: &SweepSpec) -> Result<(), CliError> {
         ));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn curve_points_count_bins_and_episodes() {
+        let steps = Length::Steps(1_000_000);
+        assert_eq!(curve_points(Task::Pendulum, steps, 1, None), 1_000_000);
+        assert_eq!(curve_points(Task::Pendulum, steps, 0, None), 1_000_000);
+        // The episodic pendulum: 1000 episodes of exactly 1000 steps.
+        assert_eq!(
+            curve_points(Task::Pendulum, steps, 10_000, Some(1000)),
+            1100
+        );
+        // Mountain car: an episode takes at least 16 steps (and one may be cut short).
+        assert_eq!(
+            curve_points(Task::MountainCar, Length::Steps(160), 10_000, None),
+            11
+        );
+        assert_eq!(
+            curve_points(Task::MountainCar, Length::Episodes(2), 10_000, None),
+            3
+        );
+    }
 }
