@@ -221,3 +221,54 @@ fn a_pilot_size_is_a_count_of_two_or_more_and_not_a_budget_too() {
         "--plan",
     );
 }
+
+/// A directory holding another spec's results is refused by `--plan` as by
+/// the sweep itself, in the same words and with exit status 2: a directory
+/// whose `spec.toml` is another spec's had its journal counted as this
+/// spec's work done ("60 already done") while the sweep refused it. So is a
+/// journal with no `spec.toml`. Nothing is written.
+#[test]
+fn a_plan_refuses_a_directory_of_another_spec_as_the_sweep_does() {
+    let dir = temp();
+    let ran_text = small_spec(1000);
+    let other_text = ran_text.replace("seed = 7", "seed = 8");
+    let ran = write_spec(dir.path(), "ran.toml", &ran_text);
+    let other = write_spec(dir.path(), "other.toml", &other_text);
+    let (ran, other) = (ran.to_str().unwrap(), other.to_str().unwrap());
+    let out_dir = dir.path().join("out");
+    let out = out_dir.to_str().unwrap();
+    acrl_ok(&sweep_args(ran, out, &[]));
+    let journal = out_dir.join("journal.jsonl");
+    let before = std::fs::read(&journal).unwrap();
+
+    let needle = "holds the results of a different spec";
+    let refused_alike = |spec: &str| {
+        let plan = acrl(&sweep_args(
+            spec,
+            out,
+            &["--plan", "--pilot-seconds", "0.5"],
+        ));
+        let plan_err = assert_refused(&plan, needle);
+        assert_eq!(plan.status.code(), Some(2), "{plan_err}");
+        let sweep = acrl(&sweep_args(spec, out, &[]));
+        let sweep_err = assert_refused(&sweep, needle);
+        assert_eq!(plan_err, sweep_err);
+        assert_eq!(std::fs::read(&journal).unwrap(), before);
+    };
+    // Another spec given for this directory…
+    refused_alike(other);
+    // …and this directory's spec.toml replaced by another's, the journal's
+    // records still this spec's.
+    std::fs::write(out_dir.join("spec.toml"), &other_text).unwrap();
+    refused_alike(ran);
+
+    // With its own spec.toml back, the spec that ran plans: nothing to run.
+    std::fs::write(out_dir.join("spec.toml"), &ran_text).unwrap();
+    let text = stdout(&acrl_ok(&sweep_args(ran, out, &["--plan"])));
+    assert!(text.contains("(60 already done in"), "{text}");
+
+    std::fs::remove_file(out_dir.join("spec.toml")).unwrap();
+    let plan = acrl(&sweep_args(ran, out, &["--plan"]));
+    let err = assert_refused(&plan, "has a journal but no spec.toml");
+    assert_eq!(plan.status.code(), Some(2), "{err}");
+}

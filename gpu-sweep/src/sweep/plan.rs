@@ -19,7 +19,9 @@
 //!
 //! Nothing is written: the pilot's results are thrown away (the sweep runs
 //! those instances again), and a results directory is only read, to leave
-//! out the instances its journal already holds.
+//! out the instances its journal already holds; a directory the sweep would
+//! refuse (another spec's `spec.toml`, or a journal without one) is refused
+//! in the same words.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -245,6 +247,9 @@ pub fn main(
     backend: &mut dyn Backend,
     size: PilotSize,
 ) -> Result<(), CliError> {
+    // A directory of another spec is refused as the sweep would refuse it,
+    // rather than have its journal counted as this spec's work done.
+    super::sweep_dir::check_spec(dir, spec_text)?;
     let total = configs.len() as u64 * u64::from(spec.runs);
     let rules = Rules::new(spec, spec_text, total, shard);
     let journal_path = dir.join(journal::JOURNAL);

@@ -24,27 +24,7 @@ impl SweepDir {
     /// Nothing else is written until [`SweepDir::begin`].
     pub fn lock(dir: &Path, spec_text: &str) -> Result<Self, CliError> {
         let lock = DirLock::exclusive(dir)?;
-        let spec_path = dir.join(SPEC_TOML);
-        match crate::regular_file::read(&spec_path) {
-            Ok(existing) if existing == spec_text.as_bytes() => {}
-            Ok(_) => {
-                return Err(CliError::Usage(format!(
-                    "`{}` holds the results of a different spec (its spec.toml differs from the one given): \
-                     use another --out, or remove the directory to start over",
-                    dir.display()
-                )));
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                if dir.join(JOURNAL).exists() {
-                    return Err(CliError::Usage(format!(
-                        "`{}` has a journal but no spec.toml: cannot tell which sweep it belongs to; \
-                         use another --out",
-                        dir.display()
-                    )));
-                }
-            }
-            Err(e) => return Err(CliError::io("cannot read", &spec_path, e)),
-        }
+        check_spec(dir, spec_text)?;
         Ok(Self {
             out: OutputDir::existing(dir),
             spec_text: spec_text.to_owned(),
@@ -71,5 +51,36 @@ impl SweepDir {
     /// The journal's path.
     pub fn journal_path(&self) -> PathBuf {
         self.out.path().join(JOURNAL)
+    }
+}
+
+/// Checks that `dir` (which need not exist) holds no other spec's results
+/// than those of the spec whose text is `spec_text`: its `spec.toml`, when
+/// present, is that text byte for byte, and a journal without a
+/// `spec.toml` is refused as belonging to no known sweep. Reads only:
+/// [`SweepDir::lock`] checks this under its lock, and `acrl sweep --plan`
+/// without one, so that a plan counts as done only what the sweep itself
+/// would resume.
+pub fn check_spec(dir: &Path, spec_text: &str) -> Result<(), CliError> {
+    let spec_path = dir.join(SPEC_TOML);
+    match crate::regular_file::read(&spec_path) {
+        Ok(existing) if existing == spec_text.as_bytes() => Ok(()),
+        Ok(_) => Err(CliError::Usage(format!(
+            "`{}` holds the results of a different spec (its spec.toml differs from the one given): \
+             use another --out, or remove the directory to start over",
+            dir.display()
+        ))),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            if dir.join(JOURNAL).exists() {
+                Err(CliError::Usage(format!(
+                    "`{}` has a journal but no spec.toml: cannot tell which sweep it belongs to; \
+                     use another --out",
+                    dir.display()
+                )))
+            } else {
+                Ok(())
+            }
+        }
+        Err(e) => Err(CliError::io("cannot read", &spec_path, e)),
     }
 }
