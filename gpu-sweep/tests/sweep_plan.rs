@@ -272,3 +272,62 @@ fn a_plan_refuses_a_directory_of_another_spec_as_the_sweep_does() {
     let err = assert_refused(&plan, "has a journal but no spec.toml");
     assert_eq!(plan.status.code(), Some(2), "{err}");
 }
+
+/// `--pilot-seconds` bounds the pilot even when one instance alone takes
+/// longer: of 5·10⁶-step instances the pilot ran 64 whole ones (a minute
+/// or more for a budget of 1 s); now it runs a prefix of each, says so, and
+/// estimates the whole from it. Checked by what the plan says it sampled,
+/// not by the clock.
+#[test]
+fn a_pilot_of_long_instances_runs_a_prefix_of_each_within_its_budget() {
+    let dir = temp();
+    let text = small_spec(5_000_000)
+        .replace(
+            r#"algorithms = ["A", "AC", "INAC"]"#,
+            r#"algorithms = ["AC-S"]"#,
+        )
+        .replace("runs = 3", "runs = 60")
+        .replace("alpha_v = [0.1, 0.5]", "alpha_v = [0.1]")
+        .replace("alpha_u = [0.005, 0.5]", "alpha_u = [0.005]")
+        .replace("tau = [1, 4]", "tau = [4]")
+        .replace("bin_steps = 500", "bin_steps = 10000");
+    let spec = write_spec(dir.path(), "long.toml", &text);
+    let out_dir = dir.path().join("out");
+    let out = acrl_ok(&sweep_args(
+        spec.to_str().unwrap(),
+        out_dir.to_str().unwrap(),
+        &["--plan", "--pilot-seconds", "1"],
+    ));
+    let text = stdout(&out);
+    assert!(
+        text.contains("1 configs (AC-S 1) × 60 runs = 60 instances"),
+        "{text}"
+    );
+    let pilot = text
+        .lines()
+        .find(|l| l.starts_with("pilot: "))
+        .unwrap_or_else(|| panic!("no pilot line in {text}"));
+    let prefix: u64 = pilot
+        .strip_prefix("pilot: the first ")
+        .and_then(|rest| rest.split(" steps of 48 instances on ").next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no prefix of 48 instances in `{pilot}`"));
+    assert!((10_000..5_000_000).contains(&prefix), "{pilot}");
+    let sampled: u64 = pilot
+        .split("): ")
+        .nth(1)
+        .and_then(|rest| rest.split(" instance-steps sampled").next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no count of steps sampled in `{pilot}`"));
+    assert!(sampled <= 48 * prefix && sampled > 0, "{pilot}");
+    assert!(pilot.contains("counted as running to the end"), "{pilot}");
+    // The estimate is of whole instances: more steps than the prefixes ran.
+    let estimate: f64 = text
+        .split("estimate: ")
+        .nth(1)
+        .and_then(|rest| rest.split(" instance-steps").next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no estimate in {text}"));
+    assert!(estimate > 60.0 * prefix as f64 && estimate <= 3e8, "{text}");
+    assert!(!out_dir.exists());
+}

@@ -83,7 +83,12 @@ pub struct SweepArgs {
     #[arg(long)]
     pub plan: bool,
 
-    /// --plan: the pilot's time budget, seconds.
+    /// --plan: the pilot's time budget, seconds. A short gauge round times
+    /// the backend; then as many whole instances run as fit (at least 48),
+    /// or, when 48 whole instances would not fit, the first steps (or
+    /// episodes) of each, as many as fit: the estimate is then per
+    /// instance-step, and a prefix that did not diverge counts as running
+    /// to the end (for episodes: at its steps per episode).
     #[arg(
         long,
         value_name = "SECONDS",

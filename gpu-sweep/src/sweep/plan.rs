@@ -7,11 +7,29 @@
 //! episode ends when the car is out) and how fast the backend runs them
 //! come from a **pilot**: a systematic sample of the instances still to run
 //! (every k-th in canonical order, from a fixed offset, so each algorithm
-//! and each step size is represented in proportion), run in full on the
-//! chosen backend and timed. The estimate is the pilot's wall time per
-//! instance times the number of instances, with a 95 % interval from the
-//! spread of the pilot's steps per instance (sampling error only: a machine
-//! busier than during the pilot runs slower).
+//! and each step size is represented in proportion), run on the chosen
+//! backend and timed. The estimate is the pilot's wall time per instance
+//! times the number of instances, with a 95 % interval from the spread of
+//! the pilot's steps per instance (sampling error only: a machine busier
+//! than during the pilot runs slower).
+//!
+//! `--pilot-seconds S` bounds the pilot by its time. A short gauge round
+//! (the first [`GAUGE_STEPS`] steps, or the first episode, of
+//! [`PILOT_GAUGE`] instances) measures the backend's time per
+//! instance-step; the measured round then runs as many whole instances as
+//! fit in S seconds, at least [`PILOT_MIN`]. When even that many whole
+//! instances would not fit, it runs a **prefix** of each instead: its first
+//! steps (or episodes), as many as fit in S seconds, which are bit for bit
+//! the first steps of the instance the sweep will run. The estimate is then
+//! per instance-step: the pilot's wall time per step run, times the steps a
+//! whole instance is estimated to take. A prefix that diverged gives the
+//! instance's steps exactly; one that did not is counted as running to the
+//! end of its `length.steps` (exact unless it diverges later, so an upper
+//! bound), or, for `length.episodes`, as taking the prefix's steps per
+//! episode for every episode (an extrapolation: episodes usually shorten as
+//! the agent learns, so likely an overestimate). The divergence fraction is
+//! then a lower bound. The plan's output says when the pilot ran prefixes,
+//! how long, and how many instance-steps it sampled.
 //!
 //! `--pilot-instances N` instead runs exactly N instances of that sample,
 //! with no gauge: the same instances at every call, so that two plans differ
@@ -42,13 +60,17 @@ use crate::experiment::Length;
 /// The pilot's sizes: at least this many instances (or all of them)…
 pub const PILOT_MIN: usize = 48;
 /// …and the first round's, which gauges how many fit in the time budget.
-const PILOT_GAUGE: usize = 16;
+pub const PILOT_GAUGE: usize = 16;
+/// The gauge round runs at most this many steps of each of its instances
+/// (of a `length.steps` spec; of a `length.episodes` spec, one episode).
+pub const GAUGE_STEPS: u64 = 10_000;
 
 /// How large a pilot to run.
 #[derive(Clone, Copy, Debug)]
 pub enum PilotSize {
     /// As many instances as fit in about this many seconds, gauged by a
-    /// first round (at least [`PILOT_MIN`]).
+    /// short first round (at least [`PILOT_MIN`]; when so many whole
+    /// instances do not fit, a prefix of each that does).
     Seconds(f64),
     /// Exactly this many (or all of them), evenly spaced.
     Instances(usize),
@@ -68,12 +90,19 @@ pub struct Pilot {
     pub instances: usize,
     /// Their wall time, seconds.
     pub seconds: f64,
-    /// Mean steps per instance.
+    /// Mean steps per whole instance: measured, or for a prefix pilot
+    /// estimated from the prefixes (see the module's description).
     pub mean_steps: f64,
     /// Standard error of that mean, relative to it.
     pub relative_error: f64,
-    /// Fraction of the pilot's instances that diverged.
+    /// Fraction of the pilot's instances that diverged (within their
+    /// prefix, for a prefix pilot: a lower bound).
     pub diverged: f64,
+    /// The length each instance ran for when shorter than the spec's (a
+    /// prefix pilot); `None` when the instances ran whole.
+    pub prefix: Option<Length>,
+    /// Instance-steps the measured round ran, all instances together.
+    pub steps_run: u64,
 }
 
 /// A sweep's plan: counts and, when a pilot ran, the estimate.
@@ -91,7 +120,12 @@ impl Plan {
     /// Predicted wall time, seconds, and its 95 % interval.
     pub fn seconds(&self) -> Option<(f64, f64, f64)> {
         let p = self.pilot.as_ref()?;
-        let t = p.seconds / p.instances as f64 * self.todo as f64;
+        let t = match p.prefix {
+            None => p.seconds / p.instances as f64 * self.todo as f64,
+            // Per instance-step: the prefixes' time per step run, times
+            // the steps the whole instances are estimated to take.
+            Some(_) => p.seconds / p.steps_run.max(1) as f64 * p.mean_steps * self.todo as f64,
+        };
         let half = 1.96 * p.relative_error * t;
         Some((t, (t - half).max(0.0), t + half))
     }
@@ -114,14 +148,58 @@ fn systematic(todo: &[u64], n: usize, offset: usize) -> Vec<u64> {
         .collect()
 }
 
-/// Runs the `indices` on `backend`, returning each one's steps and
-/// divergence, and the wall time.
+/// `length` cut to its first `n` steps or episodes (its own unit), or
+/// `None` when that is all of it.
+fn shortened(length: Length, n: u64) -> Option<Length> {
+    match length {
+        Length::Steps(full) if n < full => Some(Length::Steps(n.max(1))),
+        Length::Episodes(full) if n < full => Some(Length::Episodes(n.max(1))),
+        _ => None,
+    }
+}
+
+/// The steps the whole instance of `spec` whose `prefix` (`None`: whole)
+/// did `run` is estimated to take: a run that diverged, or ran whole, took
+/// exactly its steps; a prefix of `length.steps` that did not diverge is
+/// counted as running to the end, one of `length.episodes` as keeping its
+/// steps per episode (at most the longest episode's).
+fn whole_steps(spec: &SweepSpec, prefix: Option<Length>, run: PilotRun) -> f64 {
+    match (prefix, spec.length) {
+        (None, _) => run.steps as f64,
+        _ if run.diverged => run.steps as f64,
+        (Some(_), Length::Steps(n)) => n as f64,
+        (Some(Length::Episodes(e)), Length::Episodes(n)) => {
+            let per_episode = run.steps as f64 / e as f64;
+            let longest = spec
+                .task
+                .longest_episode()
+                .map_or(f64::INFINITY, |l| l as f64);
+            per_episode.min(longest) * n as f64
+        }
+        (Some(Length::Steps(_)), Length::Episodes(_)) => {
+            unreachable!("a prefix is in its spec's unit")
+        }
+    }
+}
+
+/// Runs the `indices` on `backend`, each cut to `prefix` when given,
+/// returning each one's steps and divergence, and the wall time.
 fn run_sample(
     backend: &mut dyn Backend,
     spec: &SweepSpec,
     configs: &[SweepConfig],
     indices: &[u64],
+    prefix: Option<Length>,
 ) -> Result<(Vec<PilotRun>, f64), CliError> {
+    let mut cut;
+    let spec = match prefix {
+        Some(length) => {
+            cut = spec.clone();
+            cut.length = length;
+            &cut
+        }
+        None => spec,
+    };
     let items: Vec<(u64, usize, u32)> = indices
         .iter()
         .map(|&index| {
@@ -148,10 +226,12 @@ fn run_sample(
     Ok((runs, start.elapsed().as_secs_f64()))
 }
 
-/// The pilot. For a time budget: a gauge round of [`PILOT_GAUGE`]
-/// instances, then a measured round sized to take about that long (at
-/// least [`PILOT_MIN`] instances, at most all of them). For a count: that
-/// many, with no gauge.
+/// The pilot. For a time budget: a gauge round of the first
+/// [`GAUGE_STEPS`] steps (or first episode) of [`PILOT_GAUGE`] instances,
+/// then a measured round sized to take about that long: at least
+/// [`PILOT_MIN`] instances, at most all of them, whole when they fit and
+/// otherwise each cut to the prefix that fits. For a count: that many whole
+/// instances, with no gauge.
 fn pilot(
     backend: &mut dyn Backend,
     spec: &SweepSpec,
@@ -162,35 +242,72 @@ fn pilot(
     // The measured round's offset differs from the gauge's, so that its
     // instances are not the ones just run (the CPU's caches are warm
     // either way).
-    let sample = match size {
+    let (sample, prefix) = match size {
         PilotSize::Seconds(budget) => {
             let gauge = systematic(todo, PILOT_GAUGE, 0);
+            let gauge_prefix = match spec.length {
+                Length::Steps(_) => shortened(spec.length, GAUGE_STEPS),
+                Length::Episodes(_) => shortened(spec.length, 1),
+            };
             eprintln!("plan: gauging with {} instances…", gauge.len());
-            let (_, gauge_seconds) = run_sample(backend, spec, configs, &gauge)?;
-            let per_instance = gauge_seconds / gauge.len() as f64;
-            let fit = (budget / per_instance.max(1e-9)) as usize;
+            let (runs, gauge_seconds) = run_sample(backend, spec, configs, &gauge, gauge_prefix)?;
+            let gauge_steps = runs.iter().map(|r| r.steps).sum::<u64>().max(1);
+            let per_step = gauge_seconds / gauge_steps as f64;
+            let whole = runs
+                .iter()
+                .map(|&r| whole_steps(spec, gauge_prefix, r))
+                .sum::<f64>()
+                / runs.len().max(1) as f64;
+            let per_instance = (per_step * whole).max(1e-9);
+            let fit = (budget / per_instance) as usize;
             let sample = systematic(todo, fit.max(PILOT_MIN).min(todo.len()), 1);
-            eprintln!(
-                "plan: pilot of {} instances (about {:.0} s)…",
-                sample.len(),
-                per_instance * sample.len() as f64
-            );
-            sample
+            // Whole instances when they fit; otherwise the share of each
+            // that does, no shorter than the gauge's.
+            let share = budget / (per_instance * sample.len() as f64);
+            let prefix = match spec.length {
+                Length::Steps(n) | Length::Episodes(n) if share < 1.0 => {
+                    let floor = match gauge_prefix {
+                        Some(Length::Steps(g) | Length::Episodes(g)) => g,
+                        None => n,
+                    };
+                    shortened(spec.length, ((n as f64 * share) as u64).max(floor))
+                }
+                _ => None,
+            };
+            let seconds = match prefix {
+                Some(Length::Steps(m) | Length::Episodes(m)) => {
+                    let n = match spec.length {
+                        Length::Steps(n) | Length::Episodes(n) => n,
+                    };
+                    per_instance * m as f64 / n as f64 * sample.len() as f64
+                }
+                None => per_instance * sample.len() as f64,
+            };
+            match prefix {
+                Some(p) => eprintln!(
+                    "plan: pilot of the first {} of {} instances (about {seconds:.0} s)…",
+                    length_words(p),
+                    sample.len(),
+                ),
+                None => eprintln!(
+                    "plan: pilot of {} instances (about {seconds:.0} s)…",
+                    sample.len(),
+                ),
+            }
+            (sample, prefix)
         }
         PilotSize::Instances(n) => {
             let sample = systematic(todo, n.min(todo.len()), 1);
             eprintln!("plan: pilot of {} instances…", sample.len());
-            sample
+            (sample, None)
         }
     };
-    let (runs, seconds) = run_sample(backend, spec, configs, &sample)?;
+    let (runs, seconds) = run_sample(backend, spec, configs, &sample, prefix)?;
     let k = runs.len() as f64;
-    let mean = runs.iter().map(|r| r.steps as f64).sum::<f64>() / k;
+    let whole: Vec<f64> = runs.iter().map(|&r| whole_steps(spec, prefix, r)).collect();
+    let mean = whole.iter().sum::<f64>() / k;
     let var = if runs.len() > 1 {
-        runs.iter()
-            .map(|r| (r.steps as f64 - mean).powi(2))
-            .sum::<f64>()
-            / (k - 1.0)
+        whole.iter().map(|w| (w - mean).powi(2)).sum::<f64>() / (k - 1.0)
     } else {
         0.0
     };
@@ -207,7 +324,17 @@ fn pilot(
         mean_steps: mean,
         relative_error,
         diverged: runs.iter().filter(|r| r.diverged).count() as f64 / k,
+        prefix,
+        steps_run: runs.iter().map(|r| r.steps).sum(),
     })
+}
+
+/// `1000 steps` or `3 episodes`.
+fn length_words(length: Length) -> String {
+    match length {
+        Length::Steps(n) => format!("{n} steps"),
+        Length::Episodes(n) => format!("{n} episodes"),
+    }
 }
 
 /// The most steps one instance of `spec` takes.
@@ -344,16 +471,43 @@ fn describe(
         let _ = writeln!(s, "nothing to run");
         return s;
     };
-    let _ = writeln!(
-        s,
-        "pilot: {} instances on {backend} in {:.1} s: mean {:.0} steps per instance (± {:.1} %), {:.0} % diverged, {:.3} M instance-steps/s",
-        p.instances,
-        p.seconds,
-        p.mean_steps,
-        100.0 * p.relative_error,
-        100.0 * p.diverged,
-        p.mean_steps * p.instances as f64 / p.seconds / 1e6
-    );
+    match p.prefix {
+        None => {
+            let _ = writeln!(
+                s,
+                "pilot: {} instances on {backend} in {:.1} s: mean {:.0} steps per instance (± {:.1} %), {:.0} % diverged, {:.3} M instance-steps/s",
+                p.instances,
+                p.seconds,
+                p.mean_steps,
+                100.0 * p.relative_error,
+                100.0 * p.diverged,
+                p.mean_steps * p.instances as f64 / p.seconds / 1e6
+            );
+        }
+        Some(prefix) => {
+            let whole = match spec.length {
+                Length::Steps(_) => "a prefix that did not diverge counted as running to the end",
+                Length::Episodes(_) => {
+                    "a prefix that did not diverge extrapolated at its steps per episode"
+                }
+            };
+            let _ = writeln!(
+                s,
+                "pilot: the first {} of {} instances on {backend} in {:.1} s (whole instances \
+                 would not fit in the time budget): {} instance-steps sampled, {:.3} M \
+                 instance-steps/s; estimated mean {:.0} steps per whole instance (± {:.1} %; \
+                 {whole}), {:.0} % diverged within the prefix",
+                length_words(prefix),
+                p.instances,
+                p.seconds,
+                p.steps_run,
+                p.steps_run as f64 / p.seconds / 1e6,
+                p.mean_steps,
+                100.0 * p.relative_error,
+                100.0 * p.diverged,
+            );
+        }
+    }
     let _ = writeln!(
         s,
         "estimate: {:.3e} instance-steps, {} on {backend} (95 %: {} to {}; from the pilot's spread of steps per instance, on a machine as loaded as during the pilot)",
@@ -408,10 +562,41 @@ mod tests {
                 mean_steps: 1.0,
                 relative_error: 0.05,
                 diverged: 0.0,
+                prefix: None,
+                steps_run: 50,
             }),
         };
         let (t, lo, hi) = plan.seconds().unwrap();
         assert_eq!(t, 200.0);
         assert!((lo - 180.4).abs() < 1e-9 && (hi - 219.6).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_prefix_pilot_scales_per_instance_step() {
+        // 50 prefixes of 1000 steps (50,000 steps in 10 s) of instances
+        // estimated at 4000 steps each: 0.2 ms a step, 0.8 s an instance.
+        let plan = Plan {
+            todo: 1000,
+            max_steps: 0,
+            pilot: Some(Pilot {
+                instances: 50,
+                seconds: 10.0,
+                mean_steps: 4000.0,
+                relative_error: 0.0,
+                diverged: 0.0,
+                prefix: Some(Length::Steps(1000)),
+                steps_run: 50_000,
+            }),
+        };
+        let (t, _, _) = plan.seconds().unwrap();
+        assert!((t - 800.0).abs() < 1e-9, "{t}");
+    }
+
+    #[test]
+    fn prefixes_are_shorter_and_estimate_the_whole() {
+        assert_eq!(shortened(Length::Steps(100), 10), Some(Length::Steps(10)));
+        assert_eq!(shortened(Length::Steps(100), 100), None);
+        assert_eq!(shortened(Length::Episodes(5), 0), Some(Length::Episodes(1)));
+        assert_eq!(shortened(Length::Episodes(5), 9), None);
     }
 }
