@@ -8,7 +8,13 @@
 # and a line in that directory's timings.tsv (date, shard, wall seconds,
 # instances, instance-steps, load before and after, threads, machine).
 # A killed run resumes: the sweep resumes its shard from its journal, and
-# shards already compacted are skipped. Once every shard is there,
+# shards already compacted are skipped; a compacted shard whose timings.tsv
+# line is missing (a kill between compacting it and writing the line) gets
+# its line then, from its sweep directory's timing.json and summary.json
+# (each shard has one line: a line is never written twice). On SIGINT,
+# SIGTERM or SIGHUP the running acrl is stopped too (the sweep resumes
+# from its journal next time), the copy of the binary removed, and the
+# script dies of the same signal. Once every shard is there,
 #   acrl report docs/reproduction/results/fig1-TASK --confirm 30 --out …
 # reports from them (docs/reproduction/README.md).
 #
@@ -16,6 +22,9 @@
 #   FIRST..LAST: the shards to run (default all: pendulum 0..49, mountain
 #   car 0..9). UNTIL=HH:MM (UTC) starts no shard after that time;
 #   THREADS (default 2) and NICE (default 10) are passed on.
+# For tests (scripts/fig1-full-test.sh): ACRL_BIN=PATH runs that binary
+# instead of building one, FIG1_SWEEPS and FIG1_RESULTS replace sweeps/ and
+# docs/reproduction/results/, FIG1_BIN_DIR the binary copy's directory.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 task="${1:-}"
@@ -31,49 +40,121 @@ for v in "$first" "$last"; do
 done
 threads="${THREADS:-2}"
 spec="specs/fig1-$task.toml"
-sweep="sweeps/fig1-$task"
-results="docs/reproduction/results/fig1-$task"
+sweep="${FIG1_SWEEPS:-sweeps}/fig1-$task"
+results="${FIG1_RESULTS:-docs/reproduction/results}/fig1-$task"
 until_s=""
 if [ -n "${UNTIL:-}" ]; then
   until_s="$(date -u -d "$UNTIL" +%s)" || { echo "fig1-full: UNTIL=\`$UNTIL\` is not a time" >&2; exit 2; }
 fi
-cargo build --release -p acrl-gpu-sweep --bin acrl
-# A copy, so that a rebuild while shards run never swaps the binary.
-bin_dir="$(mktemp -d)"
-trap 'rm -rf "$bin_dir"' EXIT
-cp target/release/acrl "$bin_dir/acrl"
-acrl="$bin_dir/acrl"
+# The command now running (cargo, or nice's pid, which becomes acrl's).
+child=""
+# A copy of the binary, so that a rebuild while shards run never swaps it:
+# one fixed path per task under target/ (not a fresh temporary directory),
+# removed on every way out that can run code, and replaced by the next run
+# after one that cannot (SIGKILL), so that kills never pile up copies.
+bin_dir="${FIG1_BIN_DIR:-target/fig1-full}"
+acrl="$bin_dir/acrl-$task"
+cleanup() {
+  if [ -n "$child" ]; then
+    kill -TERM -- "-$child" 2>/dev/null || true
+    wait "$child" 2>/dev/null || true
+    child=""
+  fi
+  rm -f "$acrl" "$acrl.partial.$$"
+}
+# While a foreground child runs, bash handles a signal only once the child
+# has ended (SIGINT: and then carries on), and the child, not told, runs on.
+# So commands run in the background under `wait`, which a trapped signal
+# interrupts, each in a process group of its own (setsid: cargo's rustc
+# outlived a SIGTERM to cargo alone), and each signal stops that group,
+# cleans up and kills the script with that same signal.
+on_signal() {
+  trap - EXIT INT TERM HUP
+  cleanup
+  kill -s "$1" "$$"
+}
+trap cleanup EXIT
+trap 'on_signal INT' INT
+trap 'on_signal TERM' TERM
+trap 'on_signal HUP' HUP
+# Runs "$@" in the background, in a new session and process group whose
+# id is its pid, and waits for it; its exit status is the command's.
+run() {
+  setsid "$@" &
+  child=$!
+  local rc=0
+  wait "$child" || rc=$?
+  child=""
+  return "$rc"
+}
+if [ -n "${ACRL_BIN:-}" ]; then
+  built="$ACRL_BIN"
+else
+  run cargo build --release -p acrl-gpu-sweep --bin acrl
+  built=target/release/acrl
+fi
+mkdir -p "$bin_dir"
+cp "$built" "$acrl.partial.$$"
+mv -f "$acrl.partial.$$" "$acrl"
 commit="$(git rev-parse --short HEAD)$(git diff --quiet HEAD -- reference envs gpu-sweep || echo +changes)"
 mkdir -p "$results"
 timings="$results/timings.tsv"
 [ -f "$timings" ] || printf 'date\tshard\twall_s\tinstances\tinstance_steps\tload_before\tload_after\tthreads\tcommit\tmachine\n' > "$timings"
 machine="$(nproc) cores, $(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -1)"
+# Appends shard K's line to timings.tsv from its sweep directory (its
+# timing.json, summary.json and, when the sweep ran here, the loads written
+# beside it), dated when timing.json was written (the shard's end), unless
+# the file has that line already (the same shard, wall time, instances and
+# instance-steps: that run of the shard).
+timing_line() {
+  local k="$1" name="shard-$1-of-$n"
+  local load0=- load1=-
+  if [ -f "$sweep/.loads-$name" ]; then
+    read -r load0 load1 < "$sweep/.loads-$name" || true
+  fi
+  python3 - "$sweep/$name" "$timings" "$k/$n" "$load0" "$load1" "$threads" "$commit" "$machine" <<'EOF'
+import json, os, sys, datetime
+d, out, shard, l0, l1, threads, commit, machine = sys.argv[1:]
+t = json.load(open(f"{d}/timing.json"))
+s = json.load(open(f"{d}/summary.json"))
+end = os.stat(f"{d}/timing.json").st_mtime
+when = datetime.datetime.fromtimestamp(end, datetime.timezone.utc).strftime("%Y-%m-%dT%H:%MZ")
+resumed = f" (resumed {t['instances_resumed']})" if t["instances_resumed"] else ""
+fields = [when, shard, f"{t['wall_seconds']:.1f}{resumed}", str(s["instances"]), str(s["instance_steps"]), l0, l1, threads, commit, machine]
+with open(out) as f:
+    if any(l.rstrip("\n").split("\t")[1:5] == fields[1:5] for l in f):
+        sys.exit(0)
+line = "\t".join(fields) + "\n"
+# One write of the whole line, so that a kill leaves it whole or absent.
+fd = os.open(out, os.O_WRONLY | os.O_APPEND)
+os.write(fd, line.encode())
+os.close(fd)
+EOF
+}
 for k in $(seq "$first" "$last"); do
   name="shard-$k-of-$n"
-  [ -f "$results/$name.csv.gz" ] && continue
+  if [ -f "$results/$name.csv.gz" ]; then
+    # Compacted; its line may have been lost to a kill right after.
+    if [ -f "$sweep/$name/timing.json" ] && [ -f "$sweep/$name/summary.json" ]; then
+      timing_line "$k"
+    fi
+    continue
+  fi
   if [ -n "$until_s" ] && [ "$(date -u +%s)" -ge "$until_s" ]; then
     echo "fig1-full: it is past $UNTIL; stopping before $name" >&2
     exit 0
   fi
-  if [ -f "$sweep/$name/summary.json" ]; then
-    # Finished earlier and not compacted yet: its timing.json is that run's.
-    load0=-; load1=-
-  else
+  # Finished earlier and not compacted yet: its timing.json (and loads, if
+  # written) are that run's.
+  if [ ! -f "$sweep/$name/summary.json" ]; then
+    rm -f "$sweep/.loads-$name"
     load0="$(cut -d' ' -f1 /proc/loadavg)"
-    nice -n "${NICE:-10}" "$acrl" sweep "$spec" --backend cpu --threads "$threads" \
+    run nice -n "${NICE:-10}" "$acrl" sweep "$spec" --backend cpu --threads "$threads" \
       --shard "$k/$n" --out "$sweep" --no-progress
     load1="$(cut -d' ' -f1 /proc/loadavg)"
+    printf '%s %s\n' "$load0" "$load1" > "$sweep/.loads-$name"
   fi
-  "$acrl" compact "$sweep/$name" --into "$results"
-  python3 - "$sweep/$name" "$timings" "$k/$n" "$load0" "$load1" "$threads" "$commit" "$machine" <<'EOF'
-import json, sys, datetime
-d, out, shard, l0, l1, threads, commit, machine = sys.argv[1:]
-t = json.load(open(f"{d}/timing.json"))
-s = json.load(open(f"{d}/summary.json"))
-when = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%MZ")
-resumed = f" (resumed {t['instances_resumed']})" if t["instances_resumed"] else ""
-with open(out, "a") as f:
-    f.write(f"{when}\t{shard}\t{t['wall_seconds']:.1f}{resumed}\t{s['instances']}\t{s['instance_steps']}\t{l0}\t{l1}\t{threads}\t{commit}\t{machine}\n")
-EOF
+  run "$acrl" compact "$sweep/$name" --into "$results"
+  timing_line "$k"
 done
 echo "fig1-full: shards $first..$last of $task are in $results" >&2
