@@ -94,21 +94,18 @@ pub fn read_to_string(path: &Path) -> io::Result<String> {
 pub fn open_lock(path: &Path) -> io::Result<File> {
     let mut options = OpenOptions::new();
     options.read(true).write(true).create(true).truncate(false);
-    #[cfg(unix)]
-    options.custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK);
-    match options.open(path) {
-        Ok(f) => check(f),
-        #[cfg(unix)]
-        Err(e) if e.raw_os_error() == Some(libc::ELOOP) => Err(not_regular("symbolic link")),
-        Err(e) => Err(e),
-    }
+    open_no_follow(&mut options, path)
 }
 
 /// Opens the existing lock file `path` for reading (a shared lock), on the
 /// same terms as [`open_lock`]; `NotFound` if there is none.
 pub fn open_lock_shared(path: &Path) -> io::Result<File> {
-    let mut options = OpenOptions::new();
-    options.read(true);
+    open_no_follow(OpenOptions::new().read(true), path)
+}
+
+/// Opens `path` with `options`, refusing a symbolic link as its last
+/// component and anything but a regular file.
+fn open_no_follow(options: &mut OpenOptions, path: &Path) -> io::Result<File> {
     #[cfg(unix)]
     options.custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK);
     match options.open(path) {

@@ -200,6 +200,8 @@ fn report_fails(compact: &Path, needle: &str) -> String {
         "--no-progress",
     ]);
     let msg = assert_refused(&out, needle);
+    // Damaged, incomplete or altered results are bad input: exit status 2.
+    assert_eq!(out.status.code(), Some(2), "{msg}");
     assert!(
         !compact.join("r").join("report.md").exists(),
         "a refused report left report.md"

@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 
 mod sweep_support;
 
-use sweep_support::{acrl, acrl_ok, assert_refused, small_spec, temp, write_spec};
+use sweep_support::{acrl, acrl_ok, assert_refused, small_spec, sweep_whole, temp};
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
@@ -20,20 +20,7 @@ fn s(p: &Path) -> &str {
 
 /// A finished sweep of `small_spec(1000)` in `tmp/sweep`, and its spec's path.
 fn swept(tmp: &Path) -> (PathBuf, PathBuf) {
-    let spec = write_spec(tmp, "spec.toml", &small_spec(1000));
-    let dir = tmp.join("sweep");
-    acrl_ok(&[
-        "sweep",
-        s(&spec),
-        "--backend",
-        "cpu",
-        "--threads",
-        "2",
-        "--no-progress",
-        "--out",
-        s(&dir),
-    ]);
-    (spec, dir)
+    sweep_whole(tmp, "sweep", &small_spec(1000))
 }
 
 /// `acrl report DIR --out DIR/r`, refused with `needle`, writing no report.

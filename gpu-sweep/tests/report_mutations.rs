@@ -182,24 +182,8 @@ fn apply(m: &Mutation, dir: &Path, compact: bool) {
     let files = files(dir, compact);
     let pick = |i: &Index| files[i.index(files.len())].clone();
     match m {
-        FlipBit(f, p, bit) => {
-            let path = pick(f);
-            if let Ok(mut bytes) = std::fs::read(&path)
-                && !bytes.is_empty()
-            {
-                let at = p.index(bytes.len());
-                bytes[at] ^= 1 << bit;
-                std::fs::write(&path, bytes).unwrap();
-            }
-        }
-        Truncate(f, p) => {
-            let path = pick(f);
-            if let Ok(bytes) = std::fs::read(&path)
-                && !bytes.is_empty()
-            {
-                std::fs::write(&path, &bytes[..p.index(bytes.len())]).unwrap();
-            }
-        }
+        FlipBit(f, p, bit) => flip_bit(&pick(f), |n| p.index(n), *bit),
+        Truncate(f, p) => truncate(&pick(f), |n| p.index(n)),
         DeleteLine(f, l) => edit_lines(&pick(f), |v| {
             v.remove(l.index(v.len()));
         }),

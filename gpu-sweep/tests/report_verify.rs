@@ -14,8 +14,8 @@ use acrl_gpu_sweep::report::verify;
 mod sweep_support;
 
 use sweep_support::{
-    FIVE_ALGORITHMS, acrl, acrl_ok, assert_refused, journal_records, temp, write_journal,
-    write_spec,
+    FIVE_ALGORITHMS, acrl, acrl_ok, assert_refused, journal_records, sweep_whole, temp,
+    write_journal,
 };
 
 fn s(p: &Path) -> &str {
@@ -24,20 +24,7 @@ fn s(p: &Path) -> &str {
 
 /// The sweep of `FIVE_ALGORITHMS` (144 instances) in `tmp/sweep`.
 fn swept(tmp: &Path) -> PathBuf {
-    let spec = write_spec(tmp, "spec.toml", FIVE_ALGORITHMS);
-    let dir = tmp.join("sweep");
-    acrl_ok(&[
-        "sweep",
-        s(&spec),
-        "--backend",
-        "cpu",
-        "--threads",
-        "2",
-        "--no-progress",
-        "--out",
-        s(&dir),
-    ]);
-    dir
+    sweep_whole(tmp, "sweep", FIVE_ALGORITHMS).1
 }
 
 fn gunzip(path: &Path) -> String {
@@ -200,7 +187,7 @@ fn a_forged_journal_line_is_found_in_a_sweep_directory() {
     forged["bins"][0] = serde_json::json!(0.5);
     write_journal(&journal, &records);
     fs::remove_file(sweep.join("summary.json")).unwrap();
-    let spec = tmp.path().join("spec.toml");
+    let spec = tmp.path().join("sweep.toml");
     acrl_ok(&[
         "sweep",
         s(&spec),

@@ -140,24 +140,8 @@ fn apply(m: &Mutation, root: &Path, sharded: bool, foreign: &[String]) {
     let pick = |i: &Index| &dirs[i.index(dirs.len())];
     let journal = |i: &Index| pick(i).join("journal.jsonl");
     match m {
-        FlipBit(f, p, bit) => {
-            let path = journal(f);
-            if let Ok(mut bytes) = std::fs::read(&path)
-                && !bytes.is_empty()
-            {
-                let at = p.index(bytes.len());
-                bytes[at] ^= 1 << bit;
-                std::fs::write(&path, bytes).unwrap();
-            }
-        }
-        Truncate(f, p) => {
-            let path = journal(f);
-            if let Ok(bytes) = std::fs::read(&path)
-                && !bytes.is_empty()
-            {
-                std::fs::write(&path, &bytes[..p.index(bytes.len())]).unwrap();
-            }
-        }
+        FlipBit(f, p, bit) => flip_bit(&journal(f), |n| p.index(n), *bit),
+        Truncate(f, p) => truncate(&journal(f), |n| p.index(n)),
         DeleteLine(f, l) => edit_lines(&journal(f), |v| {
             v.remove(l.index(v.len()));
         }),

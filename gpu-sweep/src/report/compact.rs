@@ -17,21 +17,28 @@
 //!
 //! Each shard `shard-K-of-N/` of a sweep becomes `shard-K-of-N.csv.gz` in a
 //! results directory beside a copy of `spec.toml` (a whole sweep becomes
-//! `shard-0-of-1.csv.gz`); the files are byte for byte the same whoever
-//! makes them (no time stamp in the gzip header).
+//! `shard-0-of-1.csv.gz`), its rows made from the shard's journal
+//! ([`read::read_verified`]: the checksummed, admitted records, with the
+//! CSVs held to them), never from its CSVs. The files are byte for byte the
+//! same whoever makes them (no time stamp in the gzip header), and the
+//! header's comment is the SHA-256 of the text ([`digest`]): a file edited,
+//! or recompressed by another tool, is refused.
 //!
-//! **Reading.** `acrl report DIR` on such a directory checks that shards
-//! `0..N` of one split are all there, that every row names this spec and an
-//! instance of its shard (`instance = config × runs + run`, `instance mod N
-//! = K`), that every instance appears exactly once, and that each row is a
-//! possible run (a run that did not diverge completed every point; a score
-//! no lower than the task's worst). The learning curves are not kept: the
-//! report reruns each algorithm's best configuration on the sweep's own run
-//! numbers (CPU backend, bit for bit the reference) and draws them from
-//! those runs, after checking that every rerun's score, divergence and
-//! completed points equal the committed row's bit for bit. A score edited
-//! upwards so that its configuration wins is caught there; one edited
-//! elsewhere is not (the file records work done, it does not prove it).
+//! **Reading.** `acrl report DIR` on such a directory checks each file's
+//! digest, that it is one whole gzip member of no more bytes than its rows
+//! can take, that shards `0..N` of one split are all there, that every row
+//! names this spec and an instance of its shard (`instance = config × runs
+//! + run`, `instance mod N = K`), that every instance appears exactly once,
+//! and that every column of each row is one a run of this spec can have
+//! (the steps its length allows, a divergence at the steps run, completed
+//! points within the plan, a score within the task's range), summing with
+//! checked arithmetic. The learning curves are not kept: the report reruns
+//! each algorithm's best configuration on the sweep's own run numbers (CPU
+//! backend, bit for bit the reference) and draws them from those runs,
+//! after checking that every rerun's row equals the file's bit for bit. A
+//! score edited so that its configuration wins is caught there; an edit
+//! elsewhere with its digest recomputed is caught only by rerunning that
+//! row: `acrl verify` ([`super::verify`]) reruns a sample, or all of them.
 
 use std::collections::BTreeMap;
 use std::fs;
@@ -354,7 +361,7 @@ pub fn main(args: &CompactArgs) -> Result<(), CliError> {
 }
 
 /// Whether `dir` holds compact results (no `summary.json`, and at least
-/// one `shard-K-of-N.csv.gz`; [`read`] then requires `spec.toml`).
+/// one `shard-K-of-N.csv.gz`; [`read()`] then requires `spec.toml`).
 pub fn is_compact(dir: &Path) -> bool {
     !dir.join(SUMMARY_JSON).exists() && has_compact_files(dir)
 }

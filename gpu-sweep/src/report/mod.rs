@@ -58,8 +58,10 @@ use select::{Axis, ConfigStats, SensitivityPoint};
 #[derive(Args, Clone, Debug)]
 #[command(
     about = "Turn a finished sweep into the paper's Fig. 1 and check its four findings",
-    long_about = "Reads a finished sweep directory (spec.toml, configs.csv, instances.csv, \
-        curves.csv, summary.json) and writes into --out: report.md (the best configuration of \
+    long_about = "Reads a finished sweep directory (its journal, the checksummed record of \
+        every run; spec.toml checked against summary.json; configs.csv, instances.csv, \
+        curves.csv and summary.json held to what the journal gives, byte for byte) or compact \
+        results (acrl compact) and writes into --out: report.md (the best configuration of \
         each algorithm with its average reward per run ± standard error, the four findings of \
         the paper's Section V with their Welch t-tests, the sensitivity tables), \
         learning-curves.png/.svg (Fig. 1 top, ± one standard error over runs) and \
@@ -75,8 +77,10 @@ use select::{Axis, ConfigStats, SensitivityPoint};
         them.\n\n\
         Also writes scores.csv (one row per run, the divergence rule applied, the parameters \
         joined), padded_curves.csv and findings.json. report.md is written last.\n\n\
-        An unfinished sweep (no summary.json), a missing or malformed file exits with status 2 \
-        and names the file (and line); a failed write exits with status 1."
+        An unfinished sweep (no summary.json), a missing, malformed or altered file (a CSV that \
+        differs from the journal, a compact file whose digest does not hold, a FIFO where a \
+        file should be) exits with status 2 and names the file (and line); a failed read or \
+        write exits with status 1. To audit results by rerunning them, see acrl verify."
 )]
 pub struct ReportArgs {
     /// The results directory `acrl sweep` wrote.

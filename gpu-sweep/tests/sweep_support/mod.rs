@@ -178,6 +178,41 @@ pub fn copy_dir(from: &Path, to: &Path) {
     }
 }
 
+/// Flips bit `bit` of byte `at(len)` of the file `path` (nothing if it is
+/// absent or empty): a bad disk, for the mutation properties.
+pub fn flip_bit(path: &Path, at: impl FnOnce(usize) -> usize, bit: u8) {
+    if let Ok(mut bytes) = std::fs::read(path)
+        && !bytes.is_empty()
+    {
+        let at = at(bytes.len());
+        bytes[at] ^= 1 << bit;
+        std::fs::write(path, bytes).unwrap();
+    }
+}
+
+/// Cuts the file `path` to its first `at(len)` bytes (nothing if it is
+/// absent or empty): a torn write, for the mutation properties.
+pub fn truncate(path: &Path, at: impl FnOnce(usize) -> usize) {
+    if let Ok(bytes) = std::fs::read(path)
+        && !bytes.is_empty()
+    {
+        std::fs::write(path, &bytes[..at(bytes.len())]).unwrap();
+    }
+}
+
+/// Sweeps `spec` whole into `dir/NAME` (CPU backend, two threads), after
+/// writing it to `dir/NAME.toml`; returns the spec's path and the directory.
+pub fn sweep_whole(dir: &Path, name: &str, spec: &str) -> (PathBuf, PathBuf) {
+    let spec_path = write_spec(dir, &format!("{name}.toml"), spec);
+    let out = dir.join(name);
+    acrl_ok(&sweep_args(
+        spec_path.to_str().unwrap(),
+        out.to_str().unwrap(),
+        &["--threads", "2"],
+    ));
+    (spec_path, out)
+}
+
 /// Asserts that `out` failed cleanly: a non-zero exit that is not a panic,
 /// with `needle` in its message; returns the message.
 pub fn assert_refused(out: &Output, needle: &str) -> String {
