@@ -407,3 +407,98 @@ fn compact_refuses_foreign_and_skips_unfinished_shards() {
     assert!(!fresh.join("shard-2-of-3.csv.gz").exists());
     report_fails(&fresh, "1 of 3 shards missing: shard-2-of-3.csv.gz");
 }
+
+/// Shards that finish together compact into one directory at once: each
+/// waits its turn for the directory's lock, and every file is written, the
+/// same bytes as one after another.
+#[test]
+fn eight_compacts_at_once_into_one_directory_all_succeed() {
+    let tmp = temp();
+    let sweep = sharded(tmp.path(), PENDULUM, 8);
+    let one_by_one = tmp.path().join("one-by-one");
+    acrl_ok(&["compact", s(&sweep), "--into", s(&one_by_one)]);
+    let together = tmp.path().join("together");
+    let children: Vec<_> = (0..8)
+        .map(|k| {
+            std::process::Command::new(env!("CARGO_BIN_EXE_acrl"))
+                .args([
+                    "compact",
+                    s(&sweep.join(format!("shard-{k}-of-8"))),
+                    "--into",
+                    s(&together),
+                ])
+                .output_async()
+        })
+        .collect();
+    for (k, child) in children.into_iter().enumerate() {
+        let out = child.wait_with_output().unwrap();
+        assert!(
+            out.status.success(),
+            "compact of shard {k}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    for k in 0..8 {
+        let name = format!("shard-{k}-of-8.csv.gz");
+        assert_eq!(
+            fs::read(together.join(&name)).unwrap(),
+            fs::read(one_by_one.join(&name)).unwrap(),
+            "{name}"
+        );
+    }
+    assert_eq!(
+        fs::read(together.join("spec.toml")).unwrap(),
+        fs::read(one_by_one.join("spec.toml")).unwrap()
+    );
+}
+
+/// A directory held by another process is waited for up to `--wait`
+/// seconds, saying so, and then refused naming the holder.
+#[test]
+fn compact_waits_for_the_directory_within_its_bound() {
+    let tmp = temp();
+    let sweep = sharded(tmp.path(), PENDULUM, 1);
+    let into = tmp.path().join("compact");
+    fs::create_dir_all(&into).unwrap();
+    let lock = fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(into.join(".acrl.lock"))
+        .unwrap();
+    lock.lock().unwrap();
+    let out = acrl(&["compact", s(&sweep), "--into", s(&into), "--wait", "0"]);
+    assert_refused(&out, "is in use by another acrl process");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(!into.join("shard-0-of-1.csv.gz").exists());
+    // Released once the compact says it waits: it then goes through.
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_acrl"))
+        .args(["compact", s(&sweep), "--into", s(&into), "--wait", "30"])
+        .output_async();
+    let mut said = String::new();
+    std::io::BufRead::read_line(
+        &mut std::io::BufReader::new(child.stderr.take().unwrap()),
+        &mut said,
+    )
+    .unwrap();
+    assert!(said.contains("waiting up to 30 s"), "{said}");
+    lock.unlock().unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "{said}");
+    assert!(into.join("shard-0-of-1.csv.gz").is_file());
+}
+
+/// `Command::spawn` with both outputs piped.
+trait OutputAsync {
+    fn output_async(&mut self) -> std::process::Child;
+}
+
+impl OutputAsync for std::process::Command {
+    fn output_async(&mut self) -> std::process::Child {
+        self.stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap()
+    }
+}

@@ -44,6 +44,7 @@ use std::collections::BTreeMap;
 use std::fs;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 use clap::Args;
 use flate2::{Compression, GzBuilder};
@@ -107,6 +108,10 @@ pub struct CompactArgs {
     /// The compact results directory to write into.
     #[arg(long, value_name = "DIR")]
     pub into: PathBuf,
+    /// How long to wait for another acrl process writing into DIR (shards
+    /// finishing together) before giving up, seconds.
+    #[arg(long, value_name = "SECONDS", default_value_t = 600)]
+    pub wait: u64,
 }
 
 fn is_shard_dir(p: &Path) -> bool {
@@ -304,9 +309,9 @@ pub fn main(args: &CompactArgs) -> Result<(), CliError> {
             ));
         }
     }
-    let _lock = DirLock::exclusive(&args.into)?;
-    let out = OutputDir::existing(&args.into);
-    let mut written = 0;
+    // Every file is made before the lock is taken: many shards finishing
+    // together hold the directory for a moment each, one after another.
+    let mut made = Vec::with_capacity(dirs.len());
     for dir in &dirs {
         let results = read::read_verified(dir)?;
         if !results.summary.bit_exact {
@@ -317,8 +322,16 @@ pub fn main(args: &CompactArgs) -> Result<(), CliError> {
                 dir.display()
             )));
         }
-        let spec_path = args.into.join(SPEC_TOML);
-        match fs::read_to_string(&spec_path) {
+        let name = file_name(results.summary.shard);
+        let bytes = gzip(&rows(&results)?);
+        made.push((dir, results, name, bytes));
+    }
+    let _lock = DirLock::exclusive_within(&args.into, Duration::from_secs(args.wait))?;
+    let out = OutputDir::existing(&args.into);
+    let spec_path = args.into.join(SPEC_TOML);
+    let mut written = 0;
+    for (dir, results, name, bytes) in made {
+        match crate::regular_file::read_to_string(&spec_path) {
             Ok(t) if t == results.spec_text => {}
             Ok(_) => {
                 return Err(CliError::Usage(format!(
@@ -333,8 +346,7 @@ pub fn main(args: &CompactArgs) -> Result<(), CliError> {
             }
             Err(e) => return Err(CliError::io("cannot read", &spec_path, e)),
         }
-        let name = file_name(results.summary.shard);
-        out.stage(&name, &gzip(&rows(&results)?))?;
+        out.stage(&name, &bytes)?;
         out.commit(&name)?;
         written += 1;
         println!(

@@ -22,6 +22,9 @@ use crate::regular_file;
 /// The lock file's name in a results directory.
 pub const LOCK_FILE: &str = ".acrl.lock";
 
+/// How a refusal of a held lock reads.
+const BUSY: &str = "is in use by another acrl process";
+
 /// A held lock; released when dropped (or when the process ends).
 #[derive(Debug)]
 pub struct DirLock {
@@ -40,8 +43,8 @@ fn busy(dir: &Path, path: &Path) -> CliError {
         format!(" (pid {holder})")
     };
     CliError::Io(format!(
-        "`{}` is in use by another acrl process{who}: one process at a time per results \
-         directory; wait for it to finish, or stop it (a killed sweep resumes)",
+        "`{}` {BUSY}{who}: one process at a time per results directory; wait for it to \
+         finish, or stop it (a killed sweep resumes)",
         dir.display()
     ))
 }
@@ -64,6 +67,39 @@ impl DirLock {
             .and_then(|()| file.write_all(pid.as_bytes()))
             .map_err(|e| CliError::io("cannot write", &path, e))?;
         Ok(Self { _file: Some(file) })
+    }
+
+    /// Creates `dir` if needed and locks it for writing, waiting up to
+    /// `wait` for another process that holds it (saying so once on
+    /// stderr), then refusing as [`DirLock::exclusive`] does. For writers
+    /// that hold the lock only for a moment, such as `acrl compact`'s many
+    /// shards finishing together into one directory.
+    pub fn exclusive_within(dir: &Path, wait: std::time::Duration) -> Result<Self, CliError> {
+        let start = std::time::Instant::now();
+        let mut said = false;
+        loop {
+            match Self::exclusive(dir) {
+                Err(e) if start.elapsed() < wait && Self::is_busy(&e) => {
+                    if !said {
+                        eprintln!("acrl: {e}; waiting up to {:.0} s", wait.as_secs_f64());
+                        said = true;
+                    }
+                    std::thread::sleep(std::time::Duration::from_millis(25));
+                }
+                Err(e) if Self::is_busy(&e) => {
+                    return Err(CliError::Io(format!(
+                        "{e} (waited {:.0} s)",
+                        start.elapsed().as_secs_f64()
+                    )));
+                }
+                other => return other,
+            }
+        }
+    }
+
+    /// Whether `e` is [`DirLock::exclusive`]'s refusal of a held lock.
+    fn is_busy(e: &CliError) -> bool {
+        matches!(e, CliError::Io(m) if m.contains(BUSY))
     }
 
     /// Locks `dir` for reading, or refuses at once if a writer holds it. A
