@@ -22,8 +22,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# ldconfig lives in /sbin, which a user's PATH may leave out.
+ldconfig_bin="$(command -v ldconfig || echo /sbin/ldconfig)"
 have_lavapipe() {
-  ls /usr/share/vulkan/icd.d/lvp_icd*.json >/dev/null 2>&1 && ldconfig -p | grep -q libvulkan.so.1
+  ls /usr/share/vulkan/icd.d/lvp_icd*.json >/dev/null 2>&1 && "$ldconfig_bin" -p | grep -q libvulkan.so.1
 }
 
 # The first interpreter that imports numpy: $ACRL_PYTHON, python3 on PATH,
@@ -54,8 +56,9 @@ if [ ${#packages[@]} -gt 0 ]; then
   echo "scripts/test.sh: installing ${packages[*]}" >&2
   SUDO=""
   [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${packages[@]}" >/dev/null
+  # dpkg needs ldconfig and friends from /usr/sbin and /sbin on PATH.
+  PATH="$PATH:/usr/sbin:/sbin" $SUDO apt-get update -qq
+  PATH="$PATH:/usr/sbin:/sbin" DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${packages[@]}" >/dev/null
 fi
 have_lavapipe || { echo "scripts/test.sh: lavapipe still missing after install" >&2; exit 1; }
 ACRL_PYTHON="$(numpy_python)" || {

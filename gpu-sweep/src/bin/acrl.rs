@@ -37,6 +37,7 @@ enum Command {
     Report(acrl_gpu_sweep::report::ReportArgs),
     Compact(acrl_gpu_sweep::report::compact::CompactArgs),
     Verify(acrl_gpu_sweep::report::verify::VerifyArgs),
+    Status(sweep::status::StatusArgs),
     Robot(acrl_gpu_sweep::robot::RobotArgs),
     /// List the Vulkan adapters and the guarantee the wgpu backend gives on each.
     Devices,
@@ -71,6 +72,12 @@ fn main() -> ExitCode {
         Command::Report(args) => acrl_gpu_sweep::report::main(args),
         Command::Compact(args) => acrl_gpu_sweep::report::compact::main(args),
         Command::Verify(args) => acrl_gpu_sweep::report::verify::main(args),
+        // Exit 0 when every shard is done, 3 when some are not.
+        Command::Status(args) => match sweep::status::main(args) {
+            Ok(true) => Ok(()),
+            Ok(false) => return ExitCode::from(sweep::status::NOT_DONE),
+            Err(e) => Err(e),
+        },
         Command::Robot(args) => acrl_gpu_sweep::robot::main(args),
         #[cfg(feature = "wgpu")]
         Command::Devices => acrl_gpu_sweep::wgpu_backend::devices::main().map_err(CliError::Io),

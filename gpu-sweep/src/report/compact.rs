@@ -673,11 +673,13 @@ pub fn read(dir: &Path) -> Result<Compact, CliError> {
     if !missing.is_empty() {
         let shown: Vec<&str> = missing.iter().take(10).map(String::as_str).collect();
         return Err(CliError::Usage(format!(
-            "`{}`: {} of {n} shards missing: {}{}",
+            "`{}`: {} of {n} shards missing: {}{} (`acrl status SWEEP_DIR --into {}` says \
+             where each shard stands, and `--array` which to run again)",
             dir.display(),
             missing.len(),
             shown.join(", "),
-            if missing.len() > 10 { ", …" } else { "" }
+            if missing.len() > 10 { ", …" } else { "" },
+            dir.display()
         )));
     }
 

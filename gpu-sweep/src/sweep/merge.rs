@@ -75,7 +75,8 @@ pub fn main(args: &MergeArgs) -> Result<(), CliError> {
         .collect();
     if !missing.is_empty() {
         return Err(CliError::Usage(format!(
-            "missing shards: {}",
+            "missing shards: {} (`acrl status DIR` says where each shard stands, and \
+             `--array` which to run again)",
             missing.join(", ")
         )));
     }

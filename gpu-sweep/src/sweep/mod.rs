@@ -35,6 +35,7 @@ pub mod results;
 pub mod shard;
 pub mod spec;
 pub mod spec_toml;
+pub mod status;
 pub mod sweep_dir;
 
 use crate::backend::{Backend, BackendError, Instance, InstanceF64};
