@@ -102,3 +102,74 @@ fn status_before_any_shard_has_started_needs_the_split() {
     let out = acrl(&["status", s(&sweep), "--shards", "4"]);
     assert_refused(&out, "one split at a time");
 }
+
+/// In a batch job's log (stderr not a terminal) a sweep writes a line at
+/// the start (with what it resumed), one every ACRL_LOG_SECONDS, and one at
+/// the end, each naming the shard.
+#[test]
+fn a_log_says_how_far_a_task_got() {
+    let tmp = temp();
+    let spec = write_spec(tmp.path(), "s.toml", &small_spec(20000));
+    let sweep = tmp.path().join("sweep");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "sweep",
+            s(&spec),
+            "--backend",
+            "cpu",
+            "--threads",
+            "1",
+            "--out",
+            s(&sweep),
+            "--shard",
+            "1/2",
+        ];
+        args.extend_from_slice(extra);
+        let out = sweep_support::acrl_command(&args)
+            .env("ACRL_LOG_SECONDS", "0.05")
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let log = run(&[]);
+    let lines: Vec<&str> = log
+        .lines()
+        .filter(|l| l.starts_with("acrl shard-1-of-2: "))
+        .collect();
+    assert_eq!(
+        lines.first(),
+        Some(&"acrl shard-1-of-2: start: 0/30 instances done"),
+        "{log}"
+    );
+    assert!(
+        lines.last().unwrap().contains("end: [")
+            && lines.last().unwrap().contains(" 30/30 instances"),
+        "{log}"
+    );
+    assert!(
+        lines.iter().any(|l| l.contains(" instances, ")
+            && l.contains("ETA")
+            && !l.contains("/30 instances done")),
+        "no line between the start and the end: {log}"
+    );
+    // Killed part way: the next run says what it resumed.
+    let dir = sweep.join("shard-1-of-2");
+    fs::remove_file(dir.join("summary.json")).unwrap();
+    let journal = fs::read_to_string(dir.join("journal.jsonl")).unwrap();
+    let kept: String = journal.split_inclusive('\n').take(7).collect();
+    fs::write(dir.join("journal.jsonl"), kept).unwrap();
+    let log = run(&[]);
+    assert!(
+        log.contains("acrl shard-1-of-2: start: 7/30 instances done (7 resumed from the journal)"),
+        "{log}"
+    );
+    // --no-progress: no lines at all.
+    fs::remove_file(dir.join("summary.json")).unwrap();
+    let log = run(&["--no-progress"]);
+    assert!(!log.contains("acrl shard-1-of-2:"), "{log}");
+}

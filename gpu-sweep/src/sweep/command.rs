@@ -133,7 +133,8 @@ pub fn main(args: &SweepArgs) -> Result<(), CliError> {
         eprintln!("resuming: {resumed} of {expected} instances already done{torn}");
     }
 
-    let mut progress = Progress::new(expected, resumed, !args.no_progress);
+    let label = shard.map_or(String::new(), |s| s.dir_name());
+    let mut progress = Progress::labelled(expected, resumed, !args.no_progress, &label);
     let backend_name = backend.name();
     let ran = {
         let sink = Sink {
