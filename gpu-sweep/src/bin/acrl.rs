@@ -16,7 +16,7 @@ use clap::{Parser, Subcommand};
 #[derive(Parser, Debug)]
 #[command(
     name = "acrl",
-    version,
+    version = concat!(env!("CARGO_PKG_VERSION"), " (", env!("ACRL_COMMIT"), ")"),
     about = "Continuous-action actor–critic with eligibility traces (Degris, Pilarski & Sutton 2012): \
              learning runs of the paper's algorithms on its tasks, with learning curves.",
     arg_required_else_help = true,
