@@ -81,7 +81,11 @@ impl DirLock {
             match Self::exclusive(dir) {
                 Err(e) if start.elapsed() < wait && Self::is_busy(&e) => {
                     if !said {
-                        eprintln!("acrl: {e}; waiting up to {:.0} s", wait.as_secs_f64());
+                        eprintln!(
+                            "acrl: `{}` {BUSY}; waiting up to {:.0} s",
+                            dir.display(),
+                            wait.as_secs_f64()
+                        );
                         said = true;
                     }
                     std::thread::sleep(std::time::Duration::from_millis(25));
