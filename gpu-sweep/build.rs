@@ -27,6 +27,9 @@ fn main() {
     }
     println!(
         "cargo:rustc-env=ACRL_COMMIT={}",
-        commit.map_or("commit unknown: not built from a git checkout".into(), |c| format!("commit {c}"))
+        commit.map_or(
+            "commit unknown: not built from a git checkout".into(),
+            |c| format!("commit {c}")
+        )
     );
 }
