@@ -26,5 +26,6 @@ if ! "$ACRL" status "sweeps/$NAME" --into "results/$NAME" --shards "$N" --spec "
   echo "  sbatch $todo --export=ALL,N=$N,SPEC=$SPEC scripts/slurm/sweep.sbatch" >&2
   exit 3
 fi
-"$ACRL" report "results/$NAME" --confirm 30 --threads "${SLURM_CPUS_PER_TASK:-1}" \
+# CONFIRM: the fresh runs per compared configuration (docs/reproduction: 30).
+"$ACRL" report "results/$NAME" --confirm "${CONFIRM:-30}" --threads "${SLURM_CPUS_PER_TASK:-1}" \
   --out "reports/$NAME"
