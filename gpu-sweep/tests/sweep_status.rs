@@ -109,7 +109,8 @@ fn status_before_any_shard_has_started_needs_the_split() {
 #[test]
 fn a_log_says_how_far_a_task_got() {
     let tmp = temp();
-    let spec = write_spec(tmp.path(), "s.toml", &small_spec(20000));
+    // About a second of work on one thread: many lines at 0.02 s apart.
+    let spec = write_spec(tmp.path(), "s.toml", &small_spec(500000));
     let sweep = tmp.path().join("sweep");
     let run = |extra: &[&str]| {
         let mut args = vec![
@@ -126,7 +127,7 @@ fn a_log_says_how_far_a_task_got() {
         ];
         args.extend_from_slice(extra);
         let out = sweep_support::acrl_command(&args)
-            .env("ACRL_LOG_SECONDS", "0.05")
+            .env("ACRL_LOG_SECONDS", "0.02")
             .output()
             .unwrap();
         assert!(
