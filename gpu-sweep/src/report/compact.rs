@@ -77,15 +77,7 @@ pub fn file_name(shard: Option<Shard>) -> String {
 
 /// The shard a compact results file's name names, if it is one.
 fn parse_file_name(name: &str) -> Option<Shard> {
-    let (k, n) = name
-        .strip_prefix("shard-")?
-        .strip_suffix(".csv.gz")?
-        .split_once("-of-")?;
-    let shard = Shard {
-        index: k.parse().ok()?,
-        count: n.parse().ok()?,
-    };
-    (shard.index < shard.count && file_name(Some(shard)) == name).then_some(shard)
+    Shard::from_name(name, ".csv.gz")
 }
 
 /// `acrl compact`.
@@ -178,24 +170,17 @@ pub fn rows(results: &SweepResults) -> Result<String, CliError> {
             .curves
             .get(&(inst.config, inst.run))
             .map_or(&[][..], Vec::as_slice);
-        s.push_str(&row(fp, inst, points, &scoring, &curves_path)?);
+        let r = score::score_instance(inst, points, &scoring, &curves_path)?;
+        s.push_str(&row(fp, inst, &r));
     }
     Ok(s)
 }
 
-/// The compact row of instance `inst`, whose curve points are `points`
-/// (`curves_path` names them in an error), newline included: the one
-/// function that makes rows, for `acrl compact` and for `acrl verify`'s
+/// The compact row of instance `inst`, scored `r`, newline included: the
+/// one function that makes rows, for `acrl compact` and for `acrl verify`'s
 /// reruns alike.
-pub fn row(
-    fp: &str,
-    inst: &read::InstanceRow,
-    points: &[f64],
-    scoring: &Scoring,
-    curves_path: &Path,
-) -> Result<String, CliError> {
-    let r = score::score_instance(inst, points, scoring, curves_path)?;
-    Ok(format!(
+pub fn row(fp: &str, inst: &read::InstanceRow, r: &RunScore) -> String {
+    format!(
         "{fp},{},{},{},{},{},{},{},{},{}\n",
         inst.instance,
         inst.config,
@@ -207,7 +192,7 @@ pub fn row(
         r.completed,
         num(r.score),
         inst.curve_final.map_or(String::new(), num),
-    ))
+    )
 }
 
 /// The digest of a compact file's text (header and rows) as its gzip
@@ -284,7 +269,7 @@ fn read_text(path: &Path, rows: u64) -> Result<String, CliError> {
         Some(c) if c.starts_with(DIGEST_PREFIX) => Err(bad(format!(
             "its rows do not match its digest (the header says {}, the rows give {want}): \
              edited or damaged after `acrl compact` wrote it",
-            super::super::sweep::location::quoted(&c, '`')
+            crate::sweep::location::quoted(&c, '`')
         ))),
         _ => Err(bad(
             "no digest of its rows in its gzip header: not written by `acrl compact` (or \
@@ -923,12 +908,13 @@ impl Compact {
                 .ok_or_else(|| CliError::Io(format!("the rerun of instance {i} did not finish")))?;
             let file = self.file_of(i);
             let (inst, points) = read::instance_of(spec, i, result);
-            let rerun_row = row(fp, &inst, &points, &self.scoring, file).map_err(|e| {
+            let rerun = score::score_instance(&inst, &points, &self.scoring, file).map_err(|e| {
                 CliError::Usage(format!(
                     "{}: instance {i} (config {c}, run {r}): its rerun does not fit the spec: {e}",
                     file.display()
                 ))
             })?;
+            let rerun_row = row(fp, &inst, &rerun);
             let stored = &self.rows[i as usize];
             if &rerun_row != stored {
                 differ.push(Differs {
@@ -941,16 +927,6 @@ impl Compact {
                 });
                 continue;
             }
-            let binned = spec.bin_steps.is_some();
-            let rerun = score::score_points(
-                r,
-                result.diverged.is_some(),
-                &score::result_points(result, binned),
-                &self.scoring,
-            )
-            .map_err(|e| {
-                CliError::Usage(format!("{}: instance {i}: its rerun {e}", file.display()))
-            })?;
             scores.push(rerun);
         }
         Ok((scores, differ))

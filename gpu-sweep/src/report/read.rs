@@ -21,9 +21,7 @@ use crate::curve::Curve;
 use crate::experiment::RunResult;
 use crate::sweep::configs::{SweepConfig, config_and_run};
 use crate::sweep::derived;
-use crate::sweep::record::InstanceRecord;
-use crate::sweep::results::Finished;
-use crate::sweep::results::{SPEC_TOML, SUMMARY_JSON, Summary};
+use crate::sweep::results::{Finished, SPEC_TOML, SUMMARY_JSON, Summary};
 use crate::sweep::spec::{self, SweepSpec};
 
 use super::score;
@@ -188,12 +186,6 @@ pub fn instance_of(spec: &SweepSpec, index: u64, result: &RunResult) -> (Instanc
 /// what the journal gives, byte for byte ([`derived`]): what is reported
 /// is what the engine wrote, never an edited CSV.
 pub fn read_verified(dir: &Path) -> Result<SweepResults, CliError> {
-    let (results, _) = read_verified_records(dir)?;
-    Ok(results)
-}
-
-/// [`read_verified`], with the journal's records in instance order.
-pub fn read_verified_records(dir: &Path) -> Result<(SweepResults, Vec<InstanceRecord>), CliError> {
     if !dir.is_dir() {
         return Err(usage(format!(
             "results directory `{}` does not exist",
@@ -238,7 +230,7 @@ pub fn read_verified_records(dir: &Path) -> Result<(SweepResults, Vec<InstanceRe
         }
         instances.push(row);
     }
-    let results = SweepResults {
+    Ok(SweepResults {
         dir: dir.to_path_buf(),
         spec,
         spec_text,
@@ -246,6 +238,5 @@ pub fn read_verified_records(dir: &Path) -> Result<(SweepResults, Vec<InstanceRe
         configs: config_rows(&configs),
         instances,
         curves,
-    };
-    Ok((results, records))
+    })
 }

@@ -53,20 +53,25 @@ impl DirLock {
     /// Creates `dir` if needed and locks it for writing, or refuses at once
     /// if another process holds it.
     pub fn exclusive(dir: &Path) -> Result<Self, CliError> {
+        Self::try_exclusive(dir)?.ok_or_else(|| busy(dir, &dir.join(LOCK_FILE)))
+    }
+
+    /// [`DirLock::exclusive`], with `None` when another process holds it.
+    fn try_exclusive(dir: &Path) -> Result<Option<Self>, CliError> {
         fs::create_dir_all(dir).map_err(|e| CliError::io("cannot create directory", dir, e))?;
         let path = dir.join(LOCK_FILE);
         let mut file =
             regular_file::open_lock(&path).map_err(|e| CliError::io("cannot open", &path, e))?;
         match file.try_lock() {
             Ok(()) => {}
-            Err(TryLockError::WouldBlock) => return Err(busy(dir, &path)),
+            Err(TryLockError::WouldBlock) => return Ok(None),
             Err(TryLockError::Error(e)) => return Err(CliError::io("cannot lock", &path, e)),
         }
         let pid = format!("{}\n", std::process::id());
         file.set_len(0)
             .and_then(|()| file.write_all(pid.as_bytes()))
             .map_err(|e| CliError::io("cannot write", &path, e))?;
-        Ok(Self { _file: Some(file) })
+        Ok(Some(Self { _file: Some(file) }))
     }
 
     /// Creates `dir` if needed and locks it for writing, waiting up to
@@ -78,32 +83,26 @@ impl DirLock {
         let start = std::time::Instant::now();
         let mut said = false;
         loop {
-            match Self::exclusive(dir) {
-                Err(e) if start.elapsed() < wait && Self::is_busy(&e) => {
-                    if !said {
-                        eprintln!(
-                            "acrl: `{}` {BUSY}; waiting up to {:.0} s",
-                            dir.display(),
-                            wait.as_secs_f64()
-                        );
-                        said = true;
-                    }
-                    std::thread::sleep(std::time::Duration::from_millis(25));
-                }
-                Err(e) if Self::is_busy(&e) => {
-                    return Err(CliError::Io(format!(
-                        "{e} (waited {:.0} s)",
-                        start.elapsed().as_secs_f64()
-                    )));
-                }
-                other => return other,
+            if let Some(lock) = Self::try_exclusive(dir)? {
+                return Ok(lock);
             }
+            if start.elapsed() >= wait {
+                let e = busy(dir, &dir.join(LOCK_FILE));
+                return Err(CliError::Io(format!(
+                    "{e} (waited {:.0} s)",
+                    start.elapsed().as_secs_f64()
+                )));
+            }
+            if !said {
+                eprintln!(
+                    "acrl: `{}` {BUSY}; waiting up to {:.0} s",
+                    dir.display(),
+                    wait.as_secs_f64()
+                );
+                said = true;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(25));
         }
-    }
-
-    /// Whether `e` is [`DirLock::exclusive`]'s refusal of a held lock.
-    fn is_busy(e: &CliError) -> bool {
-        matches!(e, CliError::Io(m) if m.contains(BUSY))
     }
 
     /// Locks `dir` for reading, or refuses at once if a writer holds it. A

@@ -52,6 +52,21 @@ impl Shard {
         total / self.count + u64::from(total % self.count > self.index)
     }
 
+    /// The shard a name `shard-K-of-N` followed by `suffix` names (`""` for
+    /// a directory, `".csv.gz"` for a compact file), written exactly as
+    /// [`Shard::dir_name`] writes it (no leading zeros), with K in 0..N.
+    pub fn from_name(name: &str, suffix: &str) -> Option<Self> {
+        let (k, n) = name
+            .strip_prefix("shard-")?
+            .strip_suffix(suffix)?
+            .split_once("-of-")?;
+        let s = Self {
+            index: k.parse().ok()?,
+            count: n.parse().ok()?,
+        };
+        (s.index < s.count && format!("{}{suffix}", s.dir_name()) == name).then_some(s)
+    }
+
     /// The shard's directory name, `shard-K-of-N`.
     pub fn dir_name(self) -> String {
         format!("shard-{}-of-{}", self.index, self.count)

@@ -88,19 +88,6 @@ impl ShardStatus {
     }
 }
 
-/// The shard a directory or file name names (`shard-K-of-N`, then `suffix`).
-fn shard_of(name: &str, suffix: &str) -> Option<Shard> {
-    let (k, n) = name
-        .strip_prefix("shard-")?
-        .strip_suffix(suffix)?
-        .split_once("-of-")?;
-    let s = Shard {
-        index: k.parse().ok()?,
-        count: n.parse().ok()?,
-    };
-    (s.index < s.count && format!("{}{suffix}", s.dir_name()) == name).then_some(s)
-}
-
 /// The shards `dir` names with `suffix` (`""`: directories).
 fn listed(dir: &Path, suffix: &str) -> Result<Vec<Shard>, CliError> {
     let entries = match fs::read_dir(dir) {
@@ -111,7 +98,11 @@ fn listed(dir: &Path, suffix: &str) -> Result<Vec<Shard>, CliError> {
     let mut out = Vec::new();
     for entry in entries {
         let entry = entry.map_err(|e| CliError::io("cannot list", dir, e))?;
-        if let Some(s) = entry.file_name().to_str().and_then(|n| shard_of(n, suffix)) {
+        if let Some(s) = entry
+            .file_name()
+            .to_str()
+            .and_then(|n| Shard::from_name(n, suffix))
+        {
             out.push(s);
         }
     }
@@ -366,19 +357,11 @@ mod tests {
 
     #[test]
     fn shard_names_are_read_exactly() {
+        let s = |index, count| Some(Shard { index, count });
+        assert_eq!(Shard::from_name("shard-3-of-10", ""), s(3, 10));
         assert_eq!(
-            shard_of("shard-3-of-10", ""),
-            Some(Shard {
-                index: 3,
-                count: 10
-            })
-        );
-        assert_eq!(
-            shard_of("shard-3-of-10.csv.gz", ".csv.gz"),
-            Some(Shard {
-                index: 3,
-                count: 10
-            })
+            Shard::from_name("shard-3-of-10.csv.gz", ".csv.gz"),
+            s(3, 10)
         );
         for bad in [
             "shard-10-of-10",
@@ -386,7 +369,7 @@ mod tests {
             "shard-3-of-10x",
             "shard-3-of-",
         ] {
-            assert_eq!(shard_of(bad, ""), None, "{bad}");
+            assert_eq!(Shard::from_name(bad, ""), None, "{bad}");
         }
     }
 }
