@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 
 mod sweep_support;
 
-use sweep_support::{acrl, acrl_ok, assert_refused, small_spec, sweep_whole, temp};
+use sweep_support::{acrl, acrl_ok, assert_refused, small_spec, sweep_args, sweep_whole, temp};
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
@@ -21,6 +21,13 @@ fn s(p: &Path) -> &str {
 /// A finished sweep of `small_spec(1000)` in `tmp/sweep`, and its spec's path.
 fn swept(tmp: &Path) -> (PathBuf, PathBuf) {
     sweep_whole(tmp, "sweep", &small_spec(1000))
+}
+
+/// The compact results of the sweep `dir`, in `tmp/compact`.
+fn compacted(tmp: &Path, dir: &Path) -> PathBuf {
+    let compact = tmp.join("compact");
+    acrl_ok(&["compact", s(dir), "--into", s(&compact)]);
+    compact
 }
 
 /// `acrl report DIR --out DIR/r`, refused with `needle`, writing no report.
@@ -117,8 +124,7 @@ fn rows_of_configurations_the_spec_does_not_have_are_refused() {
 fn an_edited_spec_is_refused_by_every_reader() {
     let tmp = temp();
     let (_, dir) = swept(tmp.path());
-    let compact = tmp.path().join("compact");
-    acrl_ok(&["compact", s(&dir), "--into", s(&compact)]);
+    let compact = compacted(tmp.path(), &dir);
     edit(&dir.join("spec.toml"), |t| {
         t.replacen("seed = 7", "seed = 1", 1)
     });
@@ -138,8 +144,7 @@ fn an_edited_spec_is_refused_by_every_reader() {
 fn a_spec_beyond_the_limits_is_refused_when_read() {
     let tmp = temp();
     let (_, dir) = swept(tmp.path());
-    let compact = tmp.path().join("compact");
-    acrl_ok(&["compact", s(&dir), "--into", s(&compact)]);
+    let compact = compacted(tmp.path(), &dir);
     let huge = |t: String| t.replacen("runs = 3", "runs = 4294967295", 1);
     // With summary.json's fingerprint made to match, so only the limits stand.
     edit(&dir.join("spec.toml"), huge);
@@ -159,8 +164,7 @@ fn a_spec_beyond_the_limits_is_refused_when_read() {
 fn compact_results_without_their_spec_say_so() {
     let tmp = temp();
     let (_, dir) = swept(tmp.path());
-    let compact = tmp.path().join("compact");
-    acrl_ok(&["compact", s(&dir), "--into", s(&compact)]);
+    let compact = compacted(tmp.path(), &dir);
     fs::remove_file(compact.join("spec.toml")).unwrap();
     report_refused(
         &compact,
@@ -197,24 +201,13 @@ fn acrl_within(args: &[&str]) -> Output {
 fn a_fifo_in_place_of_a_file_is_refused_at_once() {
     let tmp = temp();
     let (spec, dir) = swept(tmp.path());
-    let compact = tmp.path().join("compact");
-    acrl_ok(&["compact", s(&dir), "--into", s(&compact)]);
+    let compact = compacted(tmp.path(), &dir);
 
     mkfifo(&dir.join("journal.jsonl"));
     let out = acrl_within(&["report", s(&dir), "--out", s(&tmp.path().join("r"))]);
     assert_refused(&out, "not a regular file (a FIFO)");
     for extra in [&[][..], &["--plan", "--pilot-instances", "2"][..]] {
-        let mut args = vec![
-            "sweep",
-            s(&spec),
-            "--backend",
-            "cpu",
-            "--no-progress",
-            "--out",
-            s(&dir),
-        ];
-        args.extend_from_slice(extra);
-        let out = acrl_within(&args);
+        let out = acrl_within(&sweep_args(s(&spec), s(&dir), extra));
         assert_refused(&out, "not a regular file (a FIFO)");
     }
 
@@ -249,15 +242,7 @@ fn the_lock_is_never_written_through_a_symbolic_link() {
     let fresh = tmp.path().join("fresh");
     fs::create_dir_all(&fresh).unwrap();
     std::os::unix::fs::symlink(&notes, fresh.join(".acrl.lock")).unwrap();
-    let out = acrl(&[
-        "sweep",
-        s(&spec),
-        "--backend",
-        "cpu",
-        "--no-progress",
-        "--out",
-        s(&fresh),
-    ]);
+    let out = acrl(&sweep_args(s(&spec), s(&fresh), &[]));
     assert_refused(&out, "not a regular file (a symbolic link)");
     assert_eq!(fs::read_to_string(&notes).unwrap(), "my notes\n");
 }

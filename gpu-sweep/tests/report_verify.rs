@@ -14,7 +14,7 @@ use acrl_gpu_sweep::report::verify;
 mod sweep_support;
 
 use sweep_support::{
-    FIVE_ALGORITHMS, acrl, acrl_ok, assert_refused, journal_records, sweep_whole, temp,
+    FIVE_ALGORITHMS, acrl, acrl_ok, assert_refused, journal_records, sweep_args, sweep_whole, temp,
     write_journal,
 };
 
@@ -188,15 +188,7 @@ fn a_forged_journal_line_is_found_in_a_sweep_directory() {
     write_journal(&journal, &records);
     fs::remove_file(sweep.join("summary.json")).unwrap();
     let spec = tmp.path().join("sweep.toml");
-    acrl_ok(&[
-        "sweep",
-        s(&spec),
-        "--backend",
-        "cpu",
-        "--no-progress",
-        "--out",
-        s(&sweep),
-    ]);
+    acrl_ok(&sweep_args(s(&spec), s(&sweep), &[]));
     acrl_ok(&["report", s(&sweep), "--out", s(&tmp.path().join("r"))]);
     let out = acrl(&verify_args(&sweep, &["--all"]));
     let e = assert_refused(&out, "journal.jsonl: instance");
