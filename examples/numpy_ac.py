@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
 """An independent NumPy implementation of Degris, Pilarski & Sutton (2012) that
-writes acrl-trace files (shared/trace-format.md, version 1).
+writes acrl-trace files (docs/trace-format.md, version 1).
 
 Written from the paper's equations (Section III-B listings, eq. (8)-(10), the
 sigma^2 scaling of Section IV) and the trace spec, with the tasks and tile
-layout of RLPark (the authors' Java library) as shared/reference-notes.md
+layout of RLPark (the authors' Java library) as docs/departures.md
 describes them. It shares no code with the Rust reference: its traces are a
 real cross-check (`acrl crosscheck FILE`).
 

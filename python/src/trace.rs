@@ -21,7 +21,7 @@ fn trace_err(e: TraceError) -> PyErr {
     TraceFormatError::new_err(e.to_string())
 }
 
-/// Writes an acrl-trace (`shared/trace-format.md`) from your own loop: the
+/// Writes an acrl-trace (`docs/trace-format.md`) from your own loop: the
 /// header from the keyword arguments, then one line per call of
 /// `step`. Every line is checked by the same reader `acrl
 /// crosscheck` uses before it is written, so a mistake raises

@@ -3,7 +3,7 @@
 //! Every equation in this crate is written once, generic over `R: Real`:
 //! - `f32` uses [`crate::detmath`] for `exp`, `ln`, `sin`, `cos` — built from
 //!   `+ − × ÷`, `sqrt`, `floor` and bit casts only, so that a WGSL twin can match
-//!   it bit for bit (the arithmetic contract of `shared/design.md`);
+//!   it bit for bit (the arithmetic contract of DETERMINISM.md);
 //! - `f64` uses the standard library's math, for cross-checking f64
 //!   implementations such as RLPark. It is never compared against a GPU.
 //!

@@ -5,7 +5,7 @@
 //! which 11 are active. The robot (Section VI) uses five groups of ten
 //! 10×10×10 tilings plus the constant: 50,001 features, 51 active. This module
 //! implements both with the arithmetic of RLPark's `TileCodersNoHashing` over a
-//! `BoundedBigPartitionFactory` without random shift (shared/reference-notes.md):
+//! `BoundedBigPartitionFactory` without random shift (docs/departures.md):
 //!
 //! For one input with range `[lo, hi]`, resolution `r` and `n` tilings, tiling `k`:
 //! ```text

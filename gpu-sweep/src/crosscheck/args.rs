@@ -8,7 +8,7 @@ use clap::Args;
 #[derive(Args, Clone, Debug)]
 #[command(
     about = "Replay acrl-trace files (env, tiles, agent) through the reference and report where they depart",
-    long_about = "Replays each acrl-trace file (shared/trace-format.md) through the reference, in \
+    long_about = "Replays each acrl-trace file (docs/trace-format.md) through the reference, in \
         the producer's precision (f64 or f32), with the recorded actions injected, and prints per \
         field the largest absolute and relative error and the first step outside the tolerance, \
         with the two steps either side.\n\n\

@@ -1,5 +1,5 @@
 //! Cross-checking other implementations: the acrl-trace format
-//! (`shared/trace-format.md`, version 1), read and written.
+//! (`docs/trace-format.md`, version 1), read and written.
 //!
 //! - [`check_path`] / [`check_reader`] replay one trace through the reference
 //!   (in the producer's precision, with the recorded actions injected) and

@@ -79,7 +79,7 @@ pub fn read_step<R: Real>(
 ) -> Result<AgentStep<R>, TraceError> {
     let t = f.u64_opt("t")?.unwrap_or(position);
     // Required: a step that does not say whether traces were reset is
-    // malformed, not "no reset" (shared/trace-format.md, docs/crosscheck.md).
+    // malformed, not "no reset" (docs/trace-format.md, docs/crosscheck.md).
     let episode_start = f.bool("episode_start")?;
     f.indices_into("x", n, x)?;
     let a: R = real(f, "a", f.f64("a")?)?;

@@ -1,7 +1,7 @@
 //! WGSL → SPIR-V with every float instruction decorated `NoContraction`, and
 //! loading it through wgpu's SPIR-V passthrough.
 //!
-//! Why (`shared/design.md`, measured on lavapipe): Mesa's compiler rewrites
+//! Why (docs/gpu.md, measured on lavapipe): Mesa's compiler rewrites
 //! float expressions (`a*b + b*c → b*(a + c)`, `(b + c) − b → c`, constant
 //! chains folded) unless each instruction carries `NoContraction`, and naga
 //! emits none. With the decoration on every float arithmetic instruction, the
