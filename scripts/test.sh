@@ -7,7 +7,7 @@
 #   adapter instead of being skipped;
 # - NumPy for the system python3 (python3-numpy), which the independent
 #   NumPy implementation (examples/numpy_ac.py, gpu-sweep/tests/
-#   crosscheck_numpy.rs) needs, unless a python3 on PATH (or $ACRL_PYTHON)
+#   crosscheck/tests/numpy.rs) needs, unless a python3 on PATH (or $ACRL_PYTHON)
 #   already has it.
 # - python3-venv where the interpreter cannot make a virtual environment.
 # Then `cargo test --workspace --release --no-fail-fast` (every test binary

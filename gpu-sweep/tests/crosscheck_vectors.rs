@@ -13,7 +13,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use acrl_gpu_sweep::crosscheck::{self, Options, vectors};
+use acrl_crosscheck::{self, Options};
+use acrl_gpu_sweep::crosscheck::vectors;
 
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -39,8 +40,9 @@ fn shipped_vectors_replay_with_zero_error_in_every_field() {
     );
     let (mut agent, mut env, mut tiles) = (0, 0, 0);
     for path in &files {
-        let r = crosscheck::check_path(path, &Options::default()).unwrap_or_else(|e| panic!("{e}"));
-        assert!(r.holds(), "{}", crosscheck::report::render(&r));
+        let r = acrl_crosscheck::check_path(path, &Options::default())
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert!(r.holds(), "{}", acrl_crosscheck::report::render(&r));
         assert!(r.steps > 0, "{}: no steps", path.display());
         for f in &r.fields {
             assert_eq!(
@@ -107,8 +109,9 @@ fn rlpark_sample_traces_hold_at_the_default_tolerance() {
     let files = traces_in(&repo().join("proofs-tests/data/rlpark"));
     assert_eq!(files.len(), 3);
     for path in &files {
-        let r = crosscheck::check_path(path, &Options::default()).unwrap_or_else(|e| panic!("{e}"));
-        assert!(r.holds(), "{}", crosscheck::report::render(&r));
+        let r = acrl_crosscheck::check_path(path, &Options::default())
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert!(r.holds(), "{}", acrl_crosscheck::report::render(&r));
         assert!(r.steps >= 1000, "{}", path.display());
         // v, δ and r̄ agree bit for bit with RLPark (the rest at rounding level).
         for f in r

@@ -200,7 +200,7 @@ impl Agent {
                 }
                 (None, None) => 0.75,
             };
-            let max = acrl_gpu_sweep::crosscheck::header::MAX_FEATURES as i64;
+            let max = acrl_crosscheck::header::MAX_FEATURES as i64;
             if !(1..=max).contains(&n_features) {
                 return Err(value_err(format!(
                     "n_features: must be in 1..={max}, got {n_features}"

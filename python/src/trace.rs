@@ -6,9 +6,9 @@ use std::fs::File;
 use std::io::{BufRead, BufReader, BufWriter, Write};
 use std::path::PathBuf;
 
-use acrl_gpu_sweep::crosscheck::header::{self, Body, Header, Precision};
-use acrl_gpu_sweep::crosscheck::reader::{Fields, TraceError};
-use acrl_gpu_sweep::crosscheck::{Options, check_path, replay_agent, replay_env, replay_tiles};
+use acrl_crosscheck::header::{self, Body, Header, Precision};
+use acrl_crosscheck::reader::{Fields, TraceError};
+use acrl_crosscheck::{Options, check_path, replay_agent, replay_env, replay_tiles};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;

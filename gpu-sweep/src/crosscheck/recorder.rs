@@ -10,8 +10,8 @@ use acrl_reference::agent::{Agent, AgentConfig};
 use acrl_reference::rng::{DrawKey, Stream, gaussian};
 use acrl_reference::{Real, TileCoder};
 
-use super::writer::Line;
 use crate::experiment::{Task, learning_step};
+use acrl_crosscheck::writer::Line;
 
 /// The producer string of every golden vector.
 pub const PRODUCER: &str = "acrl-reference (acrl vectors)";
@@ -352,7 +352,7 @@ pub fn tiles_trace<R: Ulp>(
         if k > 0 {
             header.push(',');
         }
-        let n = |x: R| super::writer::number(x).unwrap_or_default();
+        let n = |x: R| acrl_crosscheck::writer::number(x).unwrap_or_default();
         header.push_str(&format!("[{},{}]", n(lo), n(hi)));
     }
     header.push_str(&format!(

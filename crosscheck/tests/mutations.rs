@@ -3,10 +3,9 @@
 //! exactly that field, and nowhere else (the replay injects the recorded
 //! inputs, so one wrong output does not spread).
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
-use acrl_gpu_sweep::crosscheck::{self, FileReport, Options};
+use acrl_crosscheck::{self, FileReport, Options};
 use serde_json::Value;
 
 fn vector(name: &str) -> String {
@@ -38,13 +37,13 @@ fn edit_line(
 }
 
 fn check(text: &str) -> FileReport {
-    crosscheck::check_reader("t.jsonl", text.as_bytes(), &Options::default())
+    acrl_crosscheck::check_reader("t.jsonl", text.as_bytes(), &Options::default())
         .unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// The only failing field is `field`, once, at step `t` / line `line`.
 fn assert_only_failure(r: &FileReport, field: &str, t: u64, line: usize) {
-    let text = crosscheck::report::render(r);
+    let text = acrl_crosscheck::report::render(r);
     assert!(!r.holds(), "{text}");
     for f in &r.fields {
         if f.name == field {
@@ -145,75 +144,7 @@ fn a_wrong_trace_threshold_in_the_header_shows_as_drift_not_as_a_crash() {
         m.insert("trace_threshold".into(), 0.0.into());
     });
     let r = check(&bad);
-    assert!(!r.holds(), "{}", crosscheck::report::render(&r));
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, text).expect("write");
-    p
-}
-
-#[test]
-fn the_command_exits_0_1_and_2_and_prints_the_failing_step_with_its_neighbours() {
-    let tmp = tempfile::tempdir().expect("tempdir");
-    let good = vector("agent-pendulum-INAC-f64.jsonl");
-    let ok = write(tmp.path(), "ok.jsonl", &good);
-    let bad = write(
-        tmp.path(),
-        "bad.jsonl",
-        &edit_line(&good, 12, |m| {
-            let d = m["delta"].as_f64().expect("delta");
-            m.insert("delta".into(), (d + 1e-3).into());
-        }),
-    );
-    let broken = write(tmp.path(), "broken.jsonl", &good[..good.len() - 20]);
-    let bin = env!("CARGO_BIN_EXE_acrl");
-    let run = |files: &[&Path]| {
-        let out = Command::new(bin)
-            .arg("crosscheck")
-            .args(files)
-            .output()
-            .expect("run");
-        (
-            out.status.code(),
-            String::from_utf8_lossy(&out.stdout).into_owned()
-                + &String::from_utf8_lossy(&out.stderr),
-        )
-    };
-    let (code, text) = run(&[&ok]);
-    assert_eq!(code, Some(0), "{text}");
-    let (code, text) = run(&[&ok, &bad]);
-    assert_eq!(code, Some(1), "{text}");
-    assert!(
-        text.contains("delta: first outside tolerance at t 10 (line 12)"),
-        "{text}"
-    );
-    for t in 8..=12 {
-        assert!(
-            text.contains(&format!(" {t:>8} {:>8} ", t + 2)),
-            "neighbour t {t} missing:\n{text}"
-        );
-    }
-    let (code, text) = run(&[&ok, &bad, &broken]);
-    assert_eq!(code, Some(2), "{text}");
-    let last = good.lines().count();
-    assert!(
-        text.contains(&format!("broken.jsonl:{last}: truncated last line")),
-        "{text}"
-    );
-    let (code, text) = run(&[&tmp.path().join("missing.jsonl")]);
-    assert_eq!(code, Some(2), "{text}");
-    // --json: one document with the same verdicts.
-    let out = Command::new(bin)
-        .arg("crosscheck")
-        .arg("--json")
-        .args([&ok, &bad])
-        .output()
-        .expect("run");
-    let v: Value = serde_json::from_slice(&out.stdout).expect("json");
-    assert_eq!(v["status"], 1);
-    assert_eq!(v["files"][1]["holds"], false);
+    assert!(!r.holds(), "{}", acrl_crosscheck::report::render(&r));
 }
 
 /// The text report, pinned: a change of layout shows here (update the
@@ -246,7 +177,7 @@ fn the_text_report_of_a_wrong_tile_index_reads_so() {
    MISMATCH: outside tolerance: x
 
 ";
-    assert_eq!(crosscheck::report::render(&check(&bad)), expected);
+    assert_eq!(acrl_crosscheck::report::render(&check(&bad)), expected);
 }
 
 fn head_lines(text: &str, n: usize) -> String {

@@ -15,7 +15,7 @@ use acrl_reference::policy::{PolicyParams, SigmaScaling};
 use acrl_reference::tiles::{TileCoder, TilingGroup};
 use serde_json::{Map, Value};
 
-use super::reader::{Fields, TraceError, describe_str};
+use crate::reader::{Fields, TraceError, describe_str};
 
 /// The most features a replayed agent or tile coder may have (2²⁰ =
 /// 1,048,576; the robot's 50,001 fit twenty times): the replay holds eight
@@ -25,9 +25,23 @@ pub const MAX_FEATURES: u64 = 1 << 20;
 
 /// The producer's arithmetic, which is also the replay's: the same choice
 /// as `acrl run --precision`, spelled the same way (`"f32"`, `"f64"`).
-pub use crate::run_args::Precision;
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Precision {
+    /// f32, with the reference's deterministic `detmath` for exp, ln, sin, cos.
+    F32,
+    /// f64 with the standard library's math.
+    F64,
+}
 
 impl Precision {
+    /// `"f32"` or `"f64"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::F32 => "f32",
+            Self::F64 => "f64",
+        }
+    }
+
     /// The default relative tolerance: 1e-4 for f32, 1e-9 for f64 (the spec).
     pub fn default_rtol(self) -> f64 {
         match self {
@@ -299,7 +313,7 @@ fn tiles(f: &Fields<'_>) -> Result<TilesHeader, TraceError> {
                 "resolution",
                 format!(
                     "entry {i}: expected an integer ≥ 1, got {}",
-                    super::reader::describe(r)
+                    crate::reader::describe(r)
                 ),
             ));
         };
@@ -343,7 +357,7 @@ fn tiles(f: &Fields<'_>) -> Result<TilesHeader, TraceError> {
                     "ranges",
                     format!(
                         "entry {i}: expected [lo, hi], got {}",
-                        super::reader::describe(r)
+                        crate::reader::describe(r)
                     ),
                 ));
             }

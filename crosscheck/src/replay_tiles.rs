@@ -6,11 +6,11 @@ use std::io::BufRead;
 
 use acrl_reference::Real;
 
-use super::Outcome;
-use super::compare::{FieldSet, Val};
-use super::header::TilesHeader;
-use super::reader::{Fields, LineReader, TraceError};
-use super::replay_agent::real;
+use crate::Outcome;
+use crate::compare::{FieldSet, Val};
+use crate::header::TilesHeader;
+use crate::reader::{Fields, LineReader, TraceError};
+use crate::replay_agent::real;
 
 /// Reads and checks one step line of a tiles trace (the checks of the
 /// replay; also the trace writers' check before a line is written): `obs`

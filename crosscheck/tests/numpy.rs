@@ -2,7 +2,7 @@
 //! (NumPy, written from the paper and the trace spec, no code shared with
 //! the reference) writes agent traces of AC, AC-S and INAC on both tasks,
 //! plus env and tiles traces, and each holds at the default f64 tolerance
-//! (relative 1e-9 of the value's scale; `crosscheck::compare`); its float32
+//! (relative 1e-9 of the value's scale; `acrl_crosscheck::compare`); its float32
 //! traces hold at the f32 default (1e-4).
 //!
 //! Needs `python3` with NumPy (`scripts/test.sh` installs Debian's
@@ -14,7 +14,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use acrl_gpu_sweep::crosscheck::{self, FileReport, Options};
+use acrl_crosscheck::{self, FileReport, Options};
 
 fn python() -> Option<String> {
     let py = std::env::var("ACRL_PYTHON").unwrap_or_else(|_| "python3".into());
@@ -55,9 +55,10 @@ fn produce(py: &str, dir: &Path, name: &str, args: &[&str]) -> PathBuf {
 }
 
 fn holds(path: &Path) -> FileReport {
-    let r = crosscheck::check_path(path, &Options::default()).unwrap_or_else(|e| panic!("{e}"));
+    let r =
+        acrl_crosscheck::check_path(path, &Options::default()).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(r.producer.split(' ').next(), Some("examples/numpy_ac.py"));
-    assert!(r.holds(), "{}", crosscheck::report::render(&r));
+    assert!(r.holds(), "{}", acrl_crosscheck::report::render(&r));
     r
 }
 

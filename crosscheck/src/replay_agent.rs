@@ -14,10 +14,10 @@ use acrl_reference::agent::{Agent, Transition};
 use acrl_reference::algorithm::Setting;
 use serde_json::Value;
 
-use super::Outcome;
-use super::compare::{FieldSet, Tolerance};
-use super::header::AgentHeader;
-use super::reader::{Fields, LineReader, TraceError};
+use crate::Outcome;
+use crate::compare::{FieldSet, Tolerance};
+use crate::header::AgentHeader;
+use crate::reader::{Fields, LineReader, TraceError};
 
 /// The reported fields, in report order.
 pub const FIELDS: [&str; 11] = [
@@ -66,7 +66,7 @@ pub struct AgentStep<R> {
 }
 
 /// Reads and checks one step line of an agent trace with `n` features (the
-/// checks of the replay; also [`crate::crosscheck`]'s writers' check before
+/// checks of the replay; also the writers' check before
 /// a line is written): `x` and `x_next` go to their buffers, the reported
 /// [`FIELDS`] to `reported`. `position` is the step's index among the steps.
 pub fn read_step<R: Real>(

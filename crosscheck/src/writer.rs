@@ -4,7 +4,7 @@
 //! An f64 is written in Rust's shortest round-trip form (plain between 1e-5
 //! and 1e16, else with an exponent; an integral value keeps ".0"). An f32 is written in its own shortest
 //! round-trip form when reading that decimal as an f64 and rounding to f32
-//! gives the same bits back (what [`super::reader`] does), else as the exact
+//! gives the same bits back (what [`crate::reader`] does), else as the exact
 //! value in f64 form; either way the reader gets the same bits.
 
 use std::fmt::Write;

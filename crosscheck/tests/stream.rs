@@ -8,7 +8,7 @@
 
 use std::io::{BufReader, Read};
 
-use acrl_gpu_sweep::crosscheck::{self, Options};
+use acrl_crosscheck::{self, Options};
 
 /// An acrl-trace of `steps` AC steps over 16 features, written as it is read.
 struct Generator {
@@ -72,8 +72,8 @@ fn peak_kib() -> u64 {
         .expect("VmHWM in /proc/self/status")
 }
 
-fn replay(steps: u64) -> crosscheck::FileReport {
-    crosscheck::check_reader(
+fn replay(steps: u64) -> acrl_crosscheck::FileReport {
+    acrl_crosscheck::check_reader(
         "generated.jsonl",
         BufReader::new(Generator::new(steps)),
         &Options::default(),

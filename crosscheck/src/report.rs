@@ -4,8 +4,8 @@ use std::fmt::Write;
 
 use serde_json::json;
 
-use super::compare::{FieldStats, Val};
-use super::{FileReport, TraceError};
+use crate::compare::{FieldStats, Val};
+use crate::{FileReport, TraceError};
 
 /// The report of one file as text (ends with a blank line).
 pub fn render(r: &FileReport) -> String {

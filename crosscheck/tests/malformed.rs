@@ -11,7 +11,7 @@
 
 use std::path::Path;
 
-use acrl_gpu_sweep::crosscheck::{self, Options, TraceError};
+use acrl_crosscheck::{self, Options, TraceError};
 use proptest::prelude::*;
 
 fn vector(name: &str) -> String {
@@ -30,8 +30,8 @@ fn head(name: &str, n: usize) -> String {
         .collect()
 }
 
-fn check(bytes: &[u8]) -> Result<crosscheck::FileReport, TraceError> {
-    crosscheck::check_reader("t.jsonl", bytes, &Options::default())
+fn check(bytes: &[u8]) -> Result<acrl_crosscheck::FileReport, TraceError> {
+    acrl_crosscheck::check_reader("t.jsonl", bytes, &Options::default())
 }
 
 /// Replaces the first occurrence of `from` on line `line` (1-based) with `to`.
@@ -419,12 +419,15 @@ fn apply(bytes: &mut Vec<u8>, m: &Mutation) {
 
 /// Whether the outcome is one the checker may give for `bytes`: a report,
 /// or an error naming a line the file has (line 1 for an empty file).
-fn sane(bytes: &[u8], outcome: &Result<crosscheck::FileReport, TraceError>) -> Result<(), String> {
+fn sane(
+    bytes: &[u8],
+    outcome: &Result<acrl_crosscheck::FileReport, TraceError>,
+) -> Result<(), String> {
     let lines = bytes.split_inclusive(|&b| b == b'\n').count().max(1);
     match outcome {
         Ok(r) => {
             // A verdict: rendering it must not panic either.
-            let _ = crosscheck::report::render(r);
+            let _ = acrl_crosscheck::report::render(r);
             Ok(())
         }
         Err(e) if (1..=lines).contains(&e.line) && !e.reason.is_empty() => Ok(()),

@@ -17,12 +17,12 @@ use std::io::BufRead;
 use acrl_envs::{Environment, MountainCar, Pendulum, StepContext, TimeLimit};
 use acrl_reference::Real;
 
-use super::Outcome;
-use super::compare::Tolerance;
-use super::compare::{FieldSet, Val};
-use super::header::{EnvHeader, EnvName};
-use super::reader::{Fields, LineReader, TraceError};
-use super::replay_agent::real;
+use crate::Outcome;
+use crate::compare::Tolerance;
+use crate::compare::{FieldSet, Val};
+use crate::header::{EnvHeader, EnvName};
+use crate::reader::{Fields, LineReader, TraceError};
+use crate::replay_agent::real;
 
 /// The compared fields, in report order.
 pub const FIELDS: [&str; 4] = ["r", "obs_next[0]", "obs_next[1]", "terminal"];

@@ -1,0 +1,239 @@
+//! # acrl-crosscheck: is another implementation the paper's algorithm?
+//!
+//! Cross-checking other implementations of Degris, Pilarski & Sutton (2012)
+//! against the acrl reference: the acrl-trace format (`docs/trace-format.md`,
+//! version 1), read and written, and the verdict on a trace.
+//!
+//! - [`check_path`] / [`check_reader`] replay one trace through the reference
+//!   (in the producer's precision, with the recorded actions injected) and
+//!   return a [`FileReport`]: per field, the largest absolute and relative
+//!   error and the first step outside the tolerance with its neighbours.
+//!   `acrl crosscheck FILE...` prints them and exits 0 when everything holds,
+//!   1 on a mismatch, 2 on a malformed or unreadable file.
+//! - [`writer`] writes trace lines whose floats read back to the same bits.
+//!
+//! The crate depends on the reference and the environments only (not on the
+//! sweep engine, wgpu or a command line), so an implementation elsewhere can
+//! check itself inside its own `cargo test`.
+//!
+//! One module per job: [`reader`] (streaming lines, line-numbered errors),
+//! [`header`] (line 1, validated), [`replay_env`], [`replay_tiles`],
+//! [`replay_agent`] (one per kind), [`compare`] (tolerances, statistics),
+//! [`report`] (text and JSON), [`writer`] (round-trip floats, trace lines).
+//! The reader keeps one line and two neighbour rows per field in memory,
+//! whatever the trace's length.
+
+pub mod compare;
+pub mod header;
+pub mod reader;
+pub mod replay_agent;
+pub mod replay_env;
+pub mod replay_tiles;
+pub mod report;
+pub mod writer;
+
+use std::io::BufRead;
+use std::path::Path;
+
+use serde::Serialize;
+
+use compare::{FieldSet, FieldStats, Tolerance};
+use header::{Body, Precision};
+pub use reader::TraceError;
+
+/// Overrides of the default tolerance.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Options {
+    /// Relative tolerance (default: 1e-9 for f64 producers, 1e-4 for f32).
+    pub rtol: Option<f64>,
+    /// A fixed absolute tolerance replacing the scale rule of [`compare`].
+    pub atol: Option<f64>,
+}
+
+/// A warning about a trace: replayed as written, but worth knowing.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Warning {
+    /// What.
+    pub message: String,
+    /// The first line it applies to.
+    pub line: usize,
+    /// How many lines it applies to.
+    pub count: u64,
+}
+
+/// What a replay produced, before it becomes a [`FileReport`].
+#[derive(Clone, Debug, Default)]
+pub struct Outcome {
+    /// The compared fields.
+    pub fields: FieldSet,
+    /// Steps read.
+    pub steps: u64,
+    /// The first and last step lines (0 when there are none).
+    pub first_line: usize,
+    /// The last step line.
+    pub last_line: usize,
+    /// Remarks that do not change the verdict.
+    pub notes: Vec<String>,
+    /// Set when the replay could not go on (counts as a mismatch).
+    pub stopped: Option<String>,
+    /// Warnings, one entry per distinct message.
+    pub warnings: Vec<Warning>,
+}
+
+impl Outcome {
+    /// Records `message` at `line` (repeats only count).
+    pub fn warn(&mut self, message: &str, line: usize) {
+        match self.warnings.iter_mut().find(|w| w.message == message) {
+            Some(w) => w.count += 1,
+            None => self.warnings.push(Warning {
+                message: message.to_owned(),
+                line,
+                count: 1,
+            }),
+        }
+    }
+}
+
+/// The verdict on one trace.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FileReport {
+    /// The file as given.
+    pub file: String,
+    /// `env`, `tiles` or `agent`.
+    pub kind: String,
+    /// The header in a few words.
+    pub summary: String,
+    /// The header's `producer`.
+    pub producer: String,
+    /// The producer's precision, which the replay uses.
+    pub precision: String,
+    /// The tolerance applied.
+    pub tolerance: Tolerance,
+    /// The rule in words.
+    pub rule: String,
+    /// Steps read.
+    pub steps: u64,
+    /// Line of the first step (0: none).
+    pub first_line: usize,
+    /// Line of the last step.
+    pub last_line: usize,
+    /// Per field, in report order (fields never reported included, with 0 compared).
+    pub fields: Vec<FieldStats>,
+    /// Warnings about the header and the steps.
+    pub warnings: Vec<Warning>,
+    /// Remarks.
+    pub notes: Vec<String>,
+    /// Why the replay stopped early, if it did.
+    pub stopped: Option<String>,
+}
+
+impl FileReport {
+    /// Whether every compared value is within the tolerance and the replay ran to the end.
+    pub fn holds(&self) -> bool {
+        self.stopped.is_none() && self.fields.iter().all(FieldStats::holds)
+    }
+}
+
+/// Replays the trace at `path`.
+pub fn check_path(path: &Path, opts: &Options) -> Result<FileReport, TraceError> {
+    let name = path.display().to_string();
+    let file = std::fs::File::open(path).map_err(|e| TraceError {
+        file: name.clone(),
+        line: 0,
+        reason: format!("cannot open: {e}"),
+    })?;
+    check_reader(
+        &name,
+        std::io::BufReader::with_capacity(1 << 16, file),
+        opts,
+    )
+}
+
+/// Replays a trace read from `input`, naming it `name` in errors and reports.
+pub fn check_reader<B: BufRead>(
+    name: &str,
+    input: B,
+    opts: &Options,
+) -> Result<FileReport, TraceError> {
+    let mut rd = reader::LineReader::new(name, input);
+    let Some((_, first)) = rd.next_object()? else {
+        return Err(rd.error_at(1, "empty file: expected the header on line 1"));
+    };
+    let h = header::parse(&first, name)?;
+    let tol = Tolerance {
+        rtol: opts.rtol.unwrap_or(h.precision.default_rtol()),
+        atol: opts.atol,
+    };
+    let mut out = Outcome::default();
+    for w in &h.warnings {
+        out.warn(w, 1);
+    }
+    let f64p = h.precision == Precision::F64;
+    let summary = match &h.body {
+        Body::Env(e) => {
+            if f64p {
+                replay_env::replay::<f64, _>(e, &mut rd, &tol, &mut out)?;
+            } else {
+                replay_env::replay::<f32, _>(e, &mut rd, &tol, &mut out)?;
+            }
+            format!(
+                "env trace, {}",
+                match e.env {
+                    header::EnvName::Pendulum => "pendulum",
+                    header::EnvName::MountainCar => "mountain-car",
+                }
+            )
+        }
+        Body::Tiles(t) => {
+            if f64p {
+                replay_tiles::replay::<f64, _>(t, &mut rd, &mut out)?;
+            } else {
+                replay_tiles::replay::<f32, _>(t, &mut rd, &mut out)?;
+            }
+            format!(
+                "tiles trace, {} tilings of {}^{}{}, {} features, layout rlpark",
+                t.tilings,
+                t.resolution,
+                t.ranges.len(),
+                if t.bias { " + bias" } else { "" },
+                t.n_features
+            )
+        }
+        Body::Agent(a) => {
+            if f64p {
+                replay_agent::replay::<f64, _>(a, &mut rd, &tol, &mut out)?;
+            } else {
+                replay_agent::replay::<f32, _>(a, &mut rd, &tol, &mut out)?;
+            }
+            format!(
+                "agent trace, {} (sigma scaling {}), {}, γ = {}, λ = {}, {} features",
+                a.algorithm.name(),
+                a.sigma_scaling.name(),
+                a.setting.name(),
+                a.gamma,
+                a.lambda,
+                a.n_features
+            )
+        }
+    };
+    if out.steps == 0 {
+        out.notes
+            .push("the trace has no steps: nothing was compared".into());
+    }
+    Ok(FileReport {
+        file: name.to_owned(),
+        kind: h.body.kind().to_owned(),
+        summary,
+        producer: h.producer,
+        precision: h.precision.name().to_owned(),
+        tolerance: tol,
+        rule: tol.describe(),
+        steps: out.steps,
+        first_line: out.first_line,
+        last_line: out.last_line,
+        fields: out.fields.fields,
+        warnings: out.warnings,
+        notes: out.notes,
+        stopped: out.stopped,
+    })
+}
