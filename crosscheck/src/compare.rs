@@ -110,6 +110,11 @@ pub struct Row {
     pub theirs: Val,
     /// |ours − theirs| for numbers (0 or 1 for exact comparisons).
     pub abs_err: f64,
+    /// The allowance |ours − theirs| was held to (0 for exact comparisons).
+    pub allowance: f64,
+    /// The envelope's width at this step, k × the spread of the
+    /// randomised-rounding replays (`None` under a fixed tolerance).
+    pub envelope: Option<f64>,
     /// Whether it passed.
     pub ok: bool,
 }
@@ -170,15 +175,16 @@ impl FieldStats {
         self.failures == 0
     }
 
-    /// Compares two numbers under `tol` with the field's scale `scale`.
+    /// Compares two numbers: `theirs` passes when |ours − theirs| ≤
+    /// `allowance`; `envelope` is the envelope's part of it, for reports.
     pub fn number(
         &mut self,
         t: u64,
         line: usize,
         ours: f64,
         theirs: f64,
-        scale: f64,
-        tol: &Tolerance,
+        allowance: f64,
+        envelope: Option<f64>,
     ) {
         let abs = (ours - theirs).abs();
         let abs = if abs.is_nan() { f64::INFINITY } else { abs };
@@ -189,7 +195,6 @@ impl FieldStats {
         } else {
             abs / theirs.abs()
         };
-        let allowance = tol.allowance(theirs, scale);
         let ok = abs <= allowance;
         let ratio = if abs == 0.0 {
             0.0
@@ -207,6 +212,8 @@ impl FieldStats {
             ours: Val::Num(ours),
             theirs: Val::Num(theirs),
             abs_err: abs,
+            allowance,
+            envelope,
             ok,
         });
     }
@@ -226,6 +233,8 @@ impl FieldStats {
             ours,
             theirs,
             abs_err: err,
+            allowance: 0.0,
+            envelope: None,
             ok,
         });
     }
@@ -304,7 +313,14 @@ mod tests {
             } else {
                 theirs
             };
-            f.number(t, t as usize + 2, ours, theirs, 1.0, &TOL);
+            f.number(
+                t,
+                t as usize + 2,
+                ours,
+                theirs,
+                TOL.allowance(theirs, 1.0),
+                None,
+            );
         }
         let fail = f.first_failure.as_ref().unwrap();
         assert_eq!(fail.t, 5);

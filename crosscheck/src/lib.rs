@@ -24,6 +24,7 @@
 //! whatever the trace's length.
 
 pub mod compare;
+pub mod envelope;
 pub mod header;
 pub mod reader;
 pub mod replay_agent;
@@ -38,16 +39,36 @@ use std::path::Path;
 use serde::Serialize;
 
 use compare::{FieldSet, FieldStats, Tolerance};
+pub use envelope::Envelope;
 use header::{Body, Precision};
 pub use reader::TraceError;
+use replay_agent::Judge;
 
-/// Overrides of the default tolerance.
+/// How values are judged.
+///
+/// By default an agent trace's values are judged against the [`Envelope`]
+/// of randomised-rounding replays; env traces, which do not learn, against
+/// the fixed tolerance of [`compare`]. Setting `fixed`, `rtol` or `atol`
+/// judges agent traces by the fixed tolerance too.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Options {
-    /// Relative tolerance (default: 1e-9 for f64 producers, 1e-4 for f32).
+    /// Judge agent traces by the fixed tolerance instead of the envelope.
+    pub fixed: bool,
+    /// Relative tolerance of the fixed rule (default: 1e-9 for f64
+    /// producers, 1e-4 for f32); implies `fixed`.
     pub rtol: Option<f64>,
-    /// A fixed absolute tolerance replacing the scale rule of [`compare`].
+    /// A fixed absolute tolerance replacing the scale rule of [`compare`];
+    /// implies `fixed`.
     pub atol: Option<f64>,
+    /// The envelope's parameters.
+    pub envelope: Envelope,
+}
+
+impl Options {
+    /// Whether agent traces are judged by the fixed tolerance.
+    pub fn is_fixed(&self) -> bool {
+        self.fixed || self.rtol.is_some() || self.atol.is_some()
+    }
 }
 
 /// A warning about a trace: replayed as written, but worth knowing.
@@ -107,8 +128,12 @@ pub struct FileReport {
     pub producer: String,
     /// The producer's precision, which the replay uses.
     pub precision: String,
-    /// The tolerance applied.
+    /// The fixed tolerance (applied to env traces, and to agent traces
+    /// when `envelope` is `None`).
     pub tolerance: Tolerance,
+    /// The envelope applied to an agent trace's values (`None`: the fixed
+    /// tolerance was).
+    pub envelope: Option<Envelope>,
     /// The rule in words.
     pub rule: String,
     /// Steps read.
@@ -164,6 +189,7 @@ pub fn check_reader<B: BufRead>(
         rtol: opts.rtol.unwrap_or(h.precision.default_rtol()),
         atol: opts.atol,
     };
+    let envelope = (matches!(h.body, Body::Agent(_)) && !opts.is_fixed()).then_some(opts.envelope);
     let mut out = Outcome::default();
     for w in &h.warnings {
         out.warn(w, 1);
@@ -200,10 +226,15 @@ pub fn check_reader<B: BufRead>(
             )
         }
         Body::Agent(a) => {
-            if f64p {
-                replay_agent::replay::<f64, _>(a, &mut rd, &tol, &mut out)?;
+            let judge = if opts.is_fixed() {
+                Judge::Fixed(&tol)
             } else {
-                replay_agent::replay::<f32, _>(a, &mut rd, &tol, &mut out)?;
+                Judge::Envelope(&opts.envelope)
+            };
+            if f64p {
+                replay_agent::replay::<f64, _>(a, &mut rd, judge, &mut out)?;
+            } else {
+                replay_agent::replay::<f32, _>(a, &mut rd, judge, &mut out)?;
             }
             format!(
                 "agent trace, {} (sigma scaling {}), {}, γ = {}, λ = {}, {} features",
@@ -227,7 +258,8 @@ pub fn check_reader<B: BufRead>(
         producer: h.producer,
         precision: h.precision.name().to_owned(),
         tolerance: tol,
-        rule: tol.describe(),
+        envelope,
+        rule: envelope.map_or_else(|| tol.describe(), |e| e.describe()),
         steps: out.steps,
         first_line: out.first_line,
         last_line: out.last_line,

@@ -10,14 +10,20 @@
 use std::io::BufRead;
 
 use acrl_reference::Real;
-use acrl_reference::agent::{Agent, Transition};
+use acrl_reference::agent::{Agent, StepReport, Transition};
 use acrl_reference::algorithm::Setting;
+use acrl_reference::mca::Base;
 use serde_json::Value;
 
 use crate::Outcome;
 use crate::compare::{FieldSet, Tolerance};
+use crate::envelope::{Ensemble, Envelope, epsilon};
 use crate::header::AgentHeader;
 use crate::reader::{Fields, LineReader, TraceError};
+
+/// Steps read, replayed and compared at a time (the envelope's replays run
+/// over a batch in parallel).
+const BATCH: usize = 1024;
 
 /// The reported fields, in report order.
 pub const FIELDS: [&str; 11] = [
@@ -111,108 +117,240 @@ pub fn read_step<R: Real>(
     })
 }
 
-/// Replays every step after the header into `out`.
-pub fn replay<R: Real, B: BufRead>(
+/// One step's recorded inputs, as the replays take them.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Input {
+    /// The step's index among the steps.
+    pub(crate) position: u64,
+    /// Traces cleared before it.
+    pub(crate) episode_start: bool,
+    /// Active features of s.
+    pub(crate) x: Vec<u32>,
+    /// Active features of s′ (`None`: terminal).
+    pub(crate) x_next: Option<Vec<u32>>,
+    /// The action (exactly representable in the producer's precision).
+    pub(crate) a: f64,
+    /// The reward (likewise).
+    pub(crate) r: f64,
+}
+
+/// One step as read: its inputs, where it is, and what the trace reports.
+#[derive(Clone, Debug, Default)]
+struct Step {
+    input: Input,
+    t: u64,
+    line: usize,
+    reported: [Option<f64>; FIELDS.len()],
+}
+
+/// The [`FIELDS`] an agent reports after `report`'s update, in order.
+pub(crate) fn reported_values<R: Real>(
+    agent: &impl acrl_reference::agent::Learner<R>,
+    report: &StepReport<R>,
+) -> [f64; FIELDS.len()] {
+    let w = agent.weights();
+    let sums = w.sums();
+    let sum_w = w.w_mu.iter().chain(&w.w_sigma).fold(R::ZERO, |s, &x| s + x);
+    [
+        report.v.to_f64(),
+        report.mu.to_f64(),
+        report.sigma.to_f64(),
+        report.delta.to_f64(),
+        report.r_bar.to_f64(),
+        sums[0].to_f64(),
+        sums[1].to_f64(),
+        sums[2].to_f64(),
+        sum_w.to_f64(),
+        sums[3].to_f64(),
+        sums[4].to_f64(),
+    ]
+}
+
+/// How each reported value is judged.
+pub enum Judge<'a> {
+    /// A fixed tolerance.
+    Fixed(&'a Tolerance),
+    /// The envelope of randomised-rounding replays.
+    Envelope(&'a Envelope),
+}
+
+/// Replays every step after the header into `out`, judging each reported
+/// value by `judge`.
+pub fn replay<R: Base, B: BufRead>(
     h: &AgentHeader,
     rd: &mut LineReader<B>,
-    tol: &Tolerance,
+    judge: Judge<'_>,
     out: &mut Outcome,
 ) -> Result<(), TraceError> {
     let cfg = h
         .config::<R>()
         .map_err(|e| rd.error_at(1, format!("{e} (in {})", R::NAME)))?;
     let mut agent = Agent::new(cfg).map_err(|e| rd.error_at(1, e.to_string()))?;
+    let mut ensemble = match judge {
+        Judge::Envelope(e) => Some(Ensemble::new(*e, &cfg).map_err(|e| rd.error_at(1, e))?),
+        Judge::Fixed(_) => None,
+    };
     out.fields = FieldSet::new(FIELDS);
     let n = h.n_features;
-    let (mut x, mut x_next) = (Vec::new(), Vec::new());
+    let eps = epsilon::<R>();
     let mut previous_ended: Option<usize> = None;
-    let mut reported = [None; FIELDS.len()];
-    while let Some((line, map)) = rd.next_object()? {
-        let f = Fields::new(&map, rd.file(), line);
-        let AgentStep {
-            t,
-            episode_start,
-            a,
-            r,
-            terminal,
-            truncated,
-        } = read_step::<R>(&f, n, out.steps, &mut x, &mut x_next, &mut reported)?;
-        if out.first_line == 0 {
-            out.first_line = line;
-        }
-        out.last_line = line;
-        out.steps += 1;
-        if let Some(ended) = previous_ended.take()
-            && !episode_start
-            && cfg.setting == Setting::StartingState
-        {
-            out.warn(
+    let mut batch: Vec<Step> = Vec::with_capacity(BATCH);
+    let mut inputs: Vec<Input> = Vec::with_capacity(BATCH);
+    let mut ours = Vec::with_capacity(BATCH);
+    let mut x_next = Vec::new();
+    let mut eof = false;
+    while !eof {
+        batch.clear();
+        while batch.len() < BATCH {
+            let Some((line, map)) = rd.next_object()? else {
+                eof = true;
+                break;
+            };
+            let f = Fields::new(&map, rd.file(), line);
+            let mut step = Step {
+                line,
+                ..Step::default()
+            };
+            let AgentStep {
+                t,
+                episode_start,
+                a,
+                r,
+                terminal,
+                truncated,
+            } = read_step::<R>(
+                &f,
+                n,
+                out.steps,
+                &mut step.input.x,
+                &mut x_next,
+                &mut step.reported,
+            )?;
+            step.t = t;
+            step.input = Input {
+                position: out.steps,
+                episode_start,
+                x: std::mem::take(&mut step.input.x),
+                x_next: (!terminal).then(|| x_next.clone()),
+                a: a.to_f64(),
+                r: r.to_f64(),
+            };
+            if out.first_line == 0 {
+                out.first_line = line;
+            }
+            out.last_line = line;
+            out.steps += 1;
+            if let Some(ended) = previous_ended.take()
+                && !episode_start
+                && cfg.setting == Setting::StartingState
+            {
+                out.warn(
                     "a step after a terminal or truncated step is not marked episode_start: its traces were not reset",
                     ended + 1,
                 );
-        }
-        if terminal || truncated {
-            previous_ended = Some(line);
-        }
-        if out.stopped.is_some() {
-            continue;
-        }
-        if episode_start {
-            agent.begin_episode();
-        }
-        let w = agent.weights();
-        let v_scale = abs_sum(&w.v, &x);
-        let mu_scale = abs_sum(&w.u_mu, &x) + cfg.policy.mean_offset.to_f64().abs();
-        let log_sigma_scale = abs_sum(&w.u_sigma, &x);
-        let v_next_scale = if terminal {
-            0.0
-        } else {
-            abs_sum(&w.v, &x_next)
-        };
-        let r_bar_before = w.r_bar.to_f64();
-        let report = agent.update(&Transition {
-            x: &x,
-            a,
-            r,
-            x_next: (!terminal).then_some(x_next.as_slice()),
-        });
-        if let Some(cause) = report.diverged {
-            out.stopped = Some(format!(
-                "line {line} (t = {t}): the reference's update is not finite here ({}); the replay stopped",
-                cause.name()
-            ));
-            continue;
-        }
-        let w = agent.weights();
-        let sums = w.sums();
-        let sum_w = w.w_mu.iter().chain(&w.w_sigma).fold(R::ZERO, |s, &x| s + x);
-        let total = |v: &[R]| v.iter().map(|x| x.to_f64().abs()).sum::<f64>();
-        let delta = report.delta.to_f64();
-        let sigma = report.sigma.to_f64();
-        let ours_and_scale = [
-            (report.v.to_f64(), v_scale),
-            (report.mu.to_f64(), mu_scale),
-            (sigma, sigma * (1.0 + log_sigma_scale)),
-            (
-                delta,
-                r.to_f64().abs() + r_bar_before.abs() + cfg.gamma.to_f64() * v_next_scale + v_scale,
-            ),
-            (
-                report.r_bar.to_f64(),
-                r_bar_before.abs() + (cfg.alpha_r.to_f64() * delta).abs(),
-            ),
-            (sums[0].to_f64(), total(&w.v)),
-            (sums[1].to_f64(), total(&w.u_mu)),
-            (sums[2].to_f64(), total(&w.u_sigma)),
-            (sum_w.to_f64(), total(&w.w_mu) + total(&w.w_sigma)),
-            (sums[3].to_f64(), total(&w.w_mu)),
-            (sums[4].to_f64(), total(&w.w_sigma)),
-        ];
-        for (k, theirs) in reported.iter().enumerate() {
-            if let Some(theirs) = *theirs {
-                let (ours, scale) = ours_and_scale[k];
-                out.fields.at(k).number(t, line, ours, theirs, scale, tol);
             }
+            if terminal || truncated {
+                previous_ended = Some(line);
+            }
+            if out.stopped.is_none() {
+                batch.push(step);
+            }
+        }
+        // The round-to-nearest replay: ours, and each value's scale.
+        ours.clear();
+        for step in &batch {
+            let Input {
+                episode_start,
+                ref x,
+                ref x_next,
+                a,
+                r,
+                ..
+            } = step.input;
+            if episode_start {
+                agent.begin_episode();
+            }
+            let w = agent.weights();
+            let v_scale = abs_sum(&w.v, x);
+            let mu_scale = abs_sum(&w.u_mu, x) + cfg.policy.mean_offset.to_f64().abs();
+            let log_sigma_scale = abs_sum(&w.u_sigma, x);
+            let v_next_scale = x_next.as_deref().map_or(0.0, |xn| abs_sum(&w.v, xn));
+            let r_bar_before = w.r_bar.to_f64();
+            let report = agent.update(&Transition {
+                x,
+                a: R::from_f64(a),
+                r: R::from_f64(r),
+                x_next: x_next.as_deref(),
+            });
+            if let Some(cause) = report.diverged {
+                out.stopped = Some(format!(
+                    "line {} (t = {}): the reference's update is not finite here ({}); the replay stopped",
+                    step.line,
+                    step.t,
+                    cause.name()
+                ));
+                break;
+            }
+            let values = reported_values(&agent, &report);
+            let w = agent.weights();
+            let total = |v: &[R]| v.iter().map(|x| x.to_f64().abs()).sum::<f64>();
+            let (delta, sigma) = (values[3], values[2]);
+            let scales = [
+                v_scale,
+                mu_scale,
+                sigma * (1.0 + log_sigma_scale),
+                r.abs() + r_bar_before.abs() + cfg.gamma.to_f64() * v_next_scale + v_scale,
+                r_bar_before.abs() + (cfg.alpha_r.to_f64() * delta).abs(),
+                total(&w.v),
+                total(&w.u_mu),
+                total(&w.u_sigma),
+                total(&w.w_mu) + total(&w.w_sigma),
+                total(&w.w_mu),
+                total(&w.w_sigma),
+            ];
+            ours.push((values, scales));
+        }
+        // The replays run over the steps ours did (all, or up to a divergence).
+        let done = ours.len();
+        if let Some(ens) = &mut ensemble {
+            inputs.clear();
+            inputs.extend(batch[..done].iter().map(|s| s.input.clone()));
+            ens.run(&inputs);
+        }
+        for (i, (step, (values, scales))) in batch.iter().zip(&ours).enumerate() {
+            for (k, theirs) in step.reported.iter().enumerate() {
+                let Some(theirs) = *theirs else { continue };
+                let ours = values[k];
+                let (allowance, width) = match (&judge, &ensemble) {
+                    (Judge::Envelope(_), Some(ens)) => {
+                        let e = ens.envelope();
+                        let width = e.k * ens.spread(i, k, ours);
+                        (
+                            e.allowance(width / e.k, theirs, scales[k], eps),
+                            Some(width),
+                        )
+                    }
+                    (Judge::Fixed(tol), _) => (tol.allowance(theirs, scales[k]), None),
+                    (Judge::Envelope(_), None) => unreachable!("the envelope's replays exist"),
+                };
+                out.fields
+                    .at(k)
+                    .number(step.t, step.line, ours, theirs, allowance, width);
+            }
+        }
+    }
+    if let Some(ens) = &ensemble {
+        let diverged: Vec<String> = ens
+            .diverged()
+            .map(|(j, p)| format!("replay {j} at step {p}"))
+            .collect();
+        if !diverged.is_empty() {
+            out.notes.push(format!(
+                "{} of the envelope's {} replays stopped being finite ({}); the spread after each such step is that of the others",
+                diverged.len(),
+                ens.envelope().replays,
+                diverged.join(", ")
+            ));
         }
     }
     Ok(())

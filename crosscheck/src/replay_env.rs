@@ -133,17 +133,22 @@ pub fn replay<R: Real, B: BufRead>(
         };
         let ours = env.observation();
         let scale = 1.0 + obs.iter().chain(&next).map(|x| x.abs()).sum::<f64>();
-        out.fields
-            .at(0)
-            .number(step, line, reward.to_f64(), r.to_f64(), scale, tol);
+        out.fields.at(0).number(
+            step,
+            line,
+            reward.to_f64(),
+            r.to_f64(),
+            tol.allowance(r.to_f64(), scale),
+            None,
+        );
         for k in 0..2 {
             out.fields.at(1 + k).number(
                 step,
                 line,
                 ours[k].to_f64(),
                 next_r[k].to_f64(),
-                scale,
-                tol,
+                tol.allowance(next_r[k].to_f64(), scale),
+                None,
             );
         }
         let by_time_limit = h.env == EnvName::MountainCar

@@ -117,9 +117,24 @@ fn num(x: f64) -> String {
 fn neighbours(s: &mut String, f: &FieldStats, agent: bool) {
     let Some(fail) = &f.first_failure else { return };
     let label = if agent { "t" } else { "step" };
+    let at = fail
+        .rows
+        .iter()
+        .find(|r| r.t == fail.t && r.line == fail.line);
+    let margin = match at {
+        Some(row) if matches!(row.ours, Val::Num(_)) => match row.envelope {
+            Some(w) => format!(
+                " envelope width {}, allowance {} (the width plus the floor)",
+                num(w),
+                num(row.allowance)
+            ),
+            None => format!(" allowance {}", num(row.allowance)),
+        },
+        _ => String::new(),
+    };
     let _ = writeln!(
         s,
-        "\n   {}: first outside tolerance at {label} {} (line {}):",
+        "\n   {}: first outside tolerance at {label} {} (line {}):{margin}",
         f.name, fail.t, fail.line
     );
     let indices = fail.rows.iter().any(|r| matches!(r.ours, Val::Indices(_)));
@@ -156,8 +171,8 @@ fn neighbours(s: &mut String, f: &FieldStats, agent: bool) {
     } else {
         let _ = writeln!(
             s,
-            "     {:>8} {:>8} {:>24} {:>24} {:>10}",
-            label, "line", "ours", "theirs", "abs err"
+            "     {:>8} {:>8} {:>24} {:>24} {:>10} {:>10}",
+            label, "line", "ours", "theirs", "abs err", "allowed"
         );
         for row in &fail.rows {
             let mark = if row.t == fail.t && row.line == fail.line {
@@ -169,12 +184,13 @@ fn neighbours(s: &mut String, f: &FieldStats, agent: bool) {
             };
             let _ = writeln!(
                 s,
-                "   {mark} {:>8} {:>8} {:>24} {:>24} {:>10}",
+                "   {mark} {:>8} {:>8} {:>24} {:>24} {:>10} {:>10}",
                 row.t,
                 row.line,
                 row.ours.to_string(),
                 row.theirs.to_string(),
-                num(row.abs_err)
+                num(row.abs_err),
+                num(row.allowance)
             );
         }
     }

@@ -76,7 +76,13 @@ fn replay(steps: u64) -> acrl_crosscheck::FileReport {
     acrl_crosscheck::check_reader(
         "generated.jsonl",
         BufReader::new(Generator::new(steps)),
-        &Options::default(),
+        // The fixed rule: this test is about the reader's memory, and the
+        // envelope's replays (K agents of 16 features, a batch of inputs)
+        // are a fixed cost too, but a million steps of them take minutes.
+        &Options {
+            fixed: true,
+            ..Options::default()
+        },
     )
     .unwrap_or_else(|e| panic!("{e}"))
 }

@@ -281,7 +281,11 @@ pub fn crosscheck(
             )));
         }
     }
-    let opts = Options { rtol, atol };
+    let opts = Options {
+        rtol,
+        atol,
+        ..Options::default()
+    };
     let result = py.detach(|| std::panic::catch_unwind(|| check_path(&path, &opts)));
     let report = match result {
         Ok(Ok(r)) => r,

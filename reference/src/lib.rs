@@ -54,6 +54,7 @@ pub mod algorithm;
 pub mod detmath;
 pub mod fast;
 pub mod forward;
+pub mod mca;
 pub mod policy;
 pub mod real;
 pub mod rng;

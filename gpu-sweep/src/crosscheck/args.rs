@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use acrl_crosscheck::Envelope;
 use clap::Args;
 
 /// The flags of `acrl crosscheck`.
@@ -10,12 +11,19 @@ use clap::Args;
     about = "Replay acrl-trace files (env, tiles, agent) through the reference and report where they depart",
     long_about = "Replays each acrl-trace file (docs/trace-format.md) through the reference, in \
         the producer's precision (f64 or f32), with the recorded actions injected, and prints per \
-        field the largest absolute and relative error and the first step outside the tolerance, \
+        field the largest absolute and relative error and the first step outside the allowance, \
         with the two steps either side.\n\n\
-        Tolerance: |ours − theirs| ≤ rtol·max(|theirs|, S), where S is the sum of the magnitudes \
-        the value is formed from (README, \"Cross-checking your implementation\"); rtol is 1e-9 \
-        for f64 producers and 1e-4 for f32. --atol A replaces S by a fixed floor: \
-        |ours − theirs| ≤ rtol·|theirs| + A. Feature indices and booleans are compared exactly.\n\n\
+        Agent traces are judged against an envelope measured on the trace itself: the trace is \
+        replayed --replays more times (default 16) with every operation stochastically rounded, and \
+        a value passes when |ours − theirs| ≤ k·s + floor·ε·max(|theirs|, S), where s is the \
+        replays' spread at that step and field, S the sum of the magnitudes the value is formed \
+        from, ε 2⁻⁵² (f64) or 2⁻²³ (f32); k = 10, floor = 64 (docs/crosscheck.md). So rounding \
+        amplified by learning, which grows with the run, is told apart from departures from the \
+        equations.\n\n\
+        --fixed (or --rtol/--atol) judges agent traces by a fixed tolerance instead: \
+        |ours − theirs| ≤ rtol·max(|theirs|, S), rtol 1e-9 for f64 producers and 1e-4 for f32; \
+        --atol A replaces S by a fixed floor: |ours − theirs| ≤ rtol·|theirs| + A. Env traces \
+        always use the fixed tolerance; feature indices and booleans are compared exactly.\n\n\
         Exit status: 0 when every file holds, 1 when one mismatches, 2 when one is malformed or \
         unreadable (the message names FILE:LINE and the field)."
 )]
@@ -24,13 +32,33 @@ pub struct CrosscheckArgs {
     #[arg(required = true, value_name = "FILE")]
     pub files: Vec<PathBuf>,
 
-    /// Relative tolerance [default: 1e-9 for f64 producers, 1e-4 for f32].
+    /// Judge agent traces by the fixed tolerance instead of the envelope.
+    #[arg(long)]
+    pub fixed: bool,
+
+    /// Relative tolerance of the fixed rule [default: 1e-9 for f64 producers, 1e-4 for f32]; implies --fixed.
     #[arg(long, value_name = "X", allow_negative_numbers = true)]
     pub rtol: Option<f64>,
 
-    /// A fixed absolute tolerance, replacing the scale rule.
+    /// A fixed absolute tolerance, replacing the scale rule; implies --fixed.
     #[arg(long, value_name = "X", allow_negative_numbers = true)]
     pub atol: Option<f64>,
+
+    /// K, the envelope's randomised-rounding replays (1 to 256).
+    #[arg(long, value_name = "K", default_value_t = Envelope::default().replays)]
+    pub replays: usize,
+
+    /// The seed of the replays' random streams.
+    #[arg(long, value_name = "S", default_value_t = Envelope::default().seed)]
+    pub envelope_seed: u64,
+
+    /// k: how many spreads a value may lie from the reference's.
+    #[arg(long, value_name = "X", default_value_t = Envelope::default().k, allow_negative_numbers = true)]
+    pub spreads: f64,
+
+    /// The envelope's floor, in units of ε·max(|theirs|, S).
+    #[arg(long, value_name = "X", default_value_t = Envelope::default().floor_ulps, allow_negative_numbers = true)]
+    pub floor: f64,
 
     /// Print one JSON document instead of text.
     #[arg(long)]

@@ -9,7 +9,11 @@ pub mod vectors;
 
 use std::process::ExitCode;
 
-use acrl_crosscheck::{Options, check_path, report};
+use acrl_crosscheck::{Envelope, Options, check_path, report};
+
+/// The most replays `--replays` takes (each holds an agent, eight vectors
+/// of the trace's features).
+pub const MAX_REPLAYS: usize = 256;
 
 /// `acrl crosscheck`: checks every file, prints the reports (text, or one
 /// JSON document with `--json`) and returns 0 when every file holds, 1 when
@@ -23,9 +27,29 @@ pub fn main(args: &args::CrosscheckArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     }
+    if !(1..=MAX_REPLAYS).contains(&args.replays) {
+        eprintln!(
+            "error: --replays: must be 1 to {MAX_REPLAYS}, got {}",
+            args.replays
+        );
+        return ExitCode::from(2);
+    }
+    for (flag, v) in [("--spreads", args.spreads), ("--floor", args.floor)] {
+        if !(v.is_finite() && v >= 0.0) {
+            eprintln!("error: {flag}: must be finite and ≥ 0, got {v}");
+            return ExitCode::from(2);
+        }
+    }
     let opts = Options {
+        fixed: args.fixed,
         rtol: args.rtol,
         atol: args.atol,
+        envelope: Envelope {
+            replays: args.replays,
+            seed: args.envelope_seed,
+            k: args.spreads,
+            floor_ulps: args.floor,
+        },
     };
     let mut results = Vec::with_capacity(args.files.len());
     let mut worst = 0u8;

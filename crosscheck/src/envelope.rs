@@ -1,0 +1,224 @@
+//! The envelope: how far rounding alone can move each reported value of an
+//! agent trace, measured on that trace.
+//!
+//! A correct implementation rounds differently from the reference (another
+//! summation order, another libm), and learning amplifies the differences:
+//! ψ's 1/σ² and δ feed every weight, so on a long run a correct
+//! implementation's values drift from the reference's by an amount that
+//! depends on the run, and no fixed tolerance fits every run. The envelope
+//! replays the trace K more times through the same reference equations
+//! with every operation stochastically rounded
+//! ([`acrl_reference::mca::Stochastic`]), fed the same recorded inputs. At
+//! each step and for each field, the *spread* s is the root mean square of
+//! the K replays' departures from the round-to-nearest replay ("ours"), and
+//! a third party's value passes when
+//! ```text
+//! |ours − theirs| ≤ k·s + floor·ε·max(|theirs|, S)
+//! ```
+//! with ε = 2⁻⁵² (f64) or 2⁻²³ (f32) and S the field's scale (the magnitudes
+//! summed to form it, [`crate::compare`]). The floor covers steps where the K
+//! replays happen to agree with ours (s = 0) but another implementation's
+//! rounding of the same operations does not. Defaults: K = 16, k = 10,
+//! floor = 64 (docs/crosscheck.md says how they were chosen).
+//!
+//! The replays are independent: each holds its own agent, and its random
+//! stream is set from (seed, replay, step) before every step, so a report
+//! is the same whatever the number of threads. They run in batches of
+//! steps over the available cores.
+
+use acrl_reference::Real;
+use acrl_reference::agent::{AgentConfig, Transition};
+use acrl_reference::fast::FastAgent as Agent;
+use acrl_reference::mca::{self, Base, Stochastic};
+use serde::Serialize;
+
+use crate::replay_agent::{FIELDS, Input, reported_values};
+
+/// The envelope's parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Envelope {
+    /// K, the number of randomised-rounding replays.
+    pub replays: usize,
+    /// The seed of their random streams.
+    pub seed: u64,
+    /// k: how many spreads a value may lie from ours.
+    pub k: f64,
+    /// The floor, in units of ε·max(|theirs|, S).
+    pub floor_ulps: f64,
+}
+
+impl Default for Envelope {
+    fn default() -> Self {
+        Self {
+            replays: 16,
+            seed: 1,
+            k: 10.0,
+            floor_ulps: 64.0,
+        }
+    }
+}
+
+impl Envelope {
+    /// The allowance for a value `theirs` of scale `scale` where the replays'
+    /// spread is `spread`, in a precision whose ε is `eps`.
+    pub fn allowance(&self, spread: f64, theirs: f64, scale: f64, eps: f64) -> f64 {
+        self.k * spread + self.floor_ulps * eps * theirs.abs().max(scale.abs())
+    }
+
+    /// The rule in words, for reports.
+    pub fn describe(&self) -> String {
+        format!(
+            "|ours − theirs| ≤ {k}·s + {f}·ε·max(|theirs|, S), s = the spread of {n} randomised-rounding replays (seed {seed}), S = the magnitudes summed to form the value",
+            k = self.k,
+            f = self.floor_ulps,
+            n = self.replays,
+            seed = self.seed
+        )
+    }
+}
+
+/// One randomised-rounding replay.
+struct Replay<R: Base> {
+    index: u64,
+    agent: Agent<Stochastic<R>>,
+    /// The step position at which its update stopped being finite.
+    diverged: Option<u64>,
+    /// Its reported values at each step of the current batch (NaN once diverged).
+    values: Vec<[f64; FIELDS.len()]>,
+}
+
+impl<R: Base> Replay<R> {
+    fn run(&mut self, seed: u64, batch: &[Input]) {
+        self.values.clear();
+        for step in batch {
+            if self.diverged.is_some() {
+                self.values.push([f64::NAN; FIELDS.len()]);
+                continue;
+            }
+            mca::set_stream(mca::mix(
+                mca::mix(seed ^ (self.index << 40)) ^ step.position,
+            ));
+            if step.episode_start {
+                self.agent.begin_episode();
+            }
+            let report = self.agent.update(&Transition {
+                x: &step.x,
+                a: Stochastic(R::from_f64(step.a)),
+                r: Stochastic(R::from_f64(step.r)),
+                x_next: step.x_next.as_deref(),
+            });
+            if report.diverged.is_some() {
+                self.diverged = Some(step.position);
+                self.values.push([f64::NAN; FIELDS.len()]);
+            } else {
+                self.values.push(reported_values(&self.agent, &report));
+            }
+        }
+    }
+}
+
+/// The K replays of one trace.
+pub(crate) struct Ensemble<R: Base> {
+    envelope: Envelope,
+    replays: Vec<Replay<R>>,
+}
+
+impl<R: Base> Ensemble<R> {
+    /// K agents of configuration `cfg` (in `R`), all weights 0.
+    pub(crate) fn new(envelope: Envelope, cfg: &AgentConfig<R>) -> Result<Self, String> {
+        let cfg = stochastic_config(cfg);
+        let replays = (0..envelope.replays as u64)
+            .map(|index| {
+                Ok(Replay {
+                    index,
+                    agent: Agent::new(cfg).map_err(|e| e.to_string())?,
+                    diverged: None,
+                    values: Vec::new(),
+                })
+            })
+            .collect::<Result<_, String>>()?;
+        Ok(Self { envelope, replays })
+    }
+
+    /// Runs every replay over `batch`, on up to as many threads as cores.
+    pub(crate) fn run(&mut self, batch: &[Input]) {
+        let seed = self.envelope.seed;
+        let threads = std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .min(self.replays.len())
+            .max(1);
+        if threads == 1 {
+            self.replays.iter_mut().for_each(|r| r.run(seed, batch));
+            return;
+        }
+        let per = self.replays.len().div_ceil(threads);
+        std::thread::scope(|s| {
+            for chunk in self.replays.chunks_mut(per) {
+                s.spawn(move || chunk.iter_mut().for_each(|r| r.run(seed, batch)));
+            }
+        });
+    }
+
+    /// The spread of field `field` at batch step `i` about `ours`: the root
+    /// mean square of the live replays' departures (0 when none is live).
+    pub(crate) fn spread(&self, i: usize, field: usize, ours: f64) -> f64 {
+        let (mut sum, mut n) = (0.0, 0u32);
+        for r in &self.replays {
+            let v = r.values[i][field];
+            if !v.is_nan() {
+                sum += (v - ours) * (v - ours);
+                n += 1;
+            }
+        }
+        if n == 0 {
+            0.0
+        } else {
+            (sum / f64::from(n)).sqrt()
+        }
+    }
+
+    /// The parameters.
+    pub(crate) fn envelope(&self) -> &Envelope {
+        &self.envelope
+    }
+
+    /// Replays whose update stopped being finite, with the step position.
+    pub(crate) fn diverged(&self) -> impl Iterator<Item = (u64, u64)> + '_ {
+        self.replays
+            .iter()
+            .filter_map(|r| r.diverged.map(|p| (r.index, p)))
+    }
+}
+
+/// `cfg` with every number the same value in [`Stochastic`] arithmetic.
+fn stochastic_config<R: Base>(cfg: &AgentConfig<R>) -> AgentConfig<Stochastic<R>> {
+    let s = Stochastic;
+    AgentConfig {
+        algorithm: cfg.algorithm,
+        sigma_scaling: cfg.sigma_scaling,
+        setting: cfg.setting,
+        n_features: cfg.n_features,
+        gamma: s(cfg.gamma),
+        lambda: s(cfg.lambda),
+        alpha_v: s(cfg.alpha_v),
+        alpha_u: s(cfg.alpha_u),
+        alpha_w: s(cfg.alpha_w),
+        alpha_r: s(cfg.alpha_r),
+        r_bar0: s(cfg.r_bar0),
+        trace_threshold: s(cfg.trace_threshold),
+        policy: acrl_reference::policy::PolicyParams {
+            mean_offset: s(cfg.policy.mean_offset),
+            sigma_scale: s(cfg.policy.sigma_scale),
+            sigma_epsilon: s(cfg.policy.sigma_epsilon),
+            sigma_min: s(cfg.policy.sigma_min),
+        },
+        divergence: acrl_reference::agent::DivergenceRule {
+            max_abs: s(cfg.divergence.max_abs),
+        },
+    }
+}
+
+/// ε of `R`: 2⁻⁵² for f64, 2⁻²³ for f32.
+pub(crate) fn epsilon<R: Real>() -> f64 {
+    (-(R::FRACTION_BITS as f64)).exp2()
+}
