@@ -27,8 +27,8 @@
 //! steps over the available cores.
 
 use acrl_reference::Real;
-use acrl_reference::agent::{AgentConfig, Transition};
-use acrl_reference::fast::FastAgent as Agent;
+use acrl_reference::agent::{Agent, AgentConfig, Learner, Transition};
+use acrl_reference::fast::FastAgent;
 use acrl_reference::mca::{self, Base, Stochastic};
 use serde::Serialize;
 
@@ -80,7 +80,10 @@ impl Envelope {
 /// One randomised-rounding replay.
 struct Replay<R: Base> {
     index: u64,
-    agent: Agent<Stochastic<R>>,
+    /// The fast agent for A, AC and AC-S, the same process as the
+    /// reference's (`acrl_reference::mca`'s tests); the reference agent for
+    /// INAC and INAC-S, whose fast catch-up of u is not.
+    agent: Box<dyn Learner<Stochastic<R>> + Send>,
     /// The step position at which its update stopped being finite.
     diverged: Option<u64>,
     /// Its reported values at each step of the current batch (NaN once diverged).
@@ -111,7 +114,8 @@ impl<R: Base> Replay<R> {
                 self.diverged = Some(step.position);
                 self.values.push([f64::NAN; FIELDS.len()]);
             } else {
-                self.values.push(reported_values(&self.agent, &report));
+                self.values
+                    .push(reported_values(self.agent.as_ref(), &report));
             }
         }
     }
@@ -131,7 +135,11 @@ impl<R: Base> Ensemble<R> {
             .map(|index| {
                 Ok(Replay {
                     index,
-                    agent: Agent::new(cfg).map_err(|e| e.to_string())?,
+                    agent: if cfg.algorithm.is_natural() {
+                        Box::new(Agent::new(cfg).map_err(|e| e.to_string())?)
+                    } else {
+                        Box::new(FastAgent::new(cfg).map_err(|e| e.to_string())?)
+                    },
                     diverged: None,
                     values: Vec::new(),
                 })

@@ -10,7 +10,7 @@
 use std::io::BufRead;
 
 use acrl_reference::Real;
-use acrl_reference::agent::{Agent, StepReport, Transition};
+use acrl_reference::agent::{Agent, Learner, StepReport, Transition};
 use acrl_reference::algorithm::Setting;
 use acrl_reference::mca::Base;
 use serde_json::Value;
@@ -145,7 +145,7 @@ struct Step {
 
 /// The [`FIELDS`] an agent reports after `report`'s update, in order.
 pub(crate) fn reported_values<R: Real>(
-    agent: &impl acrl_reference::agent::Learner<R>,
+    agent: &(impl Learner<R> + ?Sized),
     report: &StepReport<R>,
 ) -> [f64; FIELDS.len()] {
     let w = agent.weights();

@@ -515,4 +515,60 @@ mod tests {
         assert_eq!(run(5), run(5));
         assert_ne!(run(5), run(6));
     }
+
+    /// For A, AC and AC-S the fast agent performs the reference's
+    /// per-element operations in the same order, and each draw depends only
+    /// on an operation's operands and the salt, so under stochastic rounding
+    /// the two agents still give the same bits (the cross-checker's envelope
+    /// runs the fast one for them). INAC's is not the same process: its
+    /// catch-up of u outside the live features (`fast/repeat.rs`) takes
+    /// repeated round-to-nearest additions a binade at a time, which
+    /// stochastic rounding does not repeat, so the envelope runs the
+    /// reference agent for INAC and INAC-S.
+    #[test]
+    fn the_fast_agent_rounds_as_the_reference_does_without_a_natural_actor() {
+        use crate::agent::{Agent, AgentConfig, Transition};
+        use crate::algorithm::{Algorithm, Setting};
+        use crate::fast::FastAgent;
+        type S = Stochastic<f64>;
+        let n = 64;
+        for alg in [Algorithm::A, Algorithm::AC, Algorithm::ACS] {
+            let cfg = AgentConfig::<S>::new(
+                alg,
+                Setting::StartingState,
+                n,
+                Stochastic(0.9),
+                Stochastic(0.1 / 5.0),
+                Stochastic(0.01 / 5.0),
+                Stochastic(0.0),
+            );
+            let mut slow = Agent::new(cfg).unwrap();
+            let mut fast = FastAgent::new(cfg).unwrap();
+            for t in 0..400u32 {
+                let x: Vec<u32> = (0..5).map(|k| (t * 7 + k * 13) % n as u32).collect();
+                let x_next: Vec<u32> = (0..5).map(|k| (t * 7 + 3 + k * 13) % n as u32).collect();
+                let a = Stochastic((f64::from(t) * 0.37).sin());
+                let step = Transition {
+                    x: &x,
+                    a,
+                    r: Stochastic(-1.0),
+                    x_next: (t % 50 != 49).then_some(x_next.as_slice()),
+                };
+                if t % 50 == 0 {
+                    slow.begin_episode();
+                    fast.begin_episode();
+                }
+                set_stream(mix(u64::from(t)));
+                let a = slow.update(&step);
+                set_stream(mix(u64::from(t)));
+                let b = fast.update(&step);
+                assert_eq!(a.delta.bits(), b.delta.bits(), "{alg:?} t {t}");
+                assert_eq!(
+                    slow.weights().fingerprint(),
+                    fast.weights().fingerprint(),
+                    "{alg:?} t {t}"
+                );
+            }
+        }
+    }
 }
