@@ -4,7 +4,7 @@
 //!   car (the reference's own learning run, λ = 0.9, cut after 400 steps,
 //!   1,001 features, every value reported), held in memory, checked under
 //!   the fixed tolerance and under the envelope with K = 4, 8 and 16
-//!   randomised-rounding replays (the default is 16). The envelope's
+//!   randomised-rounding replays (the default is 8). The envelope's
 //!   replays run on every core (`std::thread::available_parallelism`).
 //!
 //! `cargo bench -p acrl-benches --bench crosscheck_replay` (about ten

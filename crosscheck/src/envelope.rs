@@ -18,7 +18,7 @@
 //! with ε = 2⁻⁵² (f64) or 2⁻²³ (f32) and S the field's scale (the magnitudes
 //! summed to form it, [`crate::compare`]). The floor covers steps where the K
 //! replays happen to agree with ours (s = 0) but another implementation's
-//! rounding of the same operations does not. Defaults: K = 16, k = 10,
+//! rounding of the same operations does not. Defaults: K = 8, k = 10,
 //! floor = 64 (docs/crosscheck.md says how they were chosen).
 //!
 //! The replays are independent: each holds its own agent, and its random
@@ -50,7 +50,7 @@ pub struct Envelope {
 impl Default for Envelope {
     fn default() -> Self {
         Self {
-            replays: 16,
+            replays: 8,
             seed: 1,
             k: 10.0,
             floor_ulps: 64.0,

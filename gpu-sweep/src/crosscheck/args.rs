@@ -14,7 +14,7 @@ use clap::Args;
         field the largest absolute and relative error and the first step outside the allowance, \
         with the two steps either side.\n\n\
         Agent traces are judged against an envelope measured on the trace itself: the trace is \
-        replayed --replays more times (default 16) with every operation stochastically rounded, and \
+        replayed --replays more times (default 8) with every operation stochastically rounded, and \
         a value passes when |ours − theirs| ≤ k·s + floor·ε·max(|theirs|, S), where s is the \
         replays' spread at that step and field, S the sum of the magnitudes the value is formed \
         from, ε 2⁻⁵² (f64) or 2⁻²³ (f32); k = 10, floor = 64 (docs/crosscheck.md). So rounding \
