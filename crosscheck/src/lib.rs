@@ -24,6 +24,7 @@
 //! whatever the trace's length.
 
 pub mod compare;
+pub mod conformance;
 pub mod envelope;
 pub mod header;
 pub mod reader;
