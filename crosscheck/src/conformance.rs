@@ -164,8 +164,10 @@ pub struct Reported {
 
 /// The third party's side of the protocol (module docs).
 pub trait Implementation {
-    /// One transition; returns the values computed.
-    fn step(&mut self, step: &CaseStep) -> Reported;
+    /// One transition; returns the values computed, or why it could not
+    /// (which stops [`run`]: an error is the third party's to fix, not a
+    /// departure to shrink).
+    fn step(&mut self, step: &CaseStep) -> Result<Reported, String>;
 }
 
 /// A departure, shrunk.
@@ -431,15 +433,19 @@ enum Verdict {
 
 fn judge<A: Implementation>(
     case: &Case,
-    factory: &mut impl FnMut(&CaseConfig) -> A,
+    factory: &mut impl FnMut(&CaseConfig) -> Result<A, String>,
     opts: &Options,
     producer: &str,
-) -> Verdict {
+) -> Result<Verdict, String> {
     if case.steps.is_empty() || !reference_runs(case) {
-        return Verdict::Invalid;
+        return Ok(Verdict::Invalid);
     }
-    let mut agent = factory(&case.config);
-    let reported: Vec<Reported> = case.steps.iter().map(|s| agent.step(s)).collect();
+    let mut agent = factory(&case.config)?;
+    let reported = case
+        .steps
+        .iter()
+        .map(|s| agent.step(s))
+        .collect::<Result<Vec<Reported>, String>>()?;
     let (text, non_finite) = trace(case, &reported, producer);
     let report = match check_reader("conformance.jsonl", text.as_bytes(), opts) {
         Ok(r) => r,
@@ -451,13 +457,13 @@ fn judge<A: Implementation>(
         .filter_map(|f| f.first_failure.as_ref().map(|ff| ff.t as usize))
         .min()
         .or(non_finite);
-    match first {
+    Ok(match first {
         Some(t) => Verdict::Departs(t, Box::new(report), text, Some(t) == non_finite),
         None if report.holds() => Verdict::Holds,
         // The replay stopped although the reference runs the case: only a
         // malformed report could do that; treat it as a departure at the end.
         None => Verdict::Departs(case.steps.len() - 1, Box::new(report), text, false),
-    }
+    })
 }
 
 /// The simplifications of `case` to try, simplest first.
@@ -521,21 +527,22 @@ fn candidates(case: &Case) -> Vec<Case> {
 /// Runs `cases` generated cases of `steps` steps from `seed` through the
 /// agents `factory` builds, judging each with `opts` (the envelope by
 /// default), and shrinks each departure. `producer` names the third party
-/// in the traces written.
+/// in the traces written. The first error of the factory or of a step stops
+/// the run and is returned.
 pub fn run<A: Implementation>(
-    mut factory: impl FnMut(&CaseConfig) -> A,
+    mut factory: impl FnMut(&CaseConfig) -> Result<A, String>,
     cases: usize,
     steps: usize,
     seed: u64,
     opts: &Options,
     producer: &str,
-) -> Conformance {
+) -> Result<Conformance, String> {
     let mut found = Conformance::default();
     for index in 0..cases {
         let case = generate(seed, index, steps);
         found.cases += 1;
         found.steps += case.steps.len();
-        let Verdict::Departs(t, _, _, _) = judge(&case, &mut factory, opts, producer) else {
+        let Verdict::Departs(t, _, _, _) = judge(&case, &mut factory, opts, producer)? else {
             continue;
         };
         let original_steps = case.steps.len();
@@ -543,7 +550,7 @@ pub fn run<A: Implementation>(
         best.steps.truncate(t + 1);
         'shrink: loop {
             for candidate in candidates(&best) {
-                if let Verdict::Departs(t, ..) = judge(&candidate, &mut factory, opts, producer) {
+                if let Verdict::Departs(t, ..) = judge(&candidate, &mut factory, opts, producer)? {
                     best = candidate;
                     best.steps.truncate(t + 1);
                     continue 'shrink;
@@ -554,7 +561,7 @@ pub fn run<A: Implementation>(
         // The shrunk case departs (the prefix up to a departure departs
         // there), so this is its report.
         let Verdict::Departs(t, report, trace, non_finite) =
-            judge(&best, &mut factory, opts, producer)
+            judge(&best, &mut factory, opts, producer)?
         else {
             unreachable!("a prefix ending at its departure departs")
         };
@@ -567,5 +574,5 @@ pub fn run<A: Implementation>(
             non_finite_step: non_finite.then_some(t),
         });
     }
-    found
+    Ok(found)
 }

@@ -86,7 +86,7 @@ impl ThirdParty {
 }
 
 impl Implementation for ThirdParty {
-    fn step(&mut self, s: &CaseStep) -> Reported {
+    fn step(&mut self, s: &CaseStep) -> Result<Reported, String> {
         let c = self.c;
         let t = self.t;
         self.t += 1;
@@ -114,7 +114,7 @@ impl Implementation for ThirdParty {
         let delta = s.r - self.r_bar + c.gamma * v_next - v_s;
         let reported_before = (v_s, mu, sigma, delta);
         if self.bug == Bug::SkipUpdate && t == 3 {
-            return self.report(reported_before);
+            return Ok(self.report(reported_before));
         }
         let rbar_delta = if self.bug == Bug::OldDeltaForRbar {
             self.old_delta
@@ -186,7 +186,7 @@ impl Implementation for ThirdParty {
                 *u += alpha_u * delta * e;
             }
         }
-        self.report(reported_before)
+        Ok(self.report(reported_before))
     }
 }
 
@@ -212,13 +212,14 @@ const STEPS: usize = 60;
 
 fn drive(bug: Bug) -> conformance::Conformance {
     conformance::run(
-        |c: &CaseConfig| ThirdParty::new(c, bug),
+        |c: &CaseConfig| Ok(ThirdParty::new(c, bug)),
         CASES,
         STEPS,
         7,
         &Options::default(),
         &format!("crosscheck/tests/conformance.rs ({bug:?})"),
     )
+    .expect("the third party never fails a step")
 }
 
 #[test]

@@ -6,6 +6,7 @@
 //!   their tile coders (`acrl._acrl.Env`);
 //! - [`agent`]: the reference agent (`acrl._acrl.Agent`);
 //! - [`trace`]: `TraceWriter` and `crosscheck`;
+//! - [`conformance`]: the conformance driver on a Python agent;
 //! - [`results`]: `read_sweep`'s tables, `sweep`, `run`, `load_spec`.
 //!
 //! **Errors.** Every error is a Python exception carrying the message the
@@ -22,6 +23,7 @@
 // the workspace's `unsafe_code = "deny"` applies to this crate unchanged.
 
 pub mod agent;
+pub mod conformance;
 pub mod convert;
 pub mod envs;
 pub mod results;
@@ -88,6 +90,7 @@ fn _acrl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<agent::Agent>()?;
     m.add_class::<trace::TraceWriter>()?;
     m.add_function(wrap_pyfunction!(trace::crosscheck, m)?)?;
+    m.add_function(wrap_pyfunction!(conformance::conformance, m)?)?;
     m.add_function(wrap_pyfunction!(agent::action_noise, m)?)?;
     m.add_function(wrap_pyfunction!(results::sweep_tables, m)?)?;
     m.add_function(wrap_pyfunction!(results::sweep, m)?)?;

@@ -9,7 +9,8 @@ continuous-action actor-critic); nothing is re-implemented in Python.
   (see :mod:`acrl.envs`).
 - :class:`Agent`: the reference agent, bit for bit ``acrl run``'s.
 - :class:`TraceWriter` and :func:`crosscheck`: write an acrl-trace from your own
-  loop, replay it through the reference.
+  loop, replay it through the reference; :func:`conformance`: drive your agent
+  through generated cases and shrink any departure to a few steps.
 - :func:`read_sweep`, :func:`sweep`, :func:`run`, :func:`load_spec`: sweeps and
   runs as the ``acrl`` command makes them.
 
@@ -32,7 +33,15 @@ from ._acrl import (
     run,
     sweep,
 )
-from .crosscheck import CrosscheckResult, FieldResult, Failure, crosscheck
+from .crosscheck import (
+    ConformanceResult,
+    CrosscheckResult,
+    Departure,
+    FieldResult,
+    Failure,
+    conformance,
+    crosscheck,
+)
 from .results import Sweep, read_sweep
 from . import envs
 from .envs import AcrlEnv, make_env
@@ -47,7 +56,9 @@ Env = _acrl.Env
 __all__ = [
     "AcrlEnv",
     "Agent",
+    "ConformanceResult",
     "CrosscheckResult",
+    "Departure",
     "Env",
     "Failure",
     "FieldResult",
@@ -58,6 +69,7 @@ __all__ = [
     "Transition",
     "__version__",
     "action_noise",
+    "conformance",
     "crosscheck",
     "envs",
     "load_spec",

@@ -139,3 +139,74 @@ def crosscheck(path: "os.PathLike[str] | str", *, rtol: Optional[float] = None,
         status=raw["status"],
         raw=raw,
     )
+
+
+@dataclass(frozen=True)
+class Departure:
+    """One generated case the agent failed, shrunk to the smallest that still
+    fails: its index among the cases, its steps before and after shrinking, its
+    configuration in words, the first departing step, the departing fields,
+    the step where the agent reported a non-finite value (when that is the
+    departure), the trace file written for it (with ``out``; ``acrl
+    crosscheck FILE`` reproduces it) and the text report."""
+
+    case_index: int
+    original_steps: int
+    steps: int
+    config: str
+    first_step: Optional[int]
+    fields: list
+    non_finite_step: Optional[int]
+    trace: Optional[str]
+    report: str
+
+
+@dataclass(frozen=True)
+class ConformanceResult:
+    """What :func:`conformance` found: cases and steps run, and the departures
+    (empty when the agent conforms)."""
+
+    cases: int
+    steps: int
+    departures: list
+
+    @property
+    def holds(self) -> bool:
+        """Whether every case passed."""
+        return not self.departures
+
+
+def conformance(factory: Any, *, cases: int = 50, steps: int = 60, seed: int = 0,
+                out: "Optional[os.PathLike[str] | str]" = None,
+                producer: str = "a Python agent (acrl.conformance)") -> ConformanceResult:
+    """Drives your agent through generated cases and judges every step against
+    the reference (the envelope of ``acrl crosscheck``).
+
+    ``factory(config)`` gets a dict (``algorithm``: ``"A"``, ``"AC"``,
+    ``"AC-S"``, ``"INAC"`` or ``"INAC-S"``; ``sigma_scaling``: ``"none"``,
+    ``"both"`` or ``"mean"``; ``setting``: ``"average-reward"`` or
+    ``"starting-state"``; ``gamma``, ``lambda``, ``alpha_v``, ``alpha_u``,
+    ``alpha_r``, ``alpha_w`` as applied, not divided by the active count;
+    ``n_features``) and returns a fresh agent, all weights 0 and r̄ = 0, with
+    σ = exp(u_σ·x) and μ = u_μ·x. Its ``step(x, a, r, x_next, episode_start)``
+    takes the active features of s and s′ (lists of ints; ``x_next`` is
+    ``None`` when s′ is terminal), the action, the reward, and whether to clear
+    the traces first, and returns a dict of any of ``v``, ``mu``, ``sigma``,
+    ``delta`` (before the update) and ``r_bar``, ``sum_v``, ``sum_u_mu``,
+    ``sum_u_sigma``, ``sum_w`` (after it; INAC's w summed w_μ then w_σ).
+
+    The cases cover the five algorithms, both settings, σ² scaling, λ from 0
+    to 0.99, γ < 1, episode starts, terminal and truncated steps and extreme
+    actions (``cases`` of ``steps`` steps each, from ``seed``). Each failing
+    case is shrunk to the fewest steps and the simplest configuration that
+    still fail; with ``out`` its trace is written there. An exception raised
+    by ``factory`` or ``step`` is raised again.
+    """
+    raw = json.loads(_acrl.conformance(factory, cases=cases, steps=steps, seed=seed,
+                                       out=None if out is None else os.fspath(out),
+                                       producer=producer))
+    return ConformanceResult(
+        cases=raw["cases"],
+        steps=raw["steps"],
+        departures=[Departure(**d) for d in raw["departures"]],
+    )
