@@ -23,6 +23,7 @@ credits nothing).
     /usr/bin/python3 scripts/crosscheck-rates.py --scale ci
     /usr/bin/python3 scripts/crosscheck-rates.py --scale full --acrl target/release/acrl \\
         --markdown target-rates/full.md --json target-rates/full.json
+    /usr/bin/python3 scripts/crosscheck-rates.py --scale full --only misses   # the bugs and their twins
     /usr/bin/python3 scripts/crosscheck-rates.py --scale full --list     # the cases, as numpy_ac.py commands
 
 The binary is --acrl PATH, else $ACRL_BIN, else target/release/acrl under
@@ -422,19 +423,22 @@ def found(check, planted):
     return "found"
 
 
-def cases_of(scale):
-    """(bug beds, correct cases, bug cases) of a scale; a correct case that
-    is also a bed (the issue's reproduction) is run once, as the bed."""
+def cases_of(scale, only=None):
+    """(bug beds, correct cases, bug cases) of a scale, or of its
+    false-alarm or misses part only (the beds, correct traces themselves,
+    are in both); a correct case that is also a bed (the issue's
+    reproduction) is run once, as the bed."""
     correct, (beds, bugs) = ((full_correct_cases(), full_bug_cases()) if scale == "full"
                              else (ci_correct_cases(), ci_bug_cases()))
     bed_names = {cfg["name"] for cfg in beds.values()}
-    return beds, [cfg for cfg in correct if cfg["name"] not in bed_names], bugs
+    correct = [cfg for cfg in correct if cfg["name"] not in bed_names and only != "misses"]
+    return beds, correct, [] if only == "false-alarms" else bugs
 
 
-def run_all(checker, scale, jobs, workdir, keep):
-    """Every case of the scale: the bug beds (twins) first, then the correct
-    traces, longest first, and the bugs."""
-    beds, correct_cases, bug_cases = cases_of(scale)
+def run_all(checker, scale, only, jobs, workdir, keep):
+    """Every case of the scale (or part): the bug beds (twins) first, then
+    the correct traces, longest first, and the bugs."""
+    beds, correct_cases, bug_cases = cases_of(scale, only)
     run = Run(checker, workdir, keep)
     run.total = len(beds) + len(correct_cases) + len(bug_cases)
     with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
@@ -525,7 +529,8 @@ def bug_cell(check, verdict, planted):
 
 def markdown(doc):
     modes, judged = doc["modes"], doc["judged_mode"]
-    out = ["# Cross-check error rates (`--scale %s`)" % doc["scale"], ""]
+    part = " --only %s" % doc["only"] if doc["only"] else ""
+    out = ["# Cross-check error rates (`--scale %s%s`)" % (doc["scale"], part), ""]
     b = doc["binary"]
     out.append("Binary `%s` (%s, sha256 %s…); run in %d s on %d worker(s)."
                % (b["path"], b["version"], b["sha256"][:12], round(doc["seconds"]), doc["jobs"]))
@@ -618,6 +623,9 @@ def main():
                         "traces of >= 10,000 steps, one of 100,000, every bug at several sizes")
     p.add_argument("--acrl", metavar="PATH", help="the acrl binary (default: $ACRL_BIN, else "
                                                   "target/release/acrl under the repository root)")
+    p.add_argument("--only", choices=["false-alarms", "misses"],
+                   help="run one part: the correct traces, or the bugs (with their beds, which are correct "
+                        "traces too)")
     p.add_argument("--judge", choices=["default", "fixed"], default="default",
                    help="the mode whose results set the exit status")
     p.add_argument("--jobs", type=int, choices=[1, 2], default=2, help="worker processes at a time")
@@ -628,7 +636,7 @@ def main():
     args = p.parse_args()
 
     if args.list:
-        beds, correct, bugs = cases_of(args.scale)
+        beds, correct, bugs = cases_of(args.scale, args.only)
         for cfg in list(beds.values()) + correct:
             print(" ".join([cfg["name"] + ":", "numpy_ac.py", *numpy_ac_args(cfg)]))
         for case in bugs:
@@ -648,14 +656,14 @@ def main():
         judged = checker.judged(args.judge)
         log("crosscheck-rates.py: %s (%s), modes %s, judging %s; scale %s"
             % (binary, checker.version, ", ".join(checker.modes), judged, args.scale))
-        correct, twins, bugs = run_all(checker, args.scale, args.jobs, workdir, args.keep_traces)
+        correct, twins, bugs = run_all(checker, args.scale, args.only, args.jobs, workdir, args.keep_traces)
     modes = list(checker.modes)
     summary = summarise(correct, twins, bugs, modes)
     judged_summary = summary["modes"][judged]
     failed = (judged_summary["false_alarms"] or summary["not_generated"] or summary["bugs_not_generated"]
               or judged_summary["bugs_found"] != summary["bugs_planted"])
     all_correct = correct + list(twins.values())
-    doc = dict(scale=args.scale, jobs=args.jobs, seconds=round(time.monotonic() - started, 1),
+    doc = dict(scale=args.scale, only=args.only, jobs=args.jobs, seconds=round(time.monotonic() - started, 1),
                binary=dict(path=checker.source, version=checker.version, sha256=checker.sha256,
                            has_fixed=checker.has_fixed),
                modes=modes, judged_mode=judged, exit_status=1 if failed else 0, summary=summary,
