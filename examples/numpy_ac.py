@@ -254,7 +254,7 @@ class Agent:
     "both" or "mean"), `summation` a Summation, `bug` a Bug or None."""
 
     def __init__(self, algorithm, scaling, gamma, lam, alpha_v, alpha_u, alpha_r, alpha_w, threshold,
-                 dtype=np.float64, summation=Summation("numpy"), bug=None):
+                 dtype=np.float64, summation=Summation("numpy"), bug=None, n_features=N_FEATURES):
         self.natural = algorithm.startswith("INAC")
         self.scaling = scaling
         self.critic = algorithm != "A"
@@ -263,7 +263,8 @@ class Agent:
         d = self.dtype = dtype
         self.gamma, self.lam, self.threshold = d(gamma), d(lam), d(threshold)
         self.alpha_v, self.alpha_u, self.alpha_r, self.alpha_w = d(alpha_v), d(alpha_u), d(alpha_r), d(alpha_w)
-        z = lambda: np.zeros(N_FEATURES, dtype)
+        self.n_features = n_features
+        z = lambda: np.zeros(n_features, dtype)
         self.v, self.u_mu, self.u_sigma, self.w_mu, self.w_sigma = z(), z(), z(), z(), z()
         self.e_v, self.e_mu, self.e_sigma = z(), z(), z()
         self.r_bar = d(0.0)
@@ -366,7 +367,7 @@ class Agent:
             c_mu, c_sigma = c_mu * sigma ** 2, c_sigma * sigma ** 2
         elif self.scaling == "mean":
             c_mu = c_mu * sigma ** 2
-        psi_mu, psi_sigma = np.zeros(N_FEATURES, self.dtype), np.zeros(N_FEATURES, self.dtype)
+        psi_mu, psi_sigma = np.zeros(self.n_features, self.dtype), np.zeros(self.n_features, self.dtype)
         psi_mu[x], psi_sigma[x] = c_mu, c_sigma
         self._trace(self.e_mu, "e-mu", x, c_mu, bug)
         self._trace(self.e_sigma, "e-sigma", x, c_sigma, bug)

@@ -32,7 +32,7 @@ use acrl_reference::fast::FastAgent;
 use acrl_reference::mca::{self, Base, Stochastic};
 use serde::Serialize;
 
-use crate::replay_agent::{FIELDS, Input, reported_values};
+use crate::replay_agent::{FIELDS, Input, Wanted, reported_values};
 
 /// The envelope's parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -91,7 +91,7 @@ struct Replay<R: Base> {
 }
 
 impl<R: Base> Replay<R> {
-    fn run(&mut self, seed: u64, batch: &[Input]) {
+    fn run(&mut self, seed: u64, batch: &[Input], wanted: &Wanted) {
         self.values.clear();
         for step in batch {
             if self.diverged.is_some() {
@@ -114,8 +114,17 @@ impl<R: Base> Replay<R> {
                 self.diverged = Some(step.position);
                 self.values.push([f64::NAN; FIELDS.len()]);
             } else {
-                self.values
-                    .push(reported_values(self.agent.as_ref(), &report));
+                // The weight sums in `R`, rounded to nearest: another
+                // implementation's summation order is the floor's to cover;
+                // the spread of a sum is its weights' spread (and a
+                // stochastically rounded sum of every weight at every step
+                // would cost more than the update).
+                self.values.push(reported_values(
+                    self.agent.as_ref(),
+                    &report,
+                    wanted,
+                    |w: &[Stochastic<R>], start| Stochastic(w.iter().fold(start.0, |s, x| s + x.0)),
+                ));
             }
         }
     }
@@ -149,20 +158,22 @@ impl<R: Base> Ensemble<R> {
     }
 
     /// Runs every replay over `batch`, on up to as many threads as cores.
-    pub(crate) fn run(&mut self, batch: &[Input]) {
+    pub(crate) fn run(&mut self, batch: &[Input], wanted: &Wanted) {
         let seed = self.envelope.seed;
         let threads = std::thread::available_parallelism()
             .map_or(1, |n| n.get())
             .min(self.replays.len())
             .max(1);
         if threads == 1 {
-            self.replays.iter_mut().for_each(|r| r.run(seed, batch));
+            self.replays
+                .iter_mut()
+                .for_each(|r| r.run(seed, batch, wanted));
             return;
         }
         let per = self.replays.len().div_ceil(threads);
         std::thread::scope(|s| {
             for chunk in self.replays.chunks_mut(per) {
-                s.spawn(move || chunk.iter_mut().for_each(|r| r.run(seed, batch)));
+                s.spawn(move || chunk.iter_mut().for_each(|r| r.run(seed, batch, wanted)));
             }
         });
     }

@@ -143,27 +143,65 @@ struct Step {
     reported: [Option<f64>; FIELDS.len()],
 }
 
-/// The [`FIELDS`] an agent reports after `report`'s update, in order.
+/// Which of the [`FIELDS`] a batch's steps report (the sums are computed
+/// only where some step reports them).
+pub(crate) type Wanted = [bool; FIELDS.len()];
+
+/// The [`FIELDS`] an agent reports after `report`'s update, in order (a
+/// weight sum not `wanted` is left NaN), each weight vector summed by `sum`.
 pub(crate) fn reported_values<R: Real>(
     agent: &(impl Learner<R> + ?Sized),
     report: &StepReport<R>,
+    wanted: &Wanted,
+    sum: impl Fn(&[R], R) -> R,
 ) -> [f64; FIELDS.len()] {
     let w = agent.weights();
-    let sums = w.sums();
-    let sum_w = w.w_mu.iter().chain(&w.w_sigma).fold(R::ZERO, |s, &x| s + x);
-    [
+    let mut out = [f64::NAN; FIELDS.len()];
+    out[..5].copy_from_slice(&[
         report.v.to_f64(),
         report.mu.to_f64(),
         report.sigma.to_f64(),
         report.delta.to_f64(),
         report.r_bar.to_f64(),
-        sums[0].to_f64(),
-        sums[1].to_f64(),
-        sums[2].to_f64(),
-        sum_w.to_f64(),
-        sums[3].to_f64(),
-        sums[4].to_f64(),
+    ]);
+    // sum_w is the plain sum over w_μ then w_σ: w_σ's sum starts from w_μ's.
+    for (k, v) in [
+        (5, sum(&w.v, R::ZERO)),
+        (
+            6,
+            if wanted[6] {
+                sum(&w.u_mu, R::ZERO)
+            } else {
+                R::ZERO
+            },
+        ),
+        (
+            7,
+            if wanted[7] {
+                sum(&w.u_sigma, R::ZERO)
+            } else {
+                R::ZERO
+            },
+        ),
     ]
+    .into_iter()
+    .filter(|&(k, _)| wanted[k])
+    {
+        out[k] = v.to_f64();
+    }
+    if wanted[8] || wanted[9] || wanted[10] {
+        let w_mu = sum(&w.w_mu, R::ZERO);
+        out[8] = sum(&w.w_sigma, w_mu).to_f64();
+        out[9] = w_mu.to_f64();
+        out[10] = sum(&w.w_sigma, R::ZERO).to_f64();
+    }
+    out
+}
+
+/// The reference's sum of a weight vector from `start`: in index order, in
+/// `R` ([`acrl_reference::agent::Weights::sums`]'s order).
+pub(crate) fn sum_in_order<R: Real>(w: &[R], start: R) -> R {
+    w.iter().fold(start, |s, &x| s + x)
 }
 
 /// How each reported value is judged.
@@ -256,6 +294,12 @@ pub fn replay<R: Base, B: BufRead>(
                 batch.push(step);
             }
         }
+        let mut wanted: Wanted = [false; FIELDS.len()];
+        for step in &batch {
+            for (w, r) in wanted.iter_mut().zip(&step.reported) {
+                *w |= r.is_some();
+            }
+        }
         // The round-to-nearest replay: ours, and each value's scale.
         ours.clear();
         for step in &batch {
@@ -291,9 +335,15 @@ pub fn replay<R: Base, B: BufRead>(
                 ));
                 break;
             }
-            let values = reported_values(&agent, &report);
+            let values = reported_values(&agent, &report, &wanted, sum_in_order);
             let w = agent.weights();
-            let total = |v: &[R]| v.iter().map(|x| x.to_f64().abs()).sum::<f64>();
+            let total = |k: usize, v: &[R]| {
+                if wanted[k] {
+                    v.iter().map(|x| x.to_f64().abs()).sum::<f64>()
+                } else {
+                    0.0
+                }
+            };
             let (delta, sigma) = (values[3], values[2]);
             let scales = [
                 v_scale,
@@ -301,12 +351,12 @@ pub fn replay<R: Base, B: BufRead>(
                 sigma * (1.0 + log_sigma_scale),
                 r.abs() + r_bar_before.abs() + cfg.gamma.to_f64() * v_next_scale + v_scale,
                 r_bar_before.abs() + (cfg.alpha_r.to_f64() * delta).abs(),
-                total(&w.v),
-                total(&w.u_mu),
-                total(&w.u_sigma),
-                total(&w.w_mu) + total(&w.w_sigma),
-                total(&w.w_mu),
-                total(&w.w_sigma),
+                total(5, &w.v),
+                total(6, &w.u_mu),
+                total(7, &w.u_sigma),
+                total(8, &w.w_mu) + total(8, &w.w_sigma),
+                total(9, &w.w_mu),
+                total(10, &w.w_sigma),
             ];
             ours.push((values, scales));
         }
@@ -315,7 +365,7 @@ pub fn replay<R: Base, B: BufRead>(
         if let Some(ens) = &mut ensemble {
             inputs.clear();
             inputs.extend(batch[..done].iter().map(|s| s.input.clone()));
-            ens.run(&inputs);
+            ens.run(&inputs, &wanted);
         }
         for (i, (step, (values, scales))) in batch.iter().zip(&ours).enumerate() {
             for (k, theirs) in step.reported.iter().enumerate() {

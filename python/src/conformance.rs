@@ -70,9 +70,9 @@ impl Implementation for PyAgent<'_> {
             let mut rep = Reported::default();
             for (k, v) in dict.iter() {
                 let key: String = k.extract()?;
-                let value: f64 = v.extract().map_err(|_| {
-                    value_err(format!("step(...)[{key:?}]: expected a number"))
-                })?;
+                let value: f64 = v
+                    .extract()
+                    .map_err(|_| value_err(format!("step(...)[{key:?}]: expected a number")))?;
                 let slot = match key.as_str() {
                     "v" => &mut rep.v,
                     "mu" => &mut rep.mu,
@@ -131,10 +131,14 @@ pub fn conformance(
     producer: &str,
 ) -> PyResult<String> {
     if !(1..=100_000).contains(&cases) {
-        return Err(value_err(format!("cases: must be 1 to 100000, got {cases}")));
+        return Err(value_err(format!(
+            "cases: must be 1 to 100000, got {cases}"
+        )));
     }
     if !(1..=100_000).contains(&steps) {
-        return Err(value_err(format!("steps: must be 1 to 100000, got {steps}")));
+        return Err(value_err(format!(
+            "steps: must be 1 to 100000, got {steps}"
+        )));
     }
     let error = std::cell::RefCell::new(None);
     let found = acrl_crosscheck::conformance::run(
