@@ -294,8 +294,11 @@ pub fn generate(seed: u64, index: usize, steps: usize) -> Case {
         };
         let a = pi.mu + z * pi.sigma;
         let r = 2.0 * d.unit() - 1.0;
-        left_in_episode -= 1;
-        let ends = setting == Setting::StartingState && left_in_episode == 0;
+        // Episodes end only in the starting-state setting.
+        let ends = setting == Setting::StartingState && {
+            left_in_episode -= 1;
+            left_in_episode == 0
+        };
         let terminal = ends && d.unit() < 0.5;
         let next = d.features(n_features, m);
         let step = CaseStep {
