@@ -308,7 +308,7 @@ fn tiles(f: &Fields<'_>) -> Result<TilesHeader, TraceError> {
     let res = f.array("resolution")?;
     let mut resolution = None;
     for (i, r) in res.iter().enumerate() {
-        let Some(r) = r.as_u64().filter(|&r| r >= 1) else {
+        let Some(r) = crate::reader::as_count(r).filter(|&r| r >= 1) else {
             return Err(f.err(
                 "resolution",
                 format!(

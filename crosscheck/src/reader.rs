@@ -204,6 +204,17 @@ fn non_finite_token(text: &str) -> Option<&'static str> {
     None
 }
 
+/// `v` as a non-negative integer: a JSON number with no fractional part,
+/// however it is written (`5`, `5.0`, `5e0`: JSON and JSON Schema do not
+/// tell them apart), up to 2⁵³ when written with a fraction or exponent
+/// (beyond it an f64 is not an exact integer).
+pub fn as_count(v: &Value) -> Option<u64> {
+    v.as_u64().or_else(|| {
+        let x = v.as_f64()?;
+        (x >= 0.0 && x.fract() == 0.0 && x <= 9_007_199_254_740_992.0).then_some(x as u64)
+    })
+}
+
 /// A short description of a JSON value for error messages: `"x"`, `null`,
 /// `an array`, `1.5`.
 pub fn describe(v: &Value) -> String {
@@ -332,16 +343,14 @@ impl<'a> Fields<'a> {
     /// A required non-negative integer.
     pub fn u64(&self, key: &str) -> Result<u64, TraceError> {
         let v = self.required(key)?;
-        v.as_u64()
-            .ok_or_else(|| self.expected(key, "a non-negative integer", v))
+        as_count(v).ok_or_else(|| self.expected(key, "a non-negative integer", v))
     }
 
     /// An optional non-negative integer.
     pub fn u64_opt(&self, key: &str) -> Result<Option<u64>, TraceError> {
         match self.map.get(key) {
             None => Ok(None),
-            Some(v) => v
-                .as_u64()
+            Some(v) => as_count(v)
                 .map(Some)
                 .ok_or_else(|| self.expected(key, "a non-negative integer", v)),
         }
@@ -467,7 +476,7 @@ impl<'a> Fields<'a> {
             }
         };
         for (pos, item) in list.iter().enumerate() {
-            let Some(i) = item.as_u64() else {
+            let Some(i) = as_count(item) else {
                 return Err(self.err(
                     key,
                     format!(
@@ -537,6 +546,28 @@ mod tests {
         );
         let e = read_all(b"{\"a\":\xff}\n").unwrap_err();
         assert!(e.reason.contains("UTF-8"), "{e}");
+    }
+
+    #[test]
+    fn an_integer_is_a_number_without_a_fraction_however_written() {
+        // JSON (and JSON Schema's `integer`) do not tell 5 from 5.0: neither does the reader.
+        let v: Value =
+            serde_json::from_str(r#"{"t":5.0,"u":2e1,"x":[1.0,3],"h":0.5,"big":1e300,"neg":-1}"#)
+                .unwrap();
+        let f = Fields::new(v.as_object().unwrap(), "t.jsonl", 2);
+        assert_eq!((f.u64("t"), f.u64("u")), (Ok(5), Ok(20)));
+        let mut out = Vec::new();
+        f.indices_into("x", 10, &mut out).unwrap();
+        assert_eq!(out, [1, 3]);
+        for key in ["h", "big", "neg"] {
+            assert!(
+                f.u64(key)
+                    .unwrap_err()
+                    .reason
+                    .contains("expected a non-negative integer"),
+                "{key}"
+            );
+        }
     }
 
     #[test]
