@@ -367,3 +367,52 @@ fn bad_configurations_are_refused() {
     cfg.params.floor_viscous = -1.0;
     assert!(Robot::<f32>::new(cfg).is_err());
 }
+
+/// A recorded full state and noise draw replay a cycle exactly: what a
+/// robot env trace (`docs/trace-format.md`) relies on.
+fn replay_from_recorded_state<R: acrl_reference::Real>() {
+    for (cycle_ms, contact) in [(10, Contact::Ground), (250, Contact::Suspended)] {
+        let mut live = Robot::<R>::new(RobotConfig::new(cycle_ms, contact)).unwrap();
+        let mut replay = live.clone();
+        for t in 0..60u32 {
+            let a = R::from_f64([70.0, -130.0, 35.0, 0.0][t as usize % 4]);
+            let obs = live.observation().to_vec();
+            let (drive, phase) = live.full_state();
+            let z = Robot::<R>::noise_draw(ctx(t));
+            let o = live.step(a, ctx(t));
+            replay.set_state(&obs, drive, phase).unwrap();
+            let p = replay.step_with_noise(a, z);
+            assert_eq!(
+                (p.reward.bits(), p.terminal),
+                (o.reward.bits(), o.terminal),
+                "{cycle_ms} ms, step {t}"
+            );
+            let bits = |r: &Robot<R>| {
+                let (d, ph) = r.full_state();
+                let mut v: Vec<u64> = r.observation().iter().map(|x| x.bits()).collect();
+                v.extend([d.current.bits(), d.speed.bits(), ph.bits()]);
+                v
+            };
+            assert_eq!(bits(&replay), bits(&live), "{cycle_ms} ms, step {t}");
+            if o.terminal {
+                live.reset();
+            }
+        }
+    }
+    let mut r = Robot::<R>::new(RobotConfig::new(10, Contact::Ground)).unwrap();
+    let zeros = [R::ZERO; 15];
+    assert!(
+        r.set_state(&zeros[..14], DriveState::default(), R::ZERO)
+            .is_err()
+    );
+    let e = r
+        .set_state(&zeros, DriveState::default(), R::from_f64(1.5))
+        .unwrap_err();
+    assert!(e.contains("encoder phase"), "{e}");
+}
+
+#[test]
+fn a_cycle_replays_from_its_recorded_state_and_noise_in_f64_and_f32() {
+    replay_from_recorded_state::<f64>();
+    replay_from_recorded_state::<f32>();
+}

@@ -369,13 +369,64 @@ impl<R: Real> Robot<R> {
         log
     }
 
-    /// The sensors at the end of a cycle: (ẋ, i) as measured, drawing the
-    /// current noise at `ctx`.
-    fn sense(&mut self, ctx: StepContext) -> (R, R) {
+    /// The current sensor's standard-normal draw at `ctx` (stream
+    /// [`Stream::Env`]), which [`Environment::step`] scales by the noise's
+    /// standard deviation.
+    pub fn noise_draw(ctx: StepContext) -> R {
+        gaussian::<R>(DrawKey::new(ctx.seed, ctx.run, ctx.step, Stream::Env))
+    }
+
+    /// Puts the robot in a recorded state: the observation (the history),
+    /// the true drive state and the encoder phase (edges accumulated but not
+    /// yet counted, in [0, 1]): everything a control cycle depends on besides
+    /// the command and the current sensor's noise. For replaying recorded
+    /// transitions ([`Robot::step_with_noise`]); errors name what is wrong.
+    pub fn set_state(&mut self, obs: &[R], drive: DriveState<R>, phase: R) -> Result<(), String> {
+        expect_len(obs, OBSERVATION_LEN, "robot")?;
+        if !(phase >= R::ZERO && phase <= R::ONE) {
+            return Err(format!(
+                "robot: the encoder phase must be in [0, 1] (edges not yet counted), got {phase}"
+            ));
+        }
+        self.obs.copy_from_slice(obs);
+        self.state = drive;
+        self.phase = phase;
+        Ok(())
+    }
+
+    /// One control cycle, as [`Environment::step`], with the current sensor's
+    /// standard-normal draw `z` given instead of drawn from the generator:
+    /// `step(a, ctx)` is `step_with_noise(a, Robot::noise_draw(ctx))`.
+    pub fn step_with_noise(&mut self, a: R, z: R) -> StepOutcome<R> {
+        let max = R::from_f64(COMMAND_MAX);
+        let command = a.clamp_to(-max, max);
+        self.advance(command);
+        let (speed, current) = self.sense(z);
+        self.obs.copy_within(0..OBSERVATION_LEN - 3, 3);
+        self.obs[0] = speed;
+        self.obs[1] = current;
+        self.obs[2] = command;
+        self.steps_in_episode += 1;
+        let reached = self.reached(speed);
+        let below = if reached { R::ZERO } else { R::ONE };
+        StepOutcome {
+            reward: -(below + self.half_step * (current * current)),
+            terminal: reached,
+            truncated: !reached && self.steps_in_episode >= self.cfg.max_episode_steps,
+        }
+    }
+
+    /// Whether a measured speed ends the episode: |ẋ| ≥ ẋ*.
+    pub fn reached(&self, speed: R) -> bool {
+        speed.abs() >= self.target
+    }
+
+    /// The sensors at the end of a cycle: (ẋ, i) as measured, with the
+    /// current noise's standard-normal draw `z`.
+    fn sense(&mut self, z: R) -> (R, R) {
         let edges = self.phase.floor();
         self.phase -= edges;
         let speed = edges * self.speed_per_edge;
-        let z = gaussian::<R>(DrawKey::new(ctx.seed, ctx.run, ctx.step, Stream::Env));
         let noisy = (self.state.current + z * self.current_noise)
             .clamp_to(-self.current_range, self.current_range);
         let current = (noisy / self.current_step + self.half_step).floor() * self.current_step;
@@ -413,22 +464,7 @@ impl<R: Real> Environment<R> for Robot<R> {
         self.steps_in_episode = 0;
     }
     fn step(&mut self, a: R, ctx: StepContext) -> StepOutcome<R> {
-        let max = R::from_f64(COMMAND_MAX);
-        let command = a.clamp_to(-max, max);
-        self.advance(command);
-        let (speed, current) = self.sense(ctx);
-        self.obs.copy_within(0..OBSERVATION_LEN - 3, 3);
-        self.obs[0] = speed;
-        self.obs[1] = current;
-        self.obs[2] = command;
-        self.steps_in_episode += 1;
-        let reached = speed.abs() >= self.target;
-        let below = if reached { R::ZERO } else { R::ONE };
-        StepOutcome {
-            reward: -(below + self.half_step * (current * current)),
-            terminal: reached,
-            truncated: !reached && self.steps_in_episode >= self.cfg.max_episode_steps,
-        }
+        self.step_with_noise(a, Self::noise_draw(ctx))
     }
     fn set_observation(&mut self, obs: &[R]) -> Result<(), String> {
         expect_len(obs, OBSERVATION_LEN, "robot")?;
