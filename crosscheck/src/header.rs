@@ -8,6 +8,7 @@
 //! critic), the average-reward setting with γ ≠ 1, the starting-state setting
 //! with α_r ≠ 0, AC-S/INAC-S without σ² scaling or AC/INAC with it.
 
+use acrl_envs::robot::Contact;
 use acrl_reference::Real;
 use acrl_reference::agent::{AgentConfig, DivergenceRule};
 use acrl_reference::algorithm::{Algorithm, Setting};
@@ -15,6 +16,7 @@ use acrl_reference::policy::{PolicyParams, SigmaScaling};
 use acrl_reference::tiles::{TileCoder, TilingGroup};
 use serde_json::{Map, Value};
 
+use crate::names;
 use crate::reader::{Fields, TraceError, describe_str};
 
 /// The most features a replayed agent or tile coder may have (2²⁰ =
@@ -54,17 +56,97 @@ impl Precision {
 /// Which environment an env trace records.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum EnvName {
-    /// `"pendulum"`.
+    /// `"pendulum"`, `"acrl/Pendulum-v0"`: RLPark's `SwingPendulum`.
     Pendulum,
-    /// `"mountain-car"`.
+    /// `"mountain-car"`, `"acrl/MountainCar-v0"`: RLPark's `MountainCar`.
     MountainCar,
+    /// `"robot"`, `"acrl/Robot-v0"`: the simulated robot of Section VI
+    /// (`docs/robot.md`).
+    Robot,
 }
+
+impl EnvName {
+    /// The names an env header may give, each with the environment and the
+    /// precision it fixes: the project's own, and the Gymnasium ids `import
+    /// acrl` registers (`python/pysrc/acrl/envs.py`; the `-f32-` ids are the
+    /// f32 dynamics).
+    pub const NAMES: [(&'static str, EnvName, Option<Precision>); 9] = [
+        ("pendulum", Self::Pendulum, None),
+        ("mountain-car", Self::MountainCar, None),
+        ("robot", Self::Robot, None),
+        ("acrl/Pendulum-v0", Self::Pendulum, Some(Precision::F64)),
+        ("acrl/Pendulum-f32-v0", Self::Pendulum, Some(Precision::F32)),
+        (
+            "acrl/MountainCar-v0",
+            Self::MountainCar,
+            Some(Precision::F64),
+        ),
+        (
+            "acrl/MountainCar-f32-v0",
+            Self::MountainCar,
+            Some(Precision::F32),
+        ),
+        ("acrl/Robot-v0", Self::Robot, Some(Precision::F64)),
+        ("acrl/Robot-f32-v0", Self::Robot, Some(Precision::F32)),
+    ];
+
+    /// The project's name: `"pendulum"`, `"mountain-car"`, `"robot"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Pendulum => "pendulum",
+            Self::MountainCar => "mountain-car",
+            Self::Robot => "robot",
+        }
+    }
+}
+
+/// What a robot env trace's header states (`params`): the two settings a
+/// replay cannot do without; the other constants are `docs/robot.md`'s.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RobotParams {
+    /// The control cycle, ms (1..=1000, as `acrl robot` and `acrl/Robot-v0`).
+    pub cycle_ms: u32,
+    /// The contact mode of a step that does not give its own.
+    pub contact: Contact,
+}
+
+/// The longest robot control cycle, ms (`acrl robot`'s and the Python
+/// environment's limit).
+pub const MAX_ROBOT_CYCLE_MS: u64 = 1000;
 
 /// The header of an env trace.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EnvHeader {
     /// Which environment.
     pub env: EnvName,
+    /// The robot's settings (`None` for the other environments).
+    pub robot: Option<RobotParams>,
+}
+
+impl EnvHeader {
+    /// The environment in a few words, for reports.
+    pub fn describe(&self) -> String {
+        match self.robot {
+            Some(p) => format!(
+                "robot, {} ms cycle, {}",
+                p.cycle_ms,
+                match p.contact {
+                    Contact::Ground => "on the ground",
+                    Contact::Suspended => "suspended",
+                }
+            ),
+            None => self.env.name().to_owned(),
+        }
+    }
+}
+
+/// A contact mode by its name, `"ground"` or `"suspended"`.
+pub fn contact_from_name(name: &str) -> Option<Contact> {
+    match name {
+        "ground" => Some(Contact::Ground),
+        "suspended" => Some(Contact::Suspended),
+        _ => None,
+    }
 }
 
 /// The header of a tiles trace, resolved to the reference's layout.
@@ -239,8 +321,12 @@ pub fn parse(map: &Map<String, Value>, file: &str) -> Result<Header, TraceError>
         }
     };
     let mut warnings = Vec::new();
-    let body = match f.str("kind")? {
-        "env" => Body::Env(env(&f)?),
+    let kind = f.str("kind")?;
+    if let Some(names) = names::header(kind) {
+        names.check(&f)?;
+    }
+    let body = match kind {
+        "env" => Body::Env(env(&f, precision)?),
         "tiles" => Body::Tiles(tiles(&f)?),
         "agent" => Body::Agent(agent(&f, &mut warnings)?),
         other => {
@@ -261,22 +347,50 @@ pub fn parse(map: &Map<String, Value>, file: &str) -> Result<Header, TraceError>
     })
 }
 
-fn env(f: &Fields<'_>) -> Result<EnvHeader, TraceError> {
-    let (env, known): (EnvName, &[&str]) = match f.str("env")? {
-        "pendulum" => (EnvName::Pendulum, &["reset_period"]),
-        "mountain-car" => (EnvName::MountainCar, &["max_steps", "time_limit"]),
-        other => {
-            return Err(f.err(
-                "env",
-                format!(
-                    "unsupported environment {} (supported: \"pendulum\", \"mountain-car\")",
-                    describe_str(other)
-                ),
-            ));
-        }
+fn env(f: &Fields<'_>, precision: Precision) -> Result<EnvHeader, TraceError> {
+    let name = f.str("env")?;
+    let Some(&(_, env, fixed)) = EnvName::NAMES.iter().find(|(n, _, _)| *n == name) else {
+        let accepted: Vec<String> = EnvName::NAMES
+            .iter()
+            .map(|(n, _, _)| format!("{n:?}"))
+            .collect();
+        return Err(f.err(
+            "env",
+            format!(
+                "unsupported environment {}; accepted: {} (Gymnasium's own \"Pendulum-v1\" is a \
+                 different pendulum and its \"MountainCarContinuous-v0\" a different mountain \
+                 car: other dynamics, rewards and start states; `docs/crosscheck.md`)",
+                describe_str(name),
+                accepted.join(", ")
+            ),
+        ));
     };
-    if let Some(params) = f.object_opt("params")?
-        && let Some(key) = params.keys().find(|k| !known.contains(&k.as_str()))
+    if let Some(fixed) = fixed
+        && fixed != precision
+    {
+        return Err(f.err(
+            "env",
+            format!(
+                "{name:?} is the {} {}, but `precision` is {:?}: the header contradicts itself",
+                fixed.name(),
+                env.name(),
+                precision.name()
+            ),
+        ));
+    }
+    // The parameters each environment accepts, with their types: the
+    // pendulum's and mountain car's are documentation (a replay from `obs`
+    // needs none), the robot's are required.
+    let known: &[&str] = match env {
+        EnvName::Pendulum => &["reset_period"],
+        EnvName::MountainCar => &["max_steps", "time_limit"],
+        EnvName::Robot => &["cycle_ms", "contact"],
+    };
+    let params = f.object_opt("params")?;
+    if let Some(params) = params
+        && let Some(key) = params
+            .keys()
+            .find(|k| !k.starts_with('_') && !known.contains(&k.as_str()))
     {
         return Err(f.err(
             "params",
@@ -287,7 +401,53 @@ fn env(f: &Fields<'_>) -> Result<EnvHeader, TraceError> {
             ),
         ));
     }
-    Ok(EnvHeader { env })
+    let empty = Map::new();
+    let p = f.nested(params.unwrap_or(&empty), "params");
+    let robot = match env {
+        EnvName::Pendulum => {
+            p.u64_opt("reset_period")?;
+            None
+        }
+        EnvName::MountainCar => {
+            p.u64_opt("max_steps")?;
+            if let Some(limit) = p.str_opt("time_limit")?
+                && !matches!(limit, "truncate" | "terminate")
+            {
+                return Err(p.err(
+                    "time_limit",
+                    format!(
+                        "expected \"truncate\" or \"terminate\", got {}",
+                        describe_str(limit)
+                    ),
+                ));
+            }
+            None
+        }
+        EnvName::Robot => {
+            let cycle_ms = p.u64("cycle_ms")?;
+            if !(1..=MAX_ROBOT_CYCLE_MS).contains(&cycle_ms) {
+                return Err(p.err(
+                    "cycle_ms",
+                    format!("must be in 1..={MAX_ROBOT_CYCLE_MS} (ms), got {cycle_ms}"),
+                ));
+            }
+            let contact_name = p.str("contact")?;
+            let contact = contact_from_name(contact_name).ok_or_else(|| {
+                p.err(
+                    "contact",
+                    format!(
+                        "expected \"ground\" or \"suspended\", got {}",
+                        describe_str(contact_name)
+                    ),
+                )
+            })?;
+            Some(RobotParams {
+                cycle_ms: cycle_ms as u32,
+                contact,
+            })
+        }
+    };
+    Ok(EnvHeader { env, robot })
 }
 
 fn tiles(f: &Fields<'_>) -> Result<TilesHeader, TraceError> {
@@ -442,6 +602,7 @@ fn agent(f: &Fields<'_>, warnings: &mut Vec<String>) -> Result<AgentHeader, Trac
         None => paper,
         Some(p) => {
             let p = f.nested(p, "policy");
+            names::POLICY.check(&p)?;
             PolicyParams {
                 mean_offset: p.f64_or("mean_offset", paper.mean_offset)?,
                 sigma_scale: p.f64_or("sigma_scale", paper.sigma_scale)?,
@@ -453,7 +614,11 @@ fn agent(f: &Fields<'_>, warnings: &mut Vec<String>) -> Result<AgentHeader, Trac
     let trace_threshold = f.f64_or("trace_threshold", 0.0)?;
     let r_bar0 = match f.object_opt("initial")? {
         None => 0.0,
-        Some(i) => f.nested(i, "initial").f64_or("r_bar", 0.0)?,
+        Some(i) => {
+            let i = f.nested(i, "initial");
+            names::INITIAL.check(&i)?;
+            i.f64_or("r_bar", 0.0)?
+        }
     };
     if algorithm == Algorithm::A && alpha_v != 0.0 {
         warnings.push(format!(

@@ -27,6 +27,7 @@ pub mod compare;
 pub mod conformance;
 pub mod envelope;
 pub mod header;
+pub mod names;
 pub mod reader;
 pub mod replay_agent;
 pub mod replay_env;
@@ -186,6 +187,7 @@ pub fn check_reader<B: BufRead>(
         return Err(rd.error_at(1, "empty file: expected the header on line 1"));
     };
     let h = header::parse(&first, name)?;
+    rd.accept_only(names::step(&h.body));
     let tol = Tolerance {
         rtol: opts.rtol.unwrap_or(h.precision.default_rtol()),
         atol: opts.atol,
@@ -203,13 +205,7 @@ pub fn check_reader<B: BufRead>(
             } else {
                 replay_env::replay::<f32, _>(e, &mut rd, &tol, &mut out)?;
             }
-            format!(
-                "env trace, {}",
-                match e.env {
-                    header::EnvName::Pendulum => "pendulum",
-                    header::EnvName::MountainCar => "mountain-car",
-                }
-            )
+            format!("env trace, {}", e.describe())
         }
         Body::Tiles(t) => {
             if f64p {
@@ -248,9 +244,8 @@ pub fn check_reader<B: BufRead>(
             )
         }
     };
-    if out.steps == 0 {
-        out.notes
-            .push("the trace has no steps: nothing was compared".into());
+    if out.stopped.is_none() && out.fields.fields.iter().all(|f| f.compared == 0) {
+        return Err(nothing_to_compare(&rd, &out));
     }
     Ok(FileReport {
         file: name.to_owned(),
@@ -269,4 +264,26 @@ pub fn check_reader<B: BufRead>(
         notes: out.notes,
         stopped: out.stopped,
     })
+}
+
+/// No verdict without a comparison: a trace with no steps, or whose steps
+/// report none of the compared values (an agent trace of inputs only), is
+/// refused (exit status 2) rather than said to hold.
+fn nothing_to_compare<B: BufRead>(rd: &reader::LineReader<B>, out: &Outcome) -> TraceError {
+    if out.steps == 0 {
+        return rd.error_at(
+            1,
+            "no steps after the header: nothing to compare (a trace needs at least one step)",
+        );
+    }
+    let names: Vec<&str> = out.fields.fields.iter().map(|f| f.name.as_str()).collect();
+    rd.error_at(
+        out.first_line,
+        format!(
+            "none of the {} steps reports a value to compare ({}): nothing to compare; report at \
+             least one",
+            out.steps,
+            names.join(", ")
+        ),
+    )
 }

@@ -7,6 +7,8 @@ use std::io::BufRead;
 
 use serde_json::{Map, Value};
 
+use crate::names::{self, Names};
+
 /// The longest line the reader accepts (a step of the robot's 50,001-feature
 /// agent is a few kilobytes).
 pub const MAX_LINE_BYTES: usize = 16 << 20;
@@ -46,6 +48,8 @@ pub struct LineReader<B> {
     buf: Vec<u8>,
     /// A blank line seen and not yet followed by content (allowed only at the end).
     pending_blank: Option<usize>,
+    /// The names a line may carry, once [`LineReader::accept_only`] set them.
+    names: Option<&'static Names>,
 }
 
 impl<B: BufRead> LineReader<B> {
@@ -57,7 +61,15 @@ impl<B: BufRead> LineReader<B> {
             line: 0,
             buf: Vec::new(),
             pending_blank: None,
+            names: None,
         }
+    }
+
+    /// From the next line on, refuses a line with a key that `names` does
+    /// not accept ([`crate::names`]): set after the header, with the step
+    /// lines' vocabulary.
+    pub fn accept_only(&mut self, names: &'static Names) {
+        self.names = Some(names);
     }
 
     /// The file name errors carry.
@@ -138,7 +150,12 @@ impl<B: BufRead> LineReader<B> {
                 Err(e) => return Err(self.error_at(self.line, json_reason(text, &e, terminated))),
             };
             return match value {
-                Value::Object(map) => Ok(Some((self.line, map))),
+                Value::Object(map) => {
+                    if let Some(names) = self.names {
+                        names.check(&Fields::new(&map, &self.file, self.line))?;
+                    }
+                    Ok(Some((self.line, map)))
+                }
                 other => Err(self.error_at(
                     self.line,
                     format!("expected a JSON object, got {}", describe(&other)),
@@ -296,6 +313,11 @@ impl<'a> Fields<'a> {
         }
     }
 
+    /// The line's keys, in the reader's order (sorted).
+    pub fn keys(&self) -> impl Iterator<Item = &'a str> + use<'a> {
+        self.map.keys().map(String::as_str)
+    }
+
     /// The raw value of `key`, if present.
     pub fn get(&self, key: &str) -> Option<&'a Value> {
         self.map.get(key)
@@ -442,6 +464,7 @@ impl<'a> Fields<'a> {
             Value::Array(a) => a.as_slice(),
             Value::Object(o) => {
                 let inner = self.nested(o, key);
+                names::SPARSE.check(&inner)?;
                 let idx = inner.array("idx")?;
                 let val = inner.array("val")?;
                 if idx.len() != val.len() {
