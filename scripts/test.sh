@@ -5,10 +5,11 @@
 # - lavapipe (mesa-vulkan-drivers, libvulkan1: Mesa's software Vulkan
 #   driver), so that the bit-for-bit GPU-backend tests run on the fallback
 #   adapter instead of being skipped;
-# - NumPy for the system python3 (python3-numpy), which the independent
-#   NumPy implementation (examples/numpy_ac.py, gpu-sweep/tests/
-#   crosscheck/tests/numpy.rs) needs, unless a python3 on PATH (or $ACRL_PYTHON)
-#   already has it.
+# - NumPy and jsonschema for the system python3 (python3-numpy,
+#   python3-jsonschema), which the independent NumPy implementation
+#   (examples/numpy_ac.py, crosscheck/tests/numpy.rs) and the trace format's
+#   JSON Schema (docs/acrl-trace.schema.json, crosscheck/tests/schema.rs)
+#   need, unless a python3 on PATH (or $ACRL_PYTHON) already has both.
 # - python3-venv where the interpreter cannot make a virtual environment.
 # Then `cargo test --workspace --release --no-fail-fast` (every test binary
 # runs even when one fails; extra arguments go to `cargo test`), wgpu_runs
@@ -28,12 +29,13 @@ have_lavapipe() {
   ls /usr/share/vulkan/icd.d/lvp_icd*.json >/dev/null 2>&1 && "$ldconfig_bin" -p | grep -q libvulkan.so.1
 }
 
-# The first interpreter that imports numpy: $ACRL_PYTHON, python3 on PATH,
-# then the system's own.
+# The first interpreter that imports numpy and jsonschema's 2020-12
+# validator: $ACRL_PYTHON, python3 on PATH, then the system's own.
 numpy_python() {
   local py
   for py in "${ACRL_PYTHON:-}" python3 /usr/bin/python3; do
-    if [ -n "$py" ] && command -v "$py" >/dev/null 2>&1 && "$py" -c "import numpy" 2>/dev/null; then
+    if [ -n "$py" ] && command -v "$py" >/dev/null 2>&1 \
+      && "$py" -c "import numpy; from jsonschema import Draft202012Validator" 2>/dev/null; then
       command -v "$py"
       return 0
     fi
@@ -49,7 +51,7 @@ can_venv() {
 
 packages=()
 have_lavapipe || packages+=(mesa-vulkan-drivers libvulkan1)
-numpy_python >/dev/null || packages+=(python3 python3-numpy)
+numpy_python >/dev/null || packages+=(python3 python3-numpy python3-jsonschema)
 venv_python="$(numpy_python || command -v python3 || echo /usr/bin/python3)"
 can_venv "$venv_python" || packages+=(python3-venv)
 if [ ${#packages[@]} -gt 0 ]; then
@@ -62,11 +64,13 @@ if [ ${#packages[@]} -gt 0 ]; then
 fi
 have_lavapipe || { echo "scripts/test.sh: lavapipe still missing after install" >&2; exit 1; }
 ACRL_PYTHON="$(numpy_python)" || {
-  echo "scripts/test.sh: no python3 with NumPy after installing python3-numpy" >&2
+  echo "scripts/test.sh: no python3 with NumPy and jsonschema >= 4 (its 2020-12 validator) after installing" \
+    "python3-numpy python3-jsonschema (older distributions ship jsonschema 3): point ACRL_PYTHON at an" \
+    "interpreter with both (python3 -m venv v && v/bin/pip install numpy jsonschema)" >&2
   exit 1
 }
 export ACRL_PYTHON
-echo "scripts/test.sh: NumPy from $ACRL_PYTHON" >&2
+echo "scripts/test.sh: NumPy and jsonschema from $ACRL_PYTHON" >&2
 
 # Mesa's Vulkan loader complains on every device creation when there is no
 # runtime directory (as in CI containers); give it one.
