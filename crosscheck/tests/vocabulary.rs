@@ -79,7 +79,7 @@ fn a_producers_own_fields_begin_with_an_underscore_anywhere() {
 
 #[test]
 fn every_documented_extension_is_accepted() {
-    // docs/crosscheck.md, "Extensions the checker reads" and what the golden
+    // docs/crosscheck.md, "Extensions": what the checker reads, what the golden
     // vectors and RLPark's traces carry for readers.
     let agent = edit(&vector("agent-pendulum-AC-f64.jsonl"), |line, o| {
         if line == 1 {
