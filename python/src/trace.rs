@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 use acrl_crosscheck::header::{self, Body, Header, Precision};
 use acrl_crosscheck::reader::{Fields, TraceError};
-use acrl_crosscheck::{Options, check_path, replay_agent, replay_env, replay_tiles};
+use acrl_crosscheck::{Options, check_path, names, replay_agent, replay_env, replay_tiles};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -33,8 +33,12 @@ fn trace_err(e: TraceError) -> PyErr {
 /// The other keyword arguments are the kind's header fields, with the
 /// format's names (`algorithm`, `setting`, `gamma`, `lambda_` or `lambda`
 /// through `**{"lambda": …}`, `alpha_v`, …, `n_features`; `env`; `tilings`,
-/// `resolution`, `ranges`, `bias`, `layout`). `format` and `version` are
-/// filled in. Use it as a context manager, or call `close()`.
+/// `resolution`, `ranges`, `bias`, `layout`); `env` may be a Gymnasium id
+/// (`"acrl/Pendulum-v0"`), and the robot's header needs
+/// `params={"cycle_ms": …, "contact": …}`. An unknown keyword is refused
+/// (the message lists the accepted ones); your own fields begin with `_`.
+/// `format` and `version` are filled in. Use it as a context manager, or
+/// call `close()`.
 #[pyclass(module = "acrl._acrl")]
 pub struct TraceWriter {
     path: PathBuf,
@@ -50,6 +54,9 @@ pub struct TraceWriter {
 impl TraceWriter {
     fn check_step(&self, map: &Map<String, Value>) -> Result<(), TraceError> {
         let f = Fields::new(map, &self.name, self.lines + 1);
+        // The names `acrl crosscheck` accepts on a step line: a misspelt
+        // keyword (`rbar=`) is refused, not written and never compared.
+        names::step(&self.header.body).check(&f)?;
         let f64p = self.header.precision == Precision::F64;
         match &self.header.body {
             Body::Agent(h) => {
@@ -191,10 +198,13 @@ impl TraceWriter {
     /// `x_next` (None where s′ is terminal), optional `truncated` and the
     /// reported values (`v`, `mu`, `sigma`, `delta`, `r_bar`, `sum_v`,
     /// `sum_u_mu`, `sum_u_sigma`, `sum_w`); `t` is filled in (0, 1, …)
-    /// unless given. Env steps: `obs`, `a`, `r`, `obs_next`, `terminal`.
-    /// Tiles steps: `obs`, `x`. NumPy arrays and scalars are accepted.
-    /// Raises `TraceFormatError` (nothing written) for a line `acrl
-    /// crosscheck` would refuse.
+    /// unless given. Env steps: `obs`, `a`, `r`, `obs_next`, `terminal`
+    /// (the robot's also `state`, `noise`, `state_next`, optional
+    /// `contact`). Tiles steps: `obs`, `x`. NumPy arrays and scalars are
+    /// accepted. Raises `TraceFormatError` (nothing written) for a line `acrl
+    /// crosscheck` would refuse, an unknown keyword included (`rbar=` for
+    /// `r_bar=`: the message lists the accepted names; your own fields
+    /// begin with `_`).
     #[pyo3(signature = (**fields))]
     fn step(&mut self, fields: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
         let line = self.lines + 1;

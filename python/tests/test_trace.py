@@ -76,12 +76,14 @@ def test_a_departure_is_reported_at_its_step_with_its_inputs(cli, tmp_path):
     ("acrl/Pendulum-v0", "pendulum"), ("acrl/Pendulum-f32-v0", "pendulum"),
     ("acrl/MountainCar-v0", "mountain-car"), ("acrl/MountainCar-f32-v0", "mountain-car"),
 ])
-def test_an_env_trace_recorded_through_gymnasium_replays_with_zero_error(cli, tmp_path, env_id, name):
+@pytest.mark.parametrize("by_id", [False, True])
+def test_an_env_trace_recorded_through_gymnasium_replays_with_zero_error(cli, tmp_path, env_id, name, by_id):
     env = gym.make(env_id, **({"episode_steps": 300} if name == "pendulum" else {"max_steps": 300}))
     precision = "f32" if "f32" in env_id else "f64"
     path = tmp_path / "env.jsonl"
     rng = np.random.default_rng(7)
-    with acrl.TraceWriter(path, "env", precision=precision, env=name) as w:
+    # The header names the environment as the project does, or by its Gymnasium id.
+    with acrl.TraceWriter(path, "env", precision=precision, env=env_id if by_id else name) as w:
         obs, _ = env.reset(seed=0)
         for _ in range(1000):
             a = env.action_space.sample() * 3.0 if rng.random() < 0.5 else np.array([rng.normal()])
@@ -148,7 +150,9 @@ def test_the_writer_refuses_bad_headers_and_lines_with_the_readers_messages(tmp_
         w.step(episode_start=False, x=[0], a=0.1, r=0.5, x_next=[1])
     lines = path.read_text().splitlines()
     assert len(lines) == 3 and json.loads(lines[2])["t"] == 1
-    assert acrl.crosscheck(path).steps == 2
+    # Two valid lines, but neither reports a value: nothing to compare, no verdict.
+    with pytest.raises(acrl.TraceFormatError, match=r":2: none of the 2 steps reports a value to compare"):
+        acrl.crosscheck(path)
 
 
 def test_crosscheck_raises_the_commands_message_on_a_malformed_file(cli, tmp_path):
@@ -186,3 +190,69 @@ def test_the_example_finds_its_planted_bug_at_its_step(repo, tmp_path):
     assert bug.returncode == 1, bug.stdout + bug.stderr
     assert "first departure at step 150 (line 152): sum_v" in bug.stdout
     assert acrl.crosscheck(tmp_path / "bug.jsonl").first_failure.t == 150
+
+
+def test_an_unknown_keyword_is_refused_with_the_accepted_names(tmp_path):
+    # A typo (rbar= for r_bar=) was written and never compared: refused, nothing written.
+    path = tmp_path / "t.jsonl"
+    w = acrl.TraceWriter(path, "agent", **AGENT)
+    step = dict(episode_start=True, x=[0, 1000], a=0.1, r=0.5, x_next=[1, 1000], v=0.0)
+    with pytest.raises(acrl.TraceFormatError) as e:
+        w.step(**step, rbar=0.0)
+    assert str(e.value).startswith(
+        f"{path}:2: field `rbar`: unknown field; accepted: t, episode_start, x, a, r, x_next, truncated, "
+        "v, mu, sigma, delta, r_bar, sum_v,"), str(e.value)
+    assert str(e.value).endswith("did you mean `r_bar`?")
+    assert w.steps == 0
+    # A producer's own fields begin with `_`, and the format's names pass.
+    w.step(**step, _loss=1.5, _note="mine")
+    w.close()
+    assert json.loads(path.read_text().splitlines()[1])["_loss"] == 1.5
+    assert acrl.crosscheck(path).holds
+    with pytest.raises(acrl.TraceFormatError, match="field `alpha`: unknown field; accepted: format, version, kind"):
+        acrl.TraceWriter(path, "agent", alpha=0.1, **AGENT)
+    with pytest.raises(acrl.TraceFormatError, match=r"field `policy.sigma0`: unknown field; accepted: mean_offset"):
+        acrl.TraceWriter(path, "agent", policy=dict(sigma0=1.0), **AGENT)
+    env = acrl.TraceWriter(tmp_path / "env.jsonl", "env", env="acrl/Pendulum-v0")
+    with pytest.raises(acrl.TraceFormatError, match="field `done`: unknown field; accepted: obs, a, r, obs_next, terminal"):
+        env.step(obs=[0.0, 0.0], a=0.1, r=1.0, obs_next=[0.0, 0.0], done=False)
+
+
+def test_every_registered_gymnasium_id_names_an_env_trace(tmp_path):
+    from acrl.envs import IDS
+
+    for env_id, (task, precision) in IDS.items():
+        params = dict(params=dict(cycle_ms=10, contact="ground")) if task == "robot" else {}
+        w = acrl.TraceWriter(tmp_path / "t.jsonl", "env", precision=precision, env=env_id, **params)
+        w.close()
+        other = "f32" if precision == "f64" else "f64"
+        with pytest.raises(acrl.TraceFormatError, match=f'is the {precision} {task}, but `precision` is "{other}"'):
+            acrl.TraceWriter(tmp_path / "t.jsonl", "env", precision=other, env=env_id, **params)
+    # The robot's header states its control cycle and contact; its steps the hidden state.
+    with pytest.raises(acrl.TraceFormatError, match="field `params.cycle_ms`: missing"):
+        acrl.TraceWriter(tmp_path / "t.jsonl", "env", env="acrl/Robot-v0")
+    w = acrl.TraceWriter(tmp_path / "t.jsonl", "env", env="robot", params=dict(cycle_ms=250, contact="suspended"))
+    zeros = [0.0] * 15
+    with pytest.raises(acrl.TraceFormatError, match="field `state`: missing"):
+        w.step(obs=zeros, a=50.0, r=-1.0, obs_next=zeros, terminal=False)
+
+
+def test_an_unknown_environment_lists_the_accepted_ones(tmp_path):
+    with pytest.raises(acrl.TraceFormatError) as e:
+        acrl.TraceWriter(tmp_path / "t.jsonl", "env", env="Pendulum-v1")
+    message = str(e.value)
+    assert 'unsupported environment "Pendulum-v1"; accepted: "pendulum", "mountain-car", "robot", ' \
+        '"acrl/Pendulum-v0"' in message, message
+    assert "Gymnasium's own \"Pendulum-v1\" is a different pendulum" in message
+    assert '"MountainCarContinuous-v0" a different mountain car' in message
+
+
+def test_a_trace_with_no_steps_gets_no_verdict(cli, tmp_path):
+    # It held before (status 0), with nothing compared.
+    path = tmp_path / "empty.jsonl"
+    with acrl.TraceWriter(path, "agent", **AGENT):
+        pass
+    with pytest.raises(acrl.TraceFormatError, match=r":1: no steps after the header: nothing to compare"):
+        acrl.crosscheck(path)
+    p = cli("crosscheck", path)
+    assert p.returncode == 2 and "nothing to compare" in cli_error(p)
