@@ -138,15 +138,18 @@ fn traces_under(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-/// Each file valid for the schema and accepted by the reader.
-fn valid_for_both(py: &str, files: &[PathBuf]) {
-    let mut failures = Vec::new();
-    for (path, verdict) in files.iter().zip(validate(py, files)) {
-        if verdict.status != "valid" {
-            failures.push(format!("{}: schema: {verdict}", path.display()));
-        }
-        if let Err(e) = check_path(path, &Options::default()) {
-            failures.push(format!("reader: {e}"));
+/// Each file accepted by the reader and, with an interpreter, valid for the schema.
+fn valid_for_both(py: Option<&str>, files: &[PathBuf]) {
+    let mut failures: Vec<String> = files
+        .iter()
+        .filter_map(|path| check_path(path, &Options::default()).err())
+        .map(|e| format!("reader: {e}"))
+        .collect();
+    if let Some(py) = py {
+        for (path, verdict) in files.iter().zip(validate(py, files)) {
+            if verdict.status != "valid" {
+                failures.push(format!("{}: schema: {verdict}", path.display()));
+            }
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
@@ -175,10 +178,7 @@ fn every_shipped_trace_is_valid_for_the_schema_and_the_reader() {
         std::fs::write(&path, text).expect("write");
         files.push(path);
     }
-    let Some(py) = jsonschema_python() else {
-        return;
-    };
-    valid_for_both(&py, &files);
+    valid_for_both(jsonschema_python().as_deref(), &files);
 }
 
 #[test]
@@ -274,7 +274,7 @@ fn the_numpy_examples_traces_are_valid_for_the_schema_and_the_reader() {
         );
         files.push(out);
     }
-    valid_for_both(&py, &files);
+    valid_for_both(Some(&py), &files);
 }
 
 #[test]
@@ -291,6 +291,7 @@ fn every_malformed_case_is_refused_by_the_reader_and_classified_against_the_sche
         }
         files.push(path);
     }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
     let Some(py) = jsonschema_python() else {
         return;
     };
