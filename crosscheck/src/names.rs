@@ -69,7 +69,7 @@ impl Names {
             }
             match self.extensions.iter().find(|&&(n, _)| n == key) {
                 Some(&(_, ty)) => check_type(f, key, ty)?,
-                None => return Err(f.err(key, self.unknown(key))),
+                None => return Err(f.err(&shown(key), self.unknown(key))),
             }
         }
         Ok(())
@@ -89,6 +89,16 @@ impl Names {
         }
         reason
     }
+}
+
+/// A key as a message shows it: cut to 40 characters (`abc…`), so that a
+/// huge key does not make a huge message.
+fn shown(key: &str) -> String {
+    let mut short: String = key.chars().take(40).collect();
+    if short.len() < key.len() {
+        short.push('…');
+    }
+    short
 }
 
 fn check_type(f: &Fields<'_>, key: &str, ty: Type) -> Result<(), TraceError> {
@@ -130,6 +140,9 @@ fn nearest<'a>(key: &str, names: &[&'a str]) -> Option<&'a str> {
             .flat_map(char::to_lowercase)
             .collect()
     };
+    if key.len() > 64 {
+        return None;
+    }
     let k = fold(key);
     if let Some(n) = names.iter().find(|n| fold(n) == k) {
         return Some(n);
@@ -367,6 +380,13 @@ mod tests {
         assert!(e.ends_with("did you mean `sum_v`?"), "{e}");
         let e = check(&AGENT_STEP, r#"{"git_sha":"abc"}"#).unwrap_err();
         assert!(!e.contains("did you mean"), "{e}");
+        let huge = format!(r#"{{"{}":1}}"#, "k".repeat(100_000));
+        let e = check(&AGENT_STEP, &huge).unwrap_err();
+        assert!(e.starts_with(&format!(
+            "t.jsonl:3: field `{}…`: unknown field",
+            "k".repeat(40)
+        )));
+        assert!(e.len() < 600, "{} chars", e.len());
     }
 
     #[test]
