@@ -17,7 +17,8 @@
 //! check itself inside its own `cargo test`.
 //!
 //! One module per job: [`reader`] (streaming lines, line-numbered errors),
-//! [`header`] (line 1, validated), [`replay_env`], [`replay_tiles`],
+//! [`header`] (line 1, validated), [`names`] (the fields each line may
+//! carry), [`replay_env`], [`replay_tiles`],
 //! [`replay_agent`] (one per kind), [`compare`] (tolerances, statistics),
 //! [`report`] (text and JSON), [`writer`] (round-trip floats, trace lines).
 //! The reader keeps one line and two neighbour rows per field in memory,
