@@ -7,6 +7,8 @@ use std::io::BufRead;
 
 use serde_json::{Map, Value};
 
+use crate::names::{self, Names};
+
 /// The longest line the reader accepts (a step of the robot's 50,001-feature
 /// agent is a few kilobytes).
 pub const MAX_LINE_BYTES: usize = 16 << 20;
@@ -46,6 +48,8 @@ pub struct LineReader<B> {
     buf: Vec<u8>,
     /// A blank line seen and not yet followed by content (allowed only at the end).
     pending_blank: Option<usize>,
+    /// The names a line may carry, once [`LineReader::accept_only`] set them.
+    names: Option<&'static Names>,
 }
 
 impl<B: BufRead> LineReader<B> {
@@ -57,7 +61,15 @@ impl<B: BufRead> LineReader<B> {
             line: 0,
             buf: Vec::new(),
             pending_blank: None,
+            names: None,
         }
+    }
+
+    /// From the next line on, refuses a line with a key that `names` does
+    /// not accept ([`crate::names`]): set after the header, with the step
+    /// lines' vocabulary.
+    pub fn accept_only(&mut self, names: &'static Names) {
+        self.names = Some(names);
     }
 
     /// The file name errors carry.
@@ -138,7 +150,12 @@ impl<B: BufRead> LineReader<B> {
                 Err(e) => return Err(self.error_at(self.line, json_reason(text, &e, terminated))),
             };
             return match value {
-                Value::Object(map) => Ok(Some((self.line, map))),
+                Value::Object(map) => {
+                    if let Some(names) = self.names {
+                        names.check(&Fields::new(&map, &self.file, self.line))?;
+                    }
+                    Ok(Some((self.line, map)))
+                }
                 other => Err(self.error_at(
                     self.line,
                     format!("expected a JSON object, got {}", describe(&other)),
@@ -202,6 +219,17 @@ fn non_finite_token(text: &str) -> Option<&'static str> {
         i += 1;
     }
     None
+}
+
+/// `v` as a non-negative integer: a JSON number with no fractional part,
+/// however it is written (`5`, `5.0`, `5e0`: JSON and JSON Schema do not
+/// tell them apart), up to 2⁵³ when written with a fraction or exponent
+/// (beyond it an f64 is not an exact integer).
+pub fn as_count(v: &Value) -> Option<u64> {
+    v.as_u64().or_else(|| {
+        let x = v.as_f64()?;
+        (x >= 0.0 && x.fract() == 0.0 && x <= 9_007_199_254_740_992.0).then_some(x as u64)
+    })
 }
 
 /// A short description of a JSON value for error messages: `"x"`, `null`,
@@ -285,6 +313,11 @@ impl<'a> Fields<'a> {
         }
     }
 
+    /// The line's keys, in the reader's order (sorted).
+    pub fn keys(&self) -> impl Iterator<Item = &'a str> + use<'a> {
+        self.map.keys().map(String::as_str)
+    }
+
     /// The raw value of `key`, if present.
     pub fn get(&self, key: &str) -> Option<&'a Value> {
         self.map.get(key)
@@ -332,16 +365,14 @@ impl<'a> Fields<'a> {
     /// A required non-negative integer.
     pub fn u64(&self, key: &str) -> Result<u64, TraceError> {
         let v = self.required(key)?;
-        v.as_u64()
-            .ok_or_else(|| self.expected(key, "a non-negative integer", v))
+        as_count(v).ok_or_else(|| self.expected(key, "a non-negative integer", v))
     }
 
     /// An optional non-negative integer.
     pub fn u64_opt(&self, key: &str) -> Result<Option<u64>, TraceError> {
         match self.map.get(key) {
             None => Ok(None),
-            Some(v) => v
-                .as_u64()
+            Some(v) => as_count(v)
                 .map(Some)
                 .ok_or_else(|| self.expected(key, "a non-negative integer", v)),
         }
@@ -433,6 +464,7 @@ impl<'a> Fields<'a> {
             Value::Array(a) => a.as_slice(),
             Value::Object(o) => {
                 let inner = self.nested(o, key);
+                names::SPARSE.check(&inner)?;
                 let idx = inner.array("idx")?;
                 let val = inner.array("val")?;
                 if idx.len() != val.len() {
@@ -467,7 +499,7 @@ impl<'a> Fields<'a> {
             }
         };
         for (pos, item) in list.iter().enumerate() {
-            let Some(i) = item.as_u64() else {
+            let Some(i) = as_count(item) else {
                 return Err(self.err(
                     key,
                     format!(
@@ -537,6 +569,28 @@ mod tests {
         );
         let e = read_all(b"{\"a\":\xff}\n").unwrap_err();
         assert!(e.reason.contains("UTF-8"), "{e}");
+    }
+
+    #[test]
+    fn an_integer_is_a_number_without_a_fraction_however_written() {
+        // JSON (and JSON Schema's `integer`) do not tell 5 from 5.0: neither does the reader.
+        let v: Value =
+            serde_json::from_str(r#"{"t":5.0,"u":2e1,"x":[1.0,3],"h":0.5,"big":1e300,"neg":-1}"#)
+                .unwrap();
+        let f = Fields::new(v.as_object().unwrap(), "t.jsonl", 2);
+        assert_eq!((f.u64("t"), f.u64("u")), (Ok(5), Ok(20)));
+        let mut out = Vec::new();
+        f.indices_into("x", 10, &mut out).unwrap();
+        assert_eq!(out, [1, 3]);
+        for key in ["h", "big", "neg"] {
+            assert!(
+                f.u64(key)
+                    .unwrap_err()
+                    .reason
+                    .contains("expected a non-negative integer"),
+                "{key}"
+            );
+        }
     }
 
     #[test]
