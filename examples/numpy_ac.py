@@ -239,7 +239,7 @@ class Bug:
         return "%s:%d" % (text, self.start)
 
     def header(self):
-        """The header's `bug` extension field (ignored by readers that do not know it)."""
+        """The header's `_bug` field (the producer's namespace: readers ignore it)."""
         return dict(name=self.name, param=self.param, from_step=self.start)
 
 
@@ -420,13 +420,15 @@ def agent_trace(args, out):
     episodic_pendulum = args.task == "pendulum" and setting == "starting-state"
     episode_limit = args.max_steps if args.task == "mountain-car" else (
         args.reset_period if episodic_pendulum else None)
-    extensions = {}  # header fields beyond the spec, only where a flag asks for them
+    # Header fields beyond the spec, only where a flag asks for them; their
+    # names begin with "_", the producer's own namespace (docs/trace-format.md).
+    extensions = {}
     if args.sum != "numpy":
-        extensions["summation"] = args.sum
+        extensions["_summation"] = args.sum
     if episodic_pendulum:
-        extensions["pendulum_episode_steps"] = args.reset_period
+        extensions["_pendulum_episode_steps"] = args.reset_period
     if args.bug is not None:
-        extensions["bug"] = args.bug.header()
+        extensions["_bug"] = args.bug.header()
     out.write(line(header(
         "agent", args.precision, algorithm=args.algorithm, sigma_scaling=scaling,
         setting=setting, gamma=args.gamma, **{"lambda": args.lam}, alpha_v=alpha_v,
