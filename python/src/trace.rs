@@ -8,7 +8,9 @@ use std::path::PathBuf;
 
 use acrl_crosscheck::header::{self, Body, Header, Precision};
 use acrl_crosscheck::reader::{Fields, TraceError};
-use acrl_crosscheck::{Options, check_path, names, replay_agent, replay_env, replay_tiles};
+use acrl_crosscheck::{
+    Envelope, Options, check_path, names, replay_agent, replay_env, replay_tiles,
+};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -272,15 +274,21 @@ fn line_at(path: &std::path::Path, line: usize) -> Option<Value> {
 /// Replays the trace at `path` through the reference, as `acrl crosscheck
 /// --json` does, and returns its report as JSON text with, per field's first
 /// failure, the failing step's line as recorded (`inputs`), and `status`
-/// (0: every field holds; 1: a mismatch). A malformed file raises
+/// (0: every field holds; 1: a mismatch). Agent traces are judged against
+/// the envelope of `replays` randomised-rounding replays (seed
+/// `envelope_seed`), or with `fixed` (implied by `rtol`/`atol`) by the fixed
+/// tolerance, as the command's flags. A malformed file raises
 /// `TraceFormatError` with the command's message; an unreadable one `OSError`.
 #[pyfunction]
-#[pyo3(signature = (path, *, rtol = None, atol = None))]
+#[pyo3(signature = (path, *, fixed = false, rtol = None, atol = None, replays = Envelope::default().replays, envelope_seed = Envelope::default().seed))]
 pub fn crosscheck(
     py: Python<'_>,
     path: PathBuf,
+    fixed: bool,
     rtol: Option<f64>,
     atol: Option<f64>,
+    replays: usize,
+    envelope_seed: u64,
 ) -> PyResult<String> {
     for (name, v) in [("rtol", rtol), ("atol", atol)] {
         if let Some(v) = v
@@ -291,10 +299,20 @@ pub fn crosscheck(
             )));
         }
     }
+    if !(1..=256).contains(&replays) {
+        return Err(value_err(format!(
+            "replays: must be 1 to 256, got {replays}"
+        )));
+    }
     let opts = Options {
+        fixed,
         rtol,
         atol,
-        ..Options::default()
+        envelope: Envelope {
+            replays,
+            seed: envelope_seed,
+            ..Envelope::default()
+        },
     };
     let result = py.detach(|| std::panic::catch_unwind(|| check_path(&path, &opts)));
     let report = match result {

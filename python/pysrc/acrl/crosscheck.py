@@ -99,16 +99,24 @@ def _failure(d: Optional[dict]) -> Optional[Failure]:
     return Failure(t=d["t"], line=d["line"], rows=d["rows"], inputs=d.get("inputs"))
 
 
-def crosscheck(path: "os.PathLike[str] | str", *, rtol: Optional[float] = None,
-               atol: Optional[float] = None) -> CrosscheckResult:
+def crosscheck(path: "os.PathLike[str] | str", *, fixed: bool = False,
+               rtol: Optional[float] = None, atol: Optional[float] = None,
+               replays: int = 8, envelope_seed: int = 1) -> CrosscheckResult:
     """Replays the acrl-trace at ``path`` through the reference (in the trace's
     precision, its actions injected) and returns a :class:`CrosscheckResult`.
 
-    ``rtol`` and ``atol`` are ``acrl crosscheck``'s ``--rtol`` and ``--atol``.
+    An agent trace's values are judged against an envelope measured on the
+    trace: ``replays`` more replays with every operation stochastically rounded
+    (seed ``envelope_seed``), a value passing within 10 times their spread plus
+    a floor of 64 ulps of its scale (docs/crosscheck.md). ``fixed`` judges by
+    the fixed tolerance instead; ``rtol`` and ``atol`` (``acrl crosscheck``'s
+    ``--rtol`` and ``--atol``) set it and imply ``fixed``.
     Raises :class:`acrl.TraceFormatError` for a malformed trace (the command's
     ``FILE:LINE: reason``), ``OSError`` for one that cannot be read.
     """
-    raw: dict[str, Any] = json.loads(_acrl.crosscheck(os.fspath(path), rtol=rtol, atol=atol))
+    raw: dict[str, Any] = json.loads(_acrl.crosscheck(
+        os.fspath(path), fixed=fixed, rtol=rtol, atol=atol, replays=replays,
+        envelope_seed=envelope_seed))
     fields = [
         FieldResult(
             name=f["name"],
