@@ -29,7 +29,7 @@
 use acrl_reference::Real;
 use acrl_reference::agent::{Agent, AgentConfig, Learner, Transition};
 use acrl_reference::fast::FastAgent;
-use acrl_reference::mca::{self, Base, Stochastic};
+use acrl_reference::mca::{self, Base, Rounding, Stochastic};
 use serde::Serialize;
 
 use crate::replay_agent::{FIELDS, Input, Wanted, reported_values};
@@ -45,6 +45,9 @@ pub struct Envelope {
     pub k: f64,
     /// The floor, in units of ε·max(|theirs|, S).
     pub floor_ulps: f64,
+    /// b: how many times the directed-rounding replays' drift a value may
+    /// lie from ours, beyond the spread (0: no directed replays).
+    pub drift: f64,
 }
 
 impl Default for Envelope {
@@ -54,32 +57,47 @@ impl Default for Envelope {
             seed: 1,
             k: 10.0,
             floor_ulps: 64.0,
+            drift: 2.0,
         }
     }
 }
 
 impl Envelope {
-    /// The allowance for a value `theirs` of scale `scale` where the replays'
-    /// spread is `spread`, in a precision whose ε is `eps`.
-    pub fn allowance(&self, spread: f64, theirs: f64, scale: f64, eps: f64) -> f64 {
-        self.k * spread + self.floor_ulps * eps * theirs.abs().max(scale.abs())
+    /// The allowance for a value `theirs` of scale `scale` where the
+    /// stochastic replays' spread is `spread` and the directed ones' drift
+    /// `drift`, in a precision whose ε is `eps`.
+    pub fn allowance(&self, spread: f64, drift: f64, theirs: f64, scale: f64, eps: f64) -> f64 {
+        self.k * spread + self.drift * drift + self.floor_ulps * eps * theirs.abs().max(scale.abs())
     }
 
     /// The rule in words, for reports.
     pub fn describe(&self) -> String {
-        format!(
-            "|ours − theirs| ≤ {k}·s + {f}·ε·max(|theirs|, S), s = the spread of {n} randomised-rounding replays (seed {seed}), S = the magnitudes summed to form the value",
-            k = self.k,
-            f = self.floor_ulps,
-            n = self.replays,
-            seed = self.seed
-        )
+        if self.drift > 0.0 {
+            format!(
+                "|ours − theirs| ≤ {k}·s + {b}·d + {f}·ε·max(|theirs|, S), s = the spread of {n} stochastically rounded replays (seed {seed}), d = the drift of the replays rounded up and rounded down, S = the magnitudes summed to form the value",
+                k = self.k,
+                b = self.drift,
+                f = self.floor_ulps,
+                n = self.replays,
+                seed = self.seed
+            )
+        } else {
+            format!(
+                "|ours − theirs| ≤ {k}·s + {f}·ε·max(|theirs|, S), s = the spread of {n} stochastically rounded replays (seed {seed}), S = the magnitudes summed to form the value",
+                k = self.k,
+                f = self.floor_ulps,
+                n = self.replays,
+                seed = self.seed
+            )
+        }
     }
 }
 
 /// One randomised-rounding replay.
 struct Replay<R: Base> {
     index: u64,
+    /// Stochastic, or directed (the drift's replays).
+    rounding: Rounding,
     /// The fast agent for A, AC and AC-S, the same process as the
     /// reference's (`acrl_reference::mca`'s tests); the reference agent for
     /// INAC and INAC-S, whose fast catch-up of u is not.
@@ -92,6 +110,7 @@ struct Replay<R: Base> {
 
 impl<R: Base> Replay<R> {
     fn run(&mut self, seed: u64, batch: &[Input], wanted: &Wanted) {
+        mca::set_rounding(self.rounding);
         self.values.clear();
         for step in batch {
             if self.diverged.is_some() {
@@ -127,6 +146,7 @@ impl<R: Base> Replay<R> {
                 ));
             }
         }
+        mca::set_rounding(Rounding::Stochastic);
     }
 }
 
@@ -140,10 +160,19 @@ impl<R: Base> Ensemble<R> {
     /// K agents of configuration `cfg` (in `R`), all weights 0.
     pub(crate) fn new(envelope: Envelope, cfg: &AgentConfig<R>) -> Result<Self, String> {
         let cfg = stochastic_config(cfg);
-        let replays = (0..envelope.replays as u64)
-            .map(|index| {
+        let directed: &[Rounding] = if envelope.drift > 0.0 {
+            &[Rounding::Upward, Rounding::Downward]
+        } else {
+            &[]
+        };
+        let roundings = std::iter::repeat_n(Rounding::Stochastic, envelope.replays)
+            .chain(directed.iter().copied());
+        let replays = roundings
+            .zip(0u64..)
+            .map(|(rounding, index)| {
                 Ok(Replay {
                     index,
+                    rounding,
                     agent: if cfg.algorithm.is_natural() {
                         Box::new(Agent::new(cfg).map_err(|e| e.to_string())?)
                     } else {
@@ -182,7 +211,11 @@ impl<R: Base> Ensemble<R> {
     /// mean square of the live replays' departures (0 when none is live).
     pub(crate) fn spread(&self, i: usize, field: usize, ours: f64) -> f64 {
         let (mut sum, mut n) = (0.0, 0u32);
-        for r in &self.replays {
+        for r in self
+            .replays
+            .iter()
+            .filter(|r| r.rounding == Rounding::Stochastic)
+        {
             let v = r.values[i][field];
             if !v.is_nan() {
                 sum += (v - ours) * (v - ours);
@@ -194,6 +227,23 @@ impl<R: Base> Ensemble<R> {
         } else {
             (sum / f64::from(n)).sqrt()
         }
+    }
+
+    /// The drift of field `field` at batch step `i` from `ours`: the largest
+    /// departure of a live directed-rounding replay (0 when there is none).
+    pub(crate) fn drift(&self, i: usize, field: usize, ours: f64) -> f64 {
+        self.replays
+            .iter()
+            .filter(|r| r.rounding != Rounding::Stochastic)
+            .map(|r| r.values[i][field])
+            .filter(|v| !v.is_nan())
+            .fold(0.0, |d, v| d.max((v - ours).abs()))
+    }
+
+    /// The first step position at which a replay's update stopped being
+    /// finite: from there on rounding alone can make the run diverge.
+    pub(crate) fn first_stop(&self) -> Option<u64> {
+        self.replays.iter().filter_map(|r| r.diverged).min()
     }
 
     /// The parameters.

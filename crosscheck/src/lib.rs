@@ -100,6 +100,9 @@ pub struct Outcome {
     pub notes: Vec<String>,
     /// Set when the replay could not go on (counts as a mismatch).
     pub stopped: Option<String>,
+    /// Set when the steps from some point on were not judged because
+    /// rounding alone makes the run diverge there (see [`FileReport::unjudged`]).
+    pub unjudged: Option<String>,
     /// Warnings, one entry per distinct message.
     pub warnings: Vec<Warning>,
 }
@@ -151,14 +154,21 @@ pub struct FileReport {
     pub warnings: Vec<Warning>,
     /// Remarks.
     pub notes: Vec<String>,
-    /// Why the replay stopped early, if it did.
+    /// Why the replay stopped early, if it did (a mismatch).
     pub stopped: Option<String>,
+    /// Where judging stopped, and why, when from some step on rounding alone
+    /// makes the run diverge (a randomised-rounding replay's update stopped
+    /// being finite): the steps before it were judged, the rest cannot be,
+    /// and the verdict is the earlier steps'.
+    pub unjudged: Option<String>,
 }
 
 impl FileReport {
     /// Whether every compared value is within the tolerance and the replay ran to the end.
     pub fn holds(&self) -> bool {
-        self.stopped.is_none() && self.fields.iter().all(FieldStats::holds)
+        self.stopped.is_none()
+            && self.fields.iter().all(FieldStats::holds)
+            && self.fields.iter().any(|f| f.compared > 0)
     }
 }
 
@@ -245,7 +255,10 @@ pub fn check_reader<B: BufRead>(
             )
         }
     };
-    if out.stopped.is_none() && out.fields.fields.iter().all(|f| f.compared == 0) {
+    if out.stopped.is_none()
+        && out.unjudged.is_none()
+        && out.fields.fields.iter().all(|f| f.compared == 0)
+    {
         return Err(nothing_to_compare(&rd, &out));
     }
     Ok(FileReport {
@@ -264,6 +277,7 @@ pub fn check_reader<B: BufRead>(
         warnings: out.warnings,
         notes: out.notes,
         stopped: out.stopped,
+        unjudged: out.unjudged,
     })
 }
 

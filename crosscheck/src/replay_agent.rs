@@ -237,6 +237,7 @@ pub fn replay<R: Base, B: BufRead>(
     let mut ours = Vec::with_capacity(BATCH);
     let mut x_next = Vec::new();
     let mut eof = false;
+    let mut unjudged_from: Option<u64> = None;
     while !eof {
         batch.clear();
         while batch.len() < BATCH {
@@ -290,7 +291,7 @@ pub fn replay<R: Base, B: BufRead>(
             if terminal || truncated {
                 previous_ended = Some(line);
             }
-            if out.stopped.is_none() {
+            if out.stopped.is_none() && out.unjudged.is_none() {
                 batch.push(step);
             }
         }
@@ -302,6 +303,7 @@ pub fn replay<R: Base, B: BufRead>(
         }
         // The round-to-nearest replay: ours, and each value's scale.
         ours.clear();
+        let mut ours_stop = None;
         for step in &batch {
             let Input {
                 episode_start,
@@ -327,12 +329,7 @@ pub fn replay<R: Base, B: BufRead>(
                 x_next: x_next.as_deref(),
             });
             if let Some(cause) = report.diverged {
-                out.stopped = Some(format!(
-                    "line {} (t = {}): the reference's update is not finite here ({}); the replay stopped",
-                    step.line,
-                    step.t,
-                    cause.name()
-                ));
+                ours_stop = Some((step.input.position, step.line, step.t, cause.name()));
                 break;
             }
             let values = reported_values(&agent, &report, &wanted, sum_in_order);
@@ -360,25 +357,66 @@ pub fn replay<R: Base, B: BufRead>(
             ];
             ours.push((values, scales));
         }
-        // The replays run over the steps ours did (all, or up to a divergence).
+        // The replays run over the steps ours did, and the step at which
+        // ours stopped being finite, if it did.
         let done = ours.len();
+        let run = (done + usize::from(ours_stop.is_some())).min(batch.len());
         if let Some(ens) = &mut ensemble {
             inputs.clear();
-            inputs.extend(batch[..done].iter().map(|s| s.input.clone()));
+            inputs.extend(batch[..run].iter().map(|s| s.input.clone()));
             ens.run(&inputs, &wanted);
         }
+        // From the first step at which a replay stopped being finite,
+        // rounding alone can make the run diverge: nothing after it can be
+        // judged (ours stopping there is no departure either).
+        let unstable = ensemble.as_ref().and_then(Ensemble::first_stop);
+        if let Some((position, line, t, cause)) = ours_stop {
+            match unstable {
+                Some(p) if p <= position => {}
+                _ => {
+                    let none = if ensemble.is_some() {
+                        ", where none of the randomised-rounding replays stopped"
+                    } else {
+                        ""
+                    };
+                    out.stopped = Some(format!(
+                        "line {line} (t = {t}): the reference's update is not finite here ({cause}){none}; the replay stopped"
+                    ));
+                }
+            }
+        }
+        if let (Some(p), Some(ens)) = (unstable, &ensemble)
+            && let Some(step) = batch[..run].iter().find(|s| s.input.position >= p)
+            && out.stopped.is_none()
+        {
+            let (j, _) = ens
+                .diverged()
+                .min_by_key(|&(_, at)| at)
+                .expect("a replay stopped");
+            let what = if j < ens.envelope().replays as u64 {
+                "a stochastically rounded replay"
+            } else {
+                "a replay rounded in one direction"
+            };
+            unjudged_from = Some(step.input.position);
+            out.unjudged = Some(format!(
+                "from line {} (t = {}) on: {what} of the envelope (number {j}) stopped being finite there, so rounding alone can make this run diverge",
+                step.line, step.t
+            ));
+        }
         for (i, (step, (values, scales))) in batch.iter().zip(&ours).enumerate() {
+            if unstable.is_some_and(|p| step.input.position >= p) {
+                break;
+            }
             for (k, theirs) in step.reported.iter().enumerate() {
                 let Some(theirs) = *theirs else { continue };
                 let ours = values[k];
                 let (allowance, width) = match (&judge, &ensemble) {
                     (Judge::Envelope(_), Some(ens)) => {
                         let e = ens.envelope();
-                        let width = e.k * ens.spread(i, k, ours);
-                        (
-                            e.allowance(width / e.k, theirs, scales[k], eps),
-                            Some(width),
-                        )
+                        let (s, d) = (ens.spread(i, k, ours), ens.drift(i, k, ours));
+                        let allowance = e.allowance(s, d, theirs, scales[k], eps);
+                        (allowance, Some(e.k * s + e.drift * d))
                     }
                     (Judge::Fixed(tol), _) => (tol.allowance(theirs, scales[k]), None),
                     (Judge::Envelope(_), None) => unreachable!("the envelope's replays exist"),
@@ -389,19 +427,11 @@ pub fn replay<R: Base, B: BufRead>(
             }
         }
     }
-    if let Some(ens) = &ensemble {
-        let diverged: Vec<String> = ens
-            .diverged()
-            .map(|(j, p)| format!("replay {j} at step {p}"))
-            .collect();
-        if !diverged.is_empty() {
-            out.notes.push(format!(
-                "{} of the envelope's {} replays stopped being finite ({}); the spread after each such step is that of the others",
-                diverged.len(),
-                ens.envelope().replays,
-                diverged.join(", ")
-            ));
-        }
+    if let (Some(p), Some(u)) = (unjudged_from, &mut out.unjudged) {
+        u.push_str(&format!(
+            "; the {} steps from it on were not compared",
+            out.steps - p
+        ));
     }
     Ok(())
 }

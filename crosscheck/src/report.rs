@@ -81,6 +81,9 @@ pub fn render(r: &FileReport) -> String {
     for n in &r.notes {
         let _ = writeln!(s, "   note: {n}");
     }
+    if let Some(u) = &r.unjudged {
+        let _ = writeln!(s, "   not judged: {u}");
+    }
     if let Some(stop) = &r.stopped {
         let _ = writeln!(s, "   stopped: {stop}");
     }

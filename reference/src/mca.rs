@@ -44,6 +44,39 @@ use crate::real::Real;
 
 thread_local! {
     static STATE: Cell<u64> = const { Cell::new(0x9e37_79b9_7f4a_7c15) };
+    static MODE: Cell<Rounding> = const { Cell::new(Rounding::Stochastic) };
+}
+
+/// How [`Stochastic`]'s operations round on this thread ([`set_rounding`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Rounding {
+    /// Stochastic rounding (the module docs): unbiased, errors accumulate
+    /// like a random walk.
+    #[default]
+    Stochastic,
+    /// Every inexact result rounded up (toward +∞), and `exp`, `ln`,
+    /// `sin`, `cos` one ulp up: the largest drift a *systematic* rounding
+    /// difference can build, which grows linearly with the number of
+    /// operations where stochastic rounding's grows with its square root.
+    Upward,
+    /// Every inexact result rounded down (toward −∞); likewise.
+    Downward,
+}
+
+/// Sets how this thread's [`Stochastic`] operations round.
+pub fn set_rounding(mode: Rounding) {
+    MODE.with(|m| m.set(mode));
+}
+
+/// Whether a result `s` whose exact value is `s + e` moves to its neighbour
+/// on `e`'s side, `gap` away, under this thread's [`Rounding`].
+#[inline(always)]
+fn take_neighbour(e: f64, gap: f64, bits: u64) -> bool {
+    match MODE.with(Cell::get) {
+        Rounding::Stochastic => unit(bits) * gap < e.abs(),
+        Rounding::Upward => e > 0.0,
+        Rounding::Downward => e < 0.0,
+    }
 }
 
 /// Sets this thread's salt to `state` (any value; [`mix`] spreads a counter).
@@ -118,7 +151,7 @@ fn round_f64(s: f64, e: f64, bits: u64) -> f64 {
     } else {
         sb.wrapping_sub(1)
     });
-    if unit(bits) * (n - s).abs() < e.abs() && s.is_finite() {
+    if take_neighbour(e, (n - s).abs(), bits) && s.is_finite() {
         n
     } else {
         s
@@ -138,7 +171,7 @@ fn round_f32(v: f64, bits: u64) -> f32 {
     } else {
         sb.wrapping_sub(1)
     });
-    if unit(bits) * (n as f64 - s as f64).abs() < e.abs() && s.is_finite() {
+    if take_neighbour(e, (n as f64 - s as f64).abs(), bits) && s.is_finite() {
         n
     } else {
         s
@@ -149,10 +182,14 @@ fn round_f32(v: f64, bits: u64) -> f32 {
 /// unchanged (probability ½): another libm's result. `bits` are `x`'s.
 #[inline]
 fn ulp_jitter<F: Copy>(x: F, bits: u64, up: impl Fn(F) -> F, down: impl Fn(F) -> F) -> F {
-    match draw(bits, 0x6a09_e667_f3bc_c909) >> 62 {
-        0 => up(x),
-        1 => down(x),
-        _ => x,
+    match MODE.with(Cell::get) {
+        Rounding::Upward => up(x),
+        Rounding::Downward => down(x),
+        Rounding::Stochastic => match draw(bits, 0x6a09_e667_f3bc_c909) >> 62 {
+            0 => up(x),
+            1 => down(x),
+            _ => x,
+        },
     }
 }
 
@@ -570,5 +607,32 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// Directed rounding takes the upper (lower) neighbour of every inexact
+    /// result and keeps exact ones.
+    #[test]
+    fn directed_rounding_rounds_every_inexact_result_one_way() {
+        let third = |mode| {
+            set_rounding(mode);
+            let q = (Stochastic(1.0f64) / Stochastic(3.0)).0;
+            let exact = (Stochastic(1.0f64) + Stochastic(2.0)).0;
+            set_rounding(Rounding::Stochastic);
+            (q, exact)
+        };
+        let nearest = 1.0f64 / 3.0; // below 1/3
+        assert_eq!(third(Rounding::Upward), (nearest.next_up(), 3.0));
+        assert_eq!(third(Rounding::Downward), (nearest, 3.0));
+        set_rounding(Rounding::Upward);
+        let sum = (0..1000)
+            .fold(Stochastic(0.0f64), |s, _| s + Stochastic(0.1))
+            .0;
+        set_rounding(Rounding::Downward);
+        let low = (0..1000)
+            .fold(Stochastic(0.0f64), |s, _| s + Stochastic(0.1))
+            .0;
+        set_rounding(Rounding::Stochastic);
+        let near = (0..1000).fold(0.0f64, |s, _| s + 0.1);
+        assert!(low < near && near < sum, "{low} {near} {sum}");
     }
 }

@@ -15,11 +15,14 @@ use clap::Args;
         with the two steps either side.\n\n\
         Agent traces are judged against an envelope measured on the trace itself: the trace is \
         replayed --replays more times (default 8) with every operation stochastically rounded, and \
-        a value passes when |ours − theirs| ≤ k·s + floor·ε·max(|theirs|, S), where s is the \
-        replays' spread at that step and field, S the sum of the magnitudes the value is formed \
-        from, ε 2⁻⁵² (f64) or 2⁻²³ (f32); k = 10, floor = 64 (docs/crosscheck.md). So rounding \
-        amplified by learning, which grows with the run, is told apart from departures from the \
-        equations.\n\n\
+        two more with every operation rounded up and rounded down, and a value passes when \
+        |ours − theirs| ≤ k·s + b·d + floor·ε·max(|theirs|, S), where s is the stochastic \
+        replays' spread at that step and field, d the directed ones' drift, S the sum of the \
+        magnitudes the value is formed from, ε 2⁻⁵² (f64) or 2⁻²³ (f32); k = 10, b = 2, \
+        floor = 64 (docs/crosscheck.md). So rounding amplified by learning, which grows with the \
+        run, is told apart from departures from the equations. From the first step at which a \
+        replay stops being finite, rounding alone can make the run diverge: the steps from there \
+        on are not judged, and the report says so.\n\n\
         --fixed (or --rtol/--atol) judges agent traces by a fixed tolerance instead: \
         |ours − theirs| ≤ rtol·max(|theirs|, S), rtol 1e-9 for f64 producers and 1e-4 for f32; \
         --atol A replaces S by a fixed floor: |ours − theirs| ≤ rtol·|theirs| + A. Env traces \
@@ -55,6 +58,10 @@ pub struct CrosscheckArgs {
     /// k: how many spreads a value may lie from the reference's.
     #[arg(long, value_name = "X", default_value_t = Envelope::default().k, allow_negative_numbers = true)]
     pub spreads: f64,
+
+    /// b: how many times the drift of the replays rounded up and rounded down a value may lie from the reference's, beyond the spread (0: no directed replays).
+    #[arg(long, value_name = "X", default_value_t = Envelope::default().drift, allow_negative_numbers = true)]
+    pub drift: f64,
 
     /// The envelope's floor, in units of ε·max(|theirs|, S).
     #[arg(long, value_name = "X", default_value_t = Envelope::default().floor_ulps, allow_negative_numbers = true)]

@@ -34,7 +34,11 @@ pub fn main(args: &args::CrosscheckArgs) -> ExitCode {
         );
         return ExitCode::from(2);
     }
-    for (flag, v) in [("--spreads", args.spreads), ("--floor", args.floor)] {
+    for (flag, v) in [
+        ("--spreads", args.spreads),
+        ("--floor", args.floor),
+        ("--drift", args.drift),
+    ] {
         if !(v.is_finite() && v >= 0.0) {
             eprintln!("error: {flag}: must be finite and ≥ 0, got {v}");
             return ExitCode::from(2);
@@ -49,6 +53,7 @@ pub fn main(args: &args::CrosscheckArgs) -> ExitCode {
             seed: args.envelope_seed,
             k: args.spreads,
             floor_ulps: args.floor,
+            drift: args.drift,
         },
     };
     let mut results = Vec::with_capacity(args.files.len());
