@@ -107,8 +107,10 @@ def crosscheck(path: "os.PathLike[str] | str", *, fixed: bool = False,
 
     An agent trace's values are judged against an envelope measured on the
     trace: ``replays`` more replays with every operation stochastically rounded
-    (seed ``envelope_seed``), a value passing within 10 times their spread plus
-    a floor of 64 ulps of its scale (docs/crosscheck.md). ``fixed`` judges by
+    (seed ``envelope_seed``) and two rounded up and down, a value passing
+    within 10 times their spread plus twice the directed ones' drift plus a
+    floor of 64 ulps of its scale; steps from where a replay stops being finite
+    are not judged (``raw["unjudged"]``; docs/crosscheck.md). ``fixed`` judges by
     the fixed tolerance instead; ``rtol`` and ``atol`` (``acrl crosscheck``'s
     ``--rtol`` and ``--atol``) set it and imply ``fixed``.
     Raises :class:`acrl.TraceFormatError` for a malformed trace (the command's
