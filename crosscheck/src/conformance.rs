@@ -43,7 +43,7 @@ use acrl_reference::algorithm::{Algorithm, Setting};
 use acrl_reference::mca::mix;
 use acrl_reference::policy::SigmaScaling;
 
-use crate::writer::Line;
+use crate::writer::{Line, agent_header};
 use crate::{FileReport, Options, check_reader};
 
 /// The configuration of one case (f64; step sizes as applied).
@@ -359,32 +359,7 @@ fn reference_runs(case: &Case) -> bool {
 /// The trace of `case` with the values `reported`, up to the first step
 /// whose reported values are not all finite (the second element: that step).
 pub fn trace(case: &Case, reported: &[Reported], producer: &str) -> (String, Option<usize>) {
-    let c = &case.config;
-    let header = Line::new()
-        .str("format", "acrl-trace")
-        .int("version", 1)
-        .str("kind", "agent")
-        .str("producer", producer)
-        .str("precision", "f64")
-        .str("algorithm", c.algorithm.name())
-        .str("sigma_scaling", c.sigma_scaling.name())
-        .str("setting", c.setting.name())
-        .num("gamma", c.gamma)
-        .num("lambda", c.lambda)
-        .num("alpha_v", c.alpha_v)
-        .num("alpha_u", c.alpha_u)
-        .num("alpha_r", c.alpha_r)
-        .num("alpha_w", c.alpha_w)
-        .int("n_features", c.n_features as u64)
-        .object(
-            "policy",
-            Line::new()
-                .num("mean_offset", 0.0)
-                .num("sigma_scale", 1.0)
-                .num("sigma_epsilon", 0.0)
-                .num("sigma_min", 0.0),
-        )
-        .num("trace_threshold", 0.0);
+    let header = agent_header(&case.config.agent_config(), producer);
     let mut out = header.finish().expect("a header of finite values");
     for (t, (s, rep)) in case.steps.iter().zip(reported).enumerate() {
         let mut line = Line::new()

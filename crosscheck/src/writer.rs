@@ -10,6 +10,7 @@
 use std::fmt::Write;
 
 use acrl_reference::Real;
+use acrl_reference::agent::AgentConfig;
 
 /// `x` in a form that reads back to the same bits through an f64 parse
 /// (then, for f32, rounding to f32). `None` for a non-finite `x`, which JSON
@@ -170,6 +171,38 @@ impl Line {
         self.text.push_str("}\n");
         Ok(self.text)
     }
+}
+
+/// The header of an agent trace of configuration `c` by `producer`
+/// (precision `R`), every field the reader takes stated; callers may add
+/// their own before [`Line::finish`].
+pub fn agent_header<R: Real>(c: &AgentConfig<R>, producer: &str) -> Line {
+    Line::new()
+        .str("format", "acrl-trace")
+        .int("version", 1)
+        .str("kind", "agent")
+        .str("producer", producer)
+        .str("precision", R::NAME)
+        .str("algorithm", c.algorithm.name())
+        .str("sigma_scaling", c.sigma_scaling.name())
+        .str("setting", c.setting.name())
+        .num("gamma", c.gamma)
+        .num("lambda", c.lambda)
+        .num("alpha_v", c.alpha_v)
+        .num("alpha_u", c.alpha_u)
+        .num("alpha_r", c.alpha_r)
+        .num("alpha_w", c.alpha_w)
+        .int("n_features", c.n_features as u64)
+        .object(
+            "policy",
+            Line::new()
+                .num("mean_offset", c.policy.mean_offset)
+                .num("sigma_scale", c.policy.sigma_scale)
+                .num("sigma_epsilon", c.policy.sigma_epsilon)
+                .num("sigma_min", c.policy.sigma_min),
+        )
+        .num("trace_threshold", c.trace_threshold)
+        .object("initial", Line::new().num("r_bar", c.r_bar0))
 }
 
 #[cfg(test)]

@@ -40,8 +40,15 @@ fn shipped_vectors_replay_with_zero_error_in_every_field() {
     );
     let (mut agent, mut env, mut tiles) = (0, 0, 0);
     for path in &files {
-        let r = acrl_crosscheck::check_path(path, &Options::default())
-            .unwrap_or_else(|e| panic!("{e}"));
+        // Zero error is zero under any rule; the fixed one compares every
+        // step (the envelope may leave the end of a run unjudged where a
+        // replay diverges: agent-mountain-car-AC-f32's f32 run does, rounded
+        // down, from t = 25).
+        let fixed = Options {
+            fixed: true,
+            ..Options::default()
+        };
+        let r = acrl_crosscheck::check_path(path, &fixed).unwrap_or_else(|e| panic!("{e}"));
         assert!(r.holds(), "{}", acrl_crosscheck::report::render(&r));
         assert!(r.steps > 0, "{}: no steps", path.display());
         for f in &r.fields {

@@ -11,7 +11,7 @@ use acrl_reference::rng::{DrawKey, Stream, gaussian};
 use acrl_reference::{Real, TileCoder};
 
 use crate::experiment::{Task, learning_step};
-use acrl_crosscheck::writer::Line;
+use acrl_crosscheck::writer::{Line, agent_header};
 
 /// The producer string of every golden vector.
 pub const PRODUCER: &str = "acrl-reference (acrl vectors)";
@@ -104,32 +104,7 @@ pub fn agent_trace<R: Real>(run: &AgentRun<R>, out: &mut dyn Write) -> Result<()
             tiles.n_features()
         ));
     }
-    let header = Line::new()
-        .str("format", "acrl-trace")
-        .int("version", 1)
-        .str("kind", "agent")
-        .str("producer", PRODUCER)
-        .str("precision", R::NAME)
-        .str("algorithm", c.algorithm.name())
-        .str("sigma_scaling", c.sigma_scaling.name())
-        .str("setting", c.setting.name())
-        .num("gamma", c.gamma)
-        .num("lambda", c.lambda)
-        .num("alpha_v", c.alpha_v)
-        .num("alpha_u", c.alpha_u)
-        .num("alpha_r", c.alpha_r)
-        .num("alpha_w", c.alpha_w)
-        .int("n_features", c.n_features as u64)
-        .object(
-            "policy",
-            Line::new()
-                .num("mean_offset", c.policy.mean_offset)
-                .num("sigma_scale", c.policy.sigma_scale)
-                .num("sigma_epsilon", c.policy.sigma_epsilon)
-                .num("sigma_min", c.policy.sigma_min),
-        )
-        .num("trace_threshold", c.trace_threshold)
-        .object("initial", Line::new().num("r_bar", c.r_bar0))
+    let header = agent_header(c, PRODUCER)
         .str("task", task.name())
         .object("env_params", run.env.params())
         .int("seed", run.seed.into())
