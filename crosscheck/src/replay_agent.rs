@@ -164,31 +164,12 @@ pub(crate) fn reported_values<R: Real>(
         report.delta.to_f64(),
         report.r_bar.to_f64(),
     ]);
-    // sum_w is the plain sum over w_μ then w_σ: w_σ's sum starts from w_μ's.
-    for (k, v) in [
-        (5, sum(&w.v, R::ZERO)),
-        (
-            6,
-            if wanted[6] {
-                sum(&w.u_mu, R::ZERO)
-            } else {
-                R::ZERO
-            },
-        ),
-        (
-            7,
-            if wanted[7] {
-                sum(&w.u_sigma, R::ZERO)
-            } else {
-                R::ZERO
-            },
-        ),
-    ]
-    .into_iter()
-    .filter(|&(k, _)| wanted[k])
-    {
-        out[k] = v.to_f64();
+    for (k, v) in [(5, &w.v), (6, &w.u_mu), (7, &w.u_sigma)] {
+        if wanted[k] {
+            out[k] = sum(v, R::ZERO).to_f64();
+        }
     }
+    // sum_w is the plain sum over w_μ then w_σ: w_σ's sum starts from w_μ's.
     if wanted[8] || wanted[9] || wanted[10] {
         let w_mu = sum(&w.w_mu, R::ZERO);
         out[8] = sum(&w.w_sigma, w_mu).to_f64();
