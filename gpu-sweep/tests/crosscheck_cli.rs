@@ -102,3 +102,33 @@ fn the_command_exits_0_1_and_2_and_prints_the_failing_step_with_its_neighbours()
     assert_eq!(v["status"], 1);
     assert_eq!(v["files"][1]["holds"], false);
 }
+
+#[test]
+fn bad_envelope_flags_exit_2_naming_the_flag() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let ok = write(
+        tmp.path(),
+        "ok.jsonl",
+        &vector("agent-pendulum-AC-f64.jsonl"),
+    );
+    for (flag, value) in [
+        ("--replays", "0"),
+        ("--replays", "257"),
+        ("--spreads", "-1"),
+        ("--floor", "nan"),
+        ("--drift", "-0.5"),
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_acrl"))
+            .args(["crosscheck", flag, value])
+            .arg(&ok)
+            .output()
+            .expect("run");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{flag} {value}: {err}");
+        assert!(err.contains(flag), "{flag} {value}: {err}");
+        assert!(
+            out.stdout.is_empty(),
+            "{flag} {value}: a report was printed"
+        );
+    }
+}
