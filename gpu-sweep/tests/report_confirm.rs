@@ -1,6 +1,7 @@
 //! `acrl report --confirm N` on a tiny real sweep: the confirmation runs
-//! are fresh (run numbers after the sweep's, never one of its runs, each
-//! equal to an independent run of its configuration), the findings are
+//! are fresh (runs 0..N of a confirmation seed that is not the sweep's, never
+//! one of its runs, each equal to an independent run of its configuration
+//! on that seed), the findings are
 //! tested on them only (a verdict can come out contradicted there while it
 //! holds in-sample), an interrupted confirmation resumes to the same bytes,
 //! and bad input is refused with a message naming it.
@@ -44,7 +45,11 @@ fn swept(tmp: &Path) -> PathBuf {
 }
 
 fn report_confirm(results: &Path, out: &Path, n: &str) -> Output {
-    acrl(&[
+    report_confirm_with(results, out, n, &[])
+}
+
+fn report_confirm_with(results: &Path, out: &Path, n: &str, more: &[&str]) -> Output {
+    let mut args = vec![
         "report",
         results.to_str().unwrap(),
         "--out",
@@ -54,7 +59,9 @@ fn report_confirm(results: &Path, out: &Path, n: &str) -> Output {
         "--threads",
         "1",
         "--no-progress",
-    ])
+    ];
+    args.extend_from_slice(more);
+    acrl(&args)
 }
 
 /// `(config, run, score)` of each row of a `scores.csv`.
@@ -107,21 +114,34 @@ fn confirmation_runs_are_fresh_runs_after_the_sweeps_and_equal_independent_runs(
     assert_eq!(in_sample.len(), r.results.configs.len() * 4);
     assert!(in_sample.iter().all(|&(_, run, _)| run < spec.runs));
 
-    // The confirmation: exactly runs 4, 5, 6 of each compared configuration.
+    // The confirmation seed: recorded, derived from the spec, not the sweep's.
+    let json: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(out.join("findings.json")).unwrap()).unwrap();
+    let seed = json["confirmation"]["seed"].as_u64().unwrap() as u32;
+    assert_eq!(seed, confirm::default_seed(&r));
+    assert_ne!(seed, spec.seed);
+    for f in json["confirmation"]["findings"].as_array().unwrap() {
+        assert_eq!(f["decision"]["seed"], u64::from(seed), "{f}");
+    }
+    assert_eq!(json["in_sample"]["seed"], u64::from(spec.seed));
+
+    // The confirmation: exactly runs 0, 1, 2 of each compared configuration.
     let conf = rows(&out.join(CONFIRM_DIR).join("scores.csv"));
     let got: BTreeSet<(usize, u32)> = conf.iter().map(|&(c, run, _)| (c, run)).collect();
     let want: BTreeSet<(usize, u32)> = wanted
         .iter()
-        .flat_map(|&c| (4..7).map(move |run| (c, run)))
+        .flat_map(|&c| (0..3).map(move |run| (c, run)))
         .collect();
     assert_eq!(got, want);
     assert_eq!(conf.len(), want.len(), "no run twice");
 
     // Each equals an independent run of its configuration with that run
-    // number, scored by the divergence rule.
+    // number on the confirmation seed, scored by the divergence rule.
     let all = configs::enumerate(spec).unwrap();
+    let mut on_seed = spec.clone();
+    on_seed.seed = seed;
     for &(c, run, score) in &conf {
-        let result = experiment::run(&all[c].run_spec::<f32>(spec, run)).unwrap();
+        let result = experiment::run(&all[c].run_spec::<f32>(&on_seed, run)).unwrap();
         let (_, want) = pad_and_score(&result.reward_bins, r.scoring.planned, r.scoring.worst);
         assert_eq!(score, want, "config {c} run {run}");
     }
@@ -136,7 +156,13 @@ fn confirmation_runs_are_fresh_runs_after_the_sweeps_and_equal_independent_runs(
         let json: serde_json::Value =
             serde_json::from_str(line.split_once(' ').unwrap().1).unwrap();
         let (c, run) = confirm::config_and_run(json["index"].as_u64().unwrap());
-        assert!(run >= spec.runs, "journal run {run} is one of the sweep's");
+        assert!(
+            json["sweep"]
+                .as_str()
+                .unwrap()
+                .ends_with(&format!("-confirm-seed-{seed}")),
+            "{json}"
+        );
         if json["diverged"].is_null() {
             let fp = format!("{:016x}", json["fingerprint"].as_u64().unwrap());
             assert!(
@@ -152,9 +178,6 @@ fn confirmation_runs_are_fresh_runs_after_the_sweeps_and_equal_independent_runs(
     let md = fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("confirmation (3 fresh runs)"), "{md}");
     assert!(md.contains("**In-sample**"), "{md}");
-    let json: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(out.join("findings.json")).unwrap()).unwrap();
-    assert_eq!(json["confirmation"]["first_run"], 4);
     assert_eq!(json["confirmation"]["runs_per_config"], 3);
     assert_eq!(
         json["confirmation"]["findings"].as_array().unwrap().len(),
@@ -164,8 +187,7 @@ fn confirmation_runs_are_fresh_runs_after_the_sweeps_and_equal_independent_runs(
 
 /// Runs of `config` scoring `score` each (with a little spread).
 fn fake_runs(report: &Report, n: u32, score: f64) -> Vec<RunScore> {
-    let first = report.results.spec.runs;
-    (first..first + n)
+    (0..n)
         .map(|run| {
             let s = score + 0.001 * f64::from(run % 3);
             RunScore {
@@ -201,7 +223,7 @@ fn a_verdict_is_decided_by_the_confirmation_runs_alone_and_can_come_out_contradi
         }
         runs.insert(ac, fake_runs(&r, 5, ac_score));
         runs.insert(a, fake_runs(&r, 5, a_score));
-        confirm::apply(&r, 5, runs).unwrap()
+        confirm::apply(&r, 5, 99, runs).unwrap()
     };
     // AC far below A on the fresh runs: finding 1 is contradicted there,
     // whatever the sweep's runs said.
@@ -222,7 +244,7 @@ fn a_verdict_is_decided_by_the_confirmation_runs_alone_and_can_come_out_contradi
         runs.insert(c, fake_runs(&r, 5, 0.0));
     }
     runs.insert(best("INAC"), fake_runs(&r, 5, 0.8));
-    let f4 = &confirm::apply(&r, 5, runs).unwrap().findings[3];
+    let f4 = &confirm::apply(&r, 5, 99, runs).unwrap().findings[3];
     assert_eq!(f4.verdict, Verdict::Contradicted, "{f4:#?}");
     assert_eq!(f4.comparisons[0].result_text(), "INAC is better than AC");
 }
@@ -237,12 +259,65 @@ fn confirmation_runs_must_be_the_fresh_ones() {
     for &c in &wanted {
         runs.insert(c, fake_runs(&r, 3, 0.0));
     }
-    // One configuration's runs renumbered to the sweep's own 0..3.
-    for (i, s) in runs.get_mut(&wanted[0]).unwrap().iter_mut().enumerate() {
-        s.run = i as u32;
+    // The sweep's own seed is refused, whatever the runs.
+    let e = confirm::apply(&r, 3, r.results.spec.seed, runs.clone())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("--confirm-seed") && e.contains("sweep's own seed"),
+        "{e}"
+    );
+    // One configuration's runs renumbered 1..4.
+    for s in runs.get_mut(&wanted[0]).unwrap().iter_mut() {
+        s.run += 1;
     }
-    let e = confirm::apply(&r, 3, runs).unwrap_err().to_string();
-    assert!(e.contains("expected 4..7") && e.contains("fresh"), "{e}");
+    let e = confirm::apply(&r, 3, 99, runs).unwrap_err().to_string();
+    assert!(e.contains("expected 0..3 of seed 99"), "{e}");
+}
+
+#[test]
+fn the_sweeps_own_seed_is_refused_and_another_seed_gives_other_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let results = swept(tmp.path());
+    let out = tmp.path().join("report");
+    // Seed 7 is the sweep's: refused before anything is written.
+    let o = report_confirm_with(&results, &out, "2", &["--confirm-seed", "7"]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("--confirm-seed") && e.contains("sweep's own seed"),
+        "{e}"
+    );
+    assert!(!out.exists(), "a refused report wrote {}", out.display());
+    // --confirm-seed without --confirm is refused too.
+    let o = acrl(&[
+        "report",
+        results.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--confirm-seed",
+        "3",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    // Two seeds: two sets of runs, each recorded.
+    let scores = |seed: &str| {
+        let dir = tmp.path().join(format!("report-{seed}"));
+        let o = report_confirm_with(&results, &dir, "2", &["--confirm-seed", seed]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let json: serde_json::Value =
+            serde_json::from_str(&fs::read_to_string(dir.join("findings.json")).unwrap()).unwrap();
+        assert_eq!(json["confirmation"]["seed"], seed.parse::<u64>().unwrap());
+        rows(&dir.join(CONFIRM_DIR).join("scores.csv"))
+    };
+    let (a, b) = (scores("3"), scores("4"));
+    assert_eq!(a.len(), b.len());
+    assert_ne!(a, b, "another seed, other runs");
+    // A confirmation directory of one seed refuses to resume as another's.
+    let dir3 = tmp.path().join("report-3");
+    let o = report_confirm_with(&results, &dir3, "2", &["--confirm-seed", "4"]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(e.contains("another sweep or confirmation seed"), "{e}");
 }
 
 #[test]
@@ -279,7 +354,7 @@ fn an_interrupted_confirmation_resumes_to_the_same_files() {
 }
 
 #[test]
-fn a_journal_line_naming_a_sweep_run_or_another_sweep_is_refused() {
+fn a_journal_line_with_a_second_result_or_of_another_sweep_is_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let results = swept(tmp.path());
     let out = tmp.path().join("report");
@@ -290,28 +365,37 @@ fn a_journal_line_naming_a_sweep_run_or_another_sweep_is_refused() {
         serde_json::from_str(journal.lines().next().unwrap().split_once(' ').unwrap().1).unwrap();
     let (c, _) = confirm::config_and_run(first["index"].as_u64().unwrap());
 
-    // Run 0 of config c: one of the sweep's own runs.
+    // Run 0 of config c, recorded with another result.
     let mut forged = first.clone();
     forged["index"] = confirm::index(c, 0).into();
+    forged["steps"] = (first["steps"].as_u64().unwrap() + 1).into();
+    let line0 = journal
+        .lines()
+        .find(|l| {
+            let j: serde_json::Value = serde_json::from_str(l.split_once(' ').unwrap().1).unwrap();
+            j["index"].as_u64() == Some(confirm::index(c, 0))
+        })
+        .is_some();
+    assert!(line0, "run 0 of config {c} is in the journal");
     fs::write(&path, format!("{journal}{}", journal_line(&forged))).unwrap();
     let o = report_confirm(&results, &out, "2");
     let e = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{e}");
     assert!(
-        e.contains("journal.jsonl:") && e.contains("one of the sweep's runs"),
+        e.contains("journal.jsonl:") && e.contains("recorded twice with different results"),
         "{e}"
     );
     assert!(!out.join("report.md").exists(), "a stale report.md is left");
     assert!(!out.join(CONFIRM_DIR).join(CONFIRM_SUMMARY).exists());
 
-    // A line of another sweep.
+    // A line of another sweep (the old key, without a seed, among them).
     let mut other = first.clone();
     other["sweep"] = "0123456789abcdef-confirm".into();
     fs::write(&path, format!("{journal}{}", journal_line(&other))).unwrap();
     let o = report_confirm(&results, &out, "2");
     let e = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{e}");
-    assert!(e.contains("another sweep"), "{e}");
+    assert!(e.contains("another sweep or confirmation seed"), "{e}");
 }
 
 #[test]

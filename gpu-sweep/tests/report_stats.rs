@@ -3,7 +3,7 @@
 //! quantile of t₁₀), Welch's t and Welch–Satterthwaite df by hand, and the
 //! verdict of a one-sided test at α = 0.05 on either side of its threshold.
 
-use acrl_gpu_sweep::report::findings::{ALPHA, Claim, Outcome, Side, compare};
+use acrl_gpu_sweep::report::findings::{Claim, Outcome, Side, compare};
 use acrl_gpu_sweep::report::select::ConfigStats;
 use acrl_gpu_sweep::report::stats::{incomplete_beta, mean_se, t_cdf, welch_greater};
 
@@ -80,64 +80,80 @@ fn side(label: &str, config: usize) -> Side {
     }
 }
 
-/// The samples 0, 1, …, 9 shifted by `d`, and unshifted.
-fn pair(d: f64) -> Vec<ConfigStats> {
-    let base: Vec<f64> = (0..10).map(f64::from).collect();
+/// Paired samples: run r of X scores exactly `d` more than run r of Y. Every
+/// paired resample then has Δ* = IQM(y* + d) − IQM(y*) = d, so the interval
+/// is [d, d] whatever the level: the decision turns exactly at 0 (and, for
+/// finding 4's claim, at the margin).
+/// Eight integer-valued runs: every IQM is a sum of four over 4, exact in
+/// binary, as are the dyadic shifts used.
+fn shifted(d: f64) -> Vec<ConfigStats> {
+    let base: Vec<f64> = (0..8).map(|i| f64::from(i * i % 7)).collect();
     let shifted: Vec<f64> = base.iter().map(|v| v + d).collect();
     vec![stats(0, &shifted), stats(1, &base)]
 }
 
 #[test]
-fn the_verdict_turns_at_alpha() {
-    // Both samples 0..9 (s² = 55/6), shifted by d; t = d / √(2 · 55/60), df = 18.
-    let se = (2.0 * 55.0 / 60.0f64).sqrt();
-    // One-sided t₀.₉₅ for df = 18 is 1.734064; just above and below it.
-    let above = compare(
-        &pair(1.75 * se),
-        side("X", 0),
-        side("Y", 1),
-        Claim::Greater,
-        true,
-    );
-    let below = compare(
-        &pair(1.70 * se),
-        side("X", 0),
-        side("Y", 1),
-        Claim::Greater,
-        true,
-    );
-    assert!(above.welch.unwrap().p_greater < ALPHA);
-    assert_eq!(above.outcome, Outcome::Supported);
-    assert!(below.welch.unwrap().p_greater > ALPHA);
-    assert_eq!(below.outcome, Outcome::Inconclusive);
-    let worse = compare(
-        &pair(-1.75 * se),
-        side("X", 0),
-        side("Y", 1),
-        Claim::Greater,
-        true,
-    );
-    assert_eq!(worse.outcome, Outcome::Contradicted);
-    // "X ≯ Y" fails only when X > Y is significant.
-    let ng = |d: f64| {
-        compare(
-            &pair(d * se),
-            side("X", 0),
-            side("Y", 1),
-            Claim::NotGreater,
-            true,
-        )
-        .outcome
+fn a_comparison_turns_where_its_paired_interval_crosses_zero_or_the_margin() {
+    let outcome = |d: f64, claim: Claim| {
+        let c = compare(&shifted(d), side("X", 0), side("Y", 1), claim, true, 1);
+        let delta = c.delta.expect("paired sides");
+        // Exactly representable shifts: the interval is the point.
+        assert_eq!((delta.lo, delta.hi), (d, d), "shift {d}");
+        c.outcome
     };
-    assert_eq!(ng(1.75), Outcome::Contradicted);
-    assert_eq!(ng(1.70), Outcome::Supported);
-    assert_eq!(ng(-3.0), Outcome::Supported);
+    assert_eq!(outcome(0.25, Claim::Greater), Outcome::Supported);
+    assert_eq!(outcome(0.0, Claim::Greater), Outcome::Inconclusive);
+    assert_eq!(outcome(-0.25, Claim::Greater), Outcome::Contradicted);
+    let ng = Claim::NotGreater { margin: 0.5 };
+    // Not better by the margin: below it, even if better.
+    assert_eq!(outcome(-3.0, ng), Outcome::Supported);
+    assert_eq!(outcome(0.25, ng), Outcome::Supported);
+    // Better by the margin or more.
+    assert_eq!(outcome(0.5, ng), Outcome::Contradicted);
+    assert_eq!(outcome(2.0, ng), Outcome::Contradicted);
     let missing = Side {
         label: "Z".into(),
         config: None,
     };
     assert_eq!(
-        compare(&pair(1.0), side("X", 0), missing, Claim::Greater, true).outcome,
+        compare(
+            &shifted(1.0),
+            side("X", 0),
+            missing,
+            Claim::Greater,
+            true,
+            1
+        )
+        .outcome,
         Outcome::NotTestable
     );
+    // Unpaired sides (different run counts) are not testable.
+    let uneven = vec![stats(0, &[1.0, 2.0, 3.0]), stats(1, &[0.0, 1.0])];
+    assert_eq!(
+        compare(&uneven, side("X", 0), side("Y", 1), Claim::Greater, true, 1).outcome,
+        Outcome::NotTestable
+    );
+}
+
+#[test]
+fn a_deciding_comparison_is_bonferroni_corrected_within_its_family() {
+    // Y's runs 0..30 (IQM 14.5), X the same but run 29 raised by 60: a gap
+    // only a few resamples see. Wider intervals for larger families, and the
+    // level is 1 − 0.05/m exactly.
+    let y: Vec<f64> = (0..30).map(f64::from).collect();
+    let mut x = y.clone();
+    x[29] += 60.0;
+    x[0] += 3.0;
+    let st = vec![stats(0, &x), stats(1, &y)];
+    let width = |m: usize| {
+        let c = compare(&st, side("X", 0), side("Y", 1), Claim::Greater, true, m);
+        assert_eq!(c.level, 1.0 - 0.05 / m as f64);
+        assert_eq!(c.family, m);
+        let d = c.delta.unwrap();
+        d.hi - d.lo
+    };
+    assert!(width(1) < width(4), "{} {}", width(1), width(4));
+    // A context comparison is never corrected.
+    let c = compare(&st, side("X", 0), side("Y", 1), Claim::Greater, false, 4);
+    assert_eq!((c.family, c.level), (1, 0.95));
 }

@@ -322,17 +322,14 @@ fn each_result_is_said_in_words_with_its_direction() {
         );
         assert!(!f.what_would_change().is_empty());
     }
-    // A non-significant difference says so, and how many runs might decide it.
+    // An interval that holds 0 says so.
     let mut data = known();
     data[4] = config("AC-S", 4.0, [0.32, 0.29, 0.3, 0.3]);
     let r = analysed(&data);
     let c = &r.findings[2].comparisons[0];
-    assert_eq!(
-        c.result_text(),
-        "no significant difference between AC-S and AC"
-    );
-    let s = c.sensitivity_text(&|x| format!("{x:.4}")).unwrap();
-    assert!(s.contains("runs per side"), "{s}");
+    assert_eq!(c.result_text(), "no clear difference between AC-S and AC");
+    let d = c.delta.unwrap();
+    assert!(d.lo <= 0.0 && d.hi >= 0.0, "{d:?}");
 }
 
 #[test]
@@ -370,6 +367,23 @@ fn every_best_value_on_a_grid_edge_is_flagged() {
     assert!(
         md.contains("- AC: best α_u = 0.01 is the smallest value tried (0.01, 0.05)"),
         "{md}"
+    );
+    // τ = 1 is λ = 0, the end of the axis itself: a best there is no edge.
+    let mut data = known();
+    data[5] = config("AC-S", 1.0, [0.6, 0.6, 0.62, 0.58]);
+    let r = analysed(&data);
+    let acs = r
+        .best
+        .iter()
+        .find(|b| b.algorithm == Algorithm::ACS)
+        .unwrap();
+    assert_eq!(r.results.configs[acs.config.unwrap()].tau, 1.0);
+    assert!(
+        !r.edges
+            .iter()
+            .any(|e| e.algorithm == Algorithm::ACS && e.axis == report::select::Axis::Tau),
+        "{:#?}",
+        r.edges
     );
 }
 

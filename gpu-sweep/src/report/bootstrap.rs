@@ -106,9 +106,14 @@ impl Draws {
     }
 }
 
-fn interval(point: f64, mut reps: Vec<f64>) -> Interval {
+fn interval(point: f64, reps: Vec<f64>) -> Interval {
+    interval_at(point, reps, LEVEL)
+}
+
+/// The two-sided percentile interval at `level` of the resampled `reps`.
+fn interval_at(point: f64, mut reps: Vec<f64>, level: f64) -> Interval {
     reps.sort_by(f64::total_cmp);
-    let tail = (1.0 - LEVEL) / 2.0;
+    let tail = (1.0 - level) / 2.0;
     Interval {
         point,
         lo: quantile(&reps, tail),
@@ -154,6 +159,72 @@ pub fn iqm_difference(x: &[f64], y: &[f64], key: u32) -> Option<Interval> {
         })
         .collect();
     Some(interval(iqm(x) - iqm(y), reps))
+}
+
+/// The probability of improvement P(X > Y) of rliable (Agarwal et al.
+/// 2021, Section 4.3): the fraction of pairs (xᵢ, yⱼ), over every run of
+/// each side, in which xᵢ > yⱼ, ties counting one half (the Mann–Whitney U
+/// statistic over n·m); `None` when a side is empty.
+pub fn probability_of_improvement(x: &[f64], y: &[f64]) -> Option<f64> {
+    if x.is_empty() || y.is_empty() {
+        return None;
+    }
+    let mut wins = 0.0;
+    for a in x {
+        for b in y {
+            wins += match a.total_cmp(b) {
+                std::cmp::Ordering::Greater => 1.0,
+                std::cmp::Ordering::Equal => 0.5,
+                std::cmp::Ordering::Less => 0.0,
+            };
+        }
+    }
+    Some(wins / (x.len() * y.len()) as f64)
+}
+
+/// A statistic of two paired samples.
+pub type PairedStatistic = fn(&[f64], &[f64]) -> f64;
+
+/// IQM(x) − IQM(y).
+pub fn iqm_gap(x: &[f64], y: &[f64]) -> f64 {
+    iqm(x) - iqm(y)
+}
+
+/// `stat(x, y)` with its two-sided percentile interval at `level` over a
+/// **paired** bootstrap: `x[r]` and `y[r]` are run `r` of two
+/// configurations under common random numbers (the same seed and run
+/// number, hence the same draws), so each of the [`RESAMPLES`] resamples
+/// draws `n` run numbers with replacement and takes both sides' scores at
+/// them, keeping whatever correlation the shared draws induce. `None`
+/// unless both sides have the same, non-zero number of runs.
+pub fn paired_interval(
+    x: &[f64],
+    y: &[f64],
+    key: u32,
+    level: f64,
+    stat: PairedStatistic,
+) -> Option<Interval> {
+    if x.is_empty() || x.len() != y.len() {
+        return None;
+    }
+    let draws = Draws {
+        key: [BOOTSTRAP_SEED, key],
+    };
+    let n = x.len();
+    let (mut bx, mut by) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let reps = (0..RESAMPLES)
+        .map(|b| {
+            bx.clear();
+            by.clear();
+            for i in 0..n as u32 {
+                let r = draws.index(b, i, n);
+                bx.push(x[r]);
+                by.push(y[r]);
+            }
+            stat(&bx, &by)
+        })
+        .collect();
+    Some(interval_at(stat(x, y), reps, level))
 }
 
 #[cfg(test)]

@@ -2,22 +2,30 @@
 //!
 //! The configurations the findings compare ([`findings::compared_configs`]:
 //! each algorithm's best, and its best with τ > 1 and with τ = 1) are chosen
-//! on the sweep's runs, then rerun on N new runs each — run numbers
-//! `runs..runs + N` after the sweep's `0..runs`, with the sweep's seed,
-//! length and recording, on the CPU backend (bit for bit the reference) —
-//! and the findings are tested on those runs only. A configuration's best
-//! in-sample score is partly luck (the winner's curse); fresh runs carry
-//! none of it.
+//! on the sweep's runs, then rerun on N new runs each — runs `0..N` of the
+//! **confirmation seed**, with the sweep's length and recording, on the CPU
+//! backend (bit for bit the reference) — and the findings are tested on
+//! those runs only. A configuration's best in-sample score is partly luck
+//! (the winner's curse); fresh runs carry none of it.
+//!
+//! **The confirmation seed** (`--confirm-seed S`; by default
+//! [`default_seed`], derived from the spec's fingerprint) is never the
+//! sweep's own: a run's draws are keyed by (seed, run) alone, whatever the
+//! configuration, so runs of the sweep's seed would be the very runs the
+//! configurations were chosen on (and, across two sweeps with the same
+//! seed, another grid's selection runs). Within the confirmation, run `r`
+//! of every configuration shares its draws: the comparisons are paired
+//! ([`super::findings`]).
 //!
 //! **Where the runs go.** `OUT/confirm/journal.jsonl`, one checksummed line
 //! per finished run as it finishes (the sweep's journal format,
 //! [`crate::sweep::journal`]), so a killed `--confirm` resumes where it
 //! stopped; `OUT/confirm/summary.json` is written once every run is there.
-//! Each line carries the sweep's spec fingerprint with `-confirm` appended
-//! and names its (configuration, run) as `config · 2³² + run`. A line of
-//! another sweep, a run number inside the sweep's `0..runs`, an unknown
-//! configuration, or two different results for one run are refused, naming
-//! the file and line. Lines of runs not needed now (a larger N before) are
+//! Each line carries the sweep's spec fingerprint with `-confirm-seed-S`
+//! appended ([`journal_key`]) and names its (configuration, run) as
+//! `config · 2³² + run`. A line of another sweep or another confirmation
+//! seed, an unknown configuration, or two different results for one run are
+//! refused, naming the file and line. Lines of runs not needed now (a larger N before) are
 //! kept and ignored. The directory is locked for the whole run, as a sweep's
 //! is.
 
@@ -52,8 +60,8 @@ pub const MIN_RUNS: u32 = 2;
 pub struct Confirmation {
     /// Runs per configuration.
     pub n: u32,
-    /// The first run number (the sweep's `runs`).
-    pub first_run: u32,
+    /// The confirmation seed (runs `0..n` of it).
+    pub seed: u32,
     /// The configurations rerun, ascending.
     pub configs: Vec<usize>,
     /// Each configuration's runs, in run order.
@@ -64,9 +72,45 @@ pub struct Confirmation {
     pub findings: Vec<Finding>,
 }
 
-/// The journal sweep key of `report`'s confirmation runs.
-pub fn journal_key(report: &Report) -> String {
-    format!("{}-confirm", report.results.summary.spec_fingerprint)
+/// The journal sweep key of `report`'s confirmation runs on `seed`.
+pub fn journal_key(report: &Report, seed: u32) -> String {
+    format!(
+        "{}-confirm-seed-{seed}",
+        report.results.summary.spec_fingerprint
+    )
+}
+
+/// The confirmation seed when none is given: the first word of
+/// Threefry-2x32 at counter `["conf", "irm\0"]` under the key of the spec
+/// fingerprint's two 32-bit halves (its second word if the first is the
+/// sweep's seed). A pure function of the spec, distinct for two specs that
+/// differ, and never the sweep's own seed.
+pub fn default_seed(report: &Report) -> u32 {
+    let fp = &report.results.summary.spec_fingerprint;
+    let bits = u64::from_str_radix(fp, 16).unwrap_or_else(|_| {
+        // Not hex (never written so): hash its bytes instead.
+        fp.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)
+        })
+    });
+    let [a, b] = acrl_reference::rng::threefry2x32(
+        [0x636f_6e66, 0x6972_6d00],
+        [(bits >> 32) as u32, bits as u32],
+    );
+    if a != report.results.spec.seed { a } else { b }
+}
+
+/// Checks a confirmation seed: never the sweep's own.
+pub fn check_seed(report: &Report, seed: u32) -> Result<(), CliError> {
+    if seed == report.results.spec.seed {
+        return Err(CliError::flag(
+            "--confirm-seed",
+            format!(
+                "{seed} is the sweep's own seed: its runs are the runs the configurations were                  chosen on (a run's draws depend on the seed and run number only); choose a seed                  no selection sweep used, or leave the flag out for one derived from the spec"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// A confirmation run's journal index: `config · 2³² + run`.
@@ -79,21 +123,14 @@ pub fn config_and_run(index: u64) -> (usize, u32) {
     ((index >> 32) as usize, index as u32)
 }
 
-/// Checks `n` against the sweep: at least [`MIN_RUNS`], and run numbers
-/// that fit.
-pub fn check_n(report: &Report, n: u32) -> Result<(), CliError> {
+/// Checks `n`: at least [`MIN_RUNS`].
+pub fn check_n(n: u32) -> Result<(), CliError> {
     if n < MIN_RUNS {
         return Err(CliError::flag(
             "--confirm",
-            format!("needs at least {MIN_RUNS} runs per configuration (Welch's test), got {n}"),
-        ));
-    }
-    if report.results.spec.runs.checked_add(n).is_none() {
-        return Err(CliError::flag(
-            "--confirm",
             format!(
-                "{n} runs after the sweep's {} do not fit in 32-bit run numbers",
-                report.results.spec.runs
+                "needs at least {MIN_RUNS} runs per configuration (a paired comparison and \
+                 Welch's test need two), got {n}"
             ),
         ));
     }
@@ -109,29 +146,27 @@ fn score(report: &Report, run: u32, result: &RunResult, at: &str) -> Result<RunS
 }
 
 /// The confirmation of `report` from `runs` (each compared configuration's
-/// runs, in run order): checks that every configuration [`findings::compared_configs`]
-/// names has exactly the runs `first_run..first_run + n`, none of the
-/// sweep's, and tests the findings on them.
+/// runs of `seed`, in run order): checks that every configuration
+/// [`findings::compared_configs`] names has exactly the runs `0..n`, that
+/// `seed` is not the sweep's, and tests the findings on them.
 pub fn apply(
     report: &Report,
     n: u32,
+    seed: u32,
     mut runs: BTreeMap<usize, Vec<RunScore>>,
 ) -> Result<Confirmation, CliError> {
-    check_n(report, n)?;
-    let first_run = report.results.spec.runs;
+    check_n(n)?;
+    check_seed(report, seed)?;
     let wanted = findings::compared_configs(&report.results.configs, &report.stats);
     runs.retain(|c, _| wanted.contains(c));
     for &c in &wanted {
         let got: Vec<u32> = runs
             .get(&c)
             .map_or(Vec::new(), |r| r.iter().map(|s| s.run).collect::<Vec<_>>());
-        let want: Vec<u32> = (first_run..first_run + n).collect();
+        let want: Vec<u32> = (0..n).collect();
         if got != want {
             return Err(CliError::Io(format!(
-                "confirmation runs of config {c}: runs {:?}, expected {first_run}..{} \
-                 (fresh run numbers after the sweep's 0..{first_run})",
-                got,
-                first_run + n
+                "confirmation runs of config {c}: runs {got:?}, expected 0..{n} of seed {seed}"
             )));
         }
     }
@@ -141,13 +176,14 @@ pub fn apply(
         .collect();
     let findings = findings::findings_on(
         report.scoring.task,
+        report.scoring.worst,
         &report.results.configs,
         &report.stats,
-        &|c| stats.get(&c).map(|s| s.scores.as_slice()),
+        &|c| stats.get(&c),
     );
     Ok(Confirmation {
         n,
-        first_run,
+        seed,
         configs: wanted,
         runs,
         stats,
@@ -160,6 +196,8 @@ pub fn apply(
 pub struct RunPlan {
     /// Runs per configuration.
     pub n: u32,
+    /// The confirmation seed.
+    pub seed: u32,
     /// The directory (`OUT/confirm`).
     pub dir: PathBuf,
     /// CPU threads (`None`: every core).
@@ -168,14 +206,12 @@ pub struct RunPlan {
     pub progress: bool,
 }
 
-/// Reads `dir`'s journal: the records of `key` for the configurations
-/// `wanted` at runs `first..first + n` (others of `key` are kept and
-/// ignored; anything else is refused).
+/// Reads `dir`'s journal: the records of `key` (others of `key` than those
+/// wanted now are kept and ignored; anything else is refused).
 fn recover(
     path: &Path,
     key: &str,
     n_configs: usize,
-    first: u32,
     journal: &journal::Recovered,
 ) -> Result<BTreeMap<(usize, u32), InstanceRecord>, CliError> {
     let mut out: BTreeMap<(usize, u32), InstanceRecord> = BTreeMap::new();
@@ -183,8 +219,9 @@ fn recover(
         let at = format!("{}:{line}", path.display());
         if r.sweep != key {
             return Err(CliError::Io(format!(
-                "{at}: a record of another sweep (`{}`, this one is `{key}`): this directory \
-                 holds another sweep's confirmation runs; remove `{}` or report into another --out",
+                "{at}: a record of another sweep or confirmation seed (`{}`, this one is \
+                 `{key}`): this directory holds other confirmation runs; remove `{}` or report \
+                 into another --out",
                 r.sweep,
                 path.parent().unwrap_or(path).display()
             )));
@@ -193,12 +230,6 @@ fn recover(
         if config >= n_configs {
             return Err(CliError::Io(format!(
                 "{at}: config {config} is not in the sweep ({n_configs} configurations)"
-            )));
-        }
-        if run < first {
-            return Err(CliError::Io(format!(
-                "{at}: run {run} of config {config} is one of the sweep's runs (0..{first}); \
-                 confirmation runs must be fresh"
             )));
         }
         if r.result().is_none() {
@@ -220,8 +251,12 @@ fn recover(
 /// them scored, per configuration in run order. Runs already in the
 /// journal are not run again.
 pub fn run(report: &Report, plan: &RunPlan) -> Result<BTreeMap<usize, Vec<RunScore>>, CliError> {
-    check_n(report, plan.n)?;
-    let spec = &report.results.spec;
+    check_n(plan.n)?;
+    check_seed(report, plan.seed)?;
+    // The confirmation's runs: the sweep's spec on the confirmation seed.
+    let mut confirm_spec = report.results.spec.clone();
+    confirm_spec.seed = plan.seed;
+    let spec = &confirm_spec;
     let all = configs::enumerate(spec)?;
     if all.len() != report.results.configs.len() {
         return Err(CliError::Usage(format!(
@@ -232,19 +267,18 @@ pub fn run(report: &Report, plan: &RunPlan) -> Result<BTreeMap<usize, Vec<RunSco
         )));
     }
     let wanted = findings::compared_configs(&report.results.configs, &report.stats);
-    let first = spec.runs;
-    let key = journal_key(report);
+    let key = journal_key(report, plan.seed);
     let _lock = DirLock::exclusive(&plan.dir)?;
     let out = OutputDir::existing(&plan.dir);
     // A summary says the runs are complete: gone until they are again.
     out.remove(CONFIRM_SUMMARY)?;
     let path = plan.dir.join(journal::JOURNAL);
     let recovered = journal::read(&path)?;
-    let mut done = recover(&path, &key, all.len(), first, &recovered)?;
+    let mut done = recover(&path, &key, all.len(), &recovered)?;
     let mut journal = Journal::open(&path, &recovered)?;
     let todo: Vec<(usize, u32)> = wanted
         .iter()
-        .flat_map(|&c| (first..first + plan.n).map(move |r| (c, r)))
+        .flat_map(|&c| (0..plan.n).map(move |r| (c, r)))
         .filter(|k| !done.contains_key(k))
         .collect();
     let needed = wanted.len() as u64 * u64::from(plan.n);
@@ -293,7 +327,7 @@ pub fn run(report: &Report, plan: &RunPlan) -> Result<BTreeMap<usize, Vec<RunSco
     let mut runs: BTreeMap<usize, Vec<RunScore>> = BTreeMap::new();
     for &c in &wanted {
         let mut v = Vec::new();
-        for r in first..first + plan.n {
+        for r in 0..plan.n {
             let rec = done.get(&(c, r)).ok_or_else(|| {
                 CliError::Io(format!(
                     "confirmation run {r} of config {c} did not finish; run the same command again"
@@ -307,7 +341,7 @@ pub fn run(report: &Report, plan: &RunPlan) -> Result<BTreeMap<usize, Vec<RunSco
     let summary = serde_json::json!({
         "sweep": key,
         "runs_per_config": plan.n,
-        "first_run": first,
+        "seed": plan.seed,
         "configs": wanted,
         "instances": needed,
         "diverged": runs.values().flatten().filter(|r| r.diverged).count(),

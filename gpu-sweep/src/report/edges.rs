@@ -6,7 +6,8 @@
 //! uses with more than one value in the sweep, the best configuration's
 //! value is flagged when it is the smallest or the largest value of that
 //! axis among the algorithm's configurations (α_w only when it is an axis
-//! of its own, not tied to α_v).
+//! of its own, not tied to α_v) — except τ = 1 at the bottom: λ = 1 − 1/τ
+//! is 0 there, no trace at all, and nothing lies below it.
 
 use acrl_reference::algorithm::Algorithm;
 
@@ -90,7 +91,9 @@ pub fn flags(configs: &[ConfigRow], best: &[(Algorithm, usize)]) -> Vec<EdgeFlag
             if tried.len() < 2 {
                 continue;
             }
-            let edge = if value == tried[0] {
+            // τ = 1 is λ = 0: the end of the axis itself, not of the grid.
+            let domain_end = axis == Axis::Tau && value <= 1.0;
+            let edge = if value == tried[0] && !domain_end {
                 Edge::Lowest
             } else if value == tried[tried.len() - 1] {
                 Edge::Highest

@@ -252,95 +252,122 @@ pub fn edges_md(report: &Report) -> String {
     s
 }
 
-fn comparison_row(
-    report: &Report,
-    c: &Comparison,
-    stats: &dyn Fn(usize) -> Option<ConfigStats>,
-) -> String {
+/// A side's cell: its IQM with its 95 % interval, mean ± SE, diverged
+/// runs, and the configuration.
+fn side_cell(report: &Report, config: Option<usize>, samples: &Samples<'_>) -> String {
     let task = report.scoring.task;
-    let side = |config: Option<usize>| match config {
-        Some(k) => match stats(k) {
+    match config {
+        Some(k) => match samples.stats(k) {
             Some(st) => format!(
-                "{} (config {k}: {})",
+                "IQM {}; mean {}; {} of {} diverged (config {k}: {})",
+                iqm_cell(task, samples.iqm(k)),
                 mean_se(task, &st.perf),
+                st.diverged,
+                st.scores.len(),
                 describe(&report.results.configs[k])
             ),
             None => format!("config {k}: no runs"),
         },
         None => "not in the sweep".into(),
-    };
-    let (t, df, p) = match &c.welch {
-        Some(w) => (
-            format!("{:.2}", w.t),
-            format!("{:.1}", w.df),
-            format!("{} / {}", p_value(w.p_greater), p_value(w.p_less())),
-        ),
-        None => ("–".into(), "–".into(), "–".into()),
-    };
-    let iqm = c.iqm_diff.as_ref().map_or("–".into(), |i| {
+    }
+}
+
+/// The runs a finding is tested on: each configuration's summary and IQM.
+struct Samples<'a> {
+    stats: &'a dyn Fn(usize) -> Option<&'a ConfigStats>,
+    iqm: &'a dyn Fn(usize) -> Option<&'a Interval>,
+}
+
+impl<'a> Samples<'a> {
+    fn stats(&self, c: usize) -> Option<&'a ConfigStats> {
+        (self.stats)(c)
+    }
+    fn iqm(&self, c: usize) -> Option<&'a Interval> {
+        (self.iqm)(c)
+    }
+}
+
+/// `Δ [lo, hi]` at the comparison's level.
+fn delta_cell(task: Task, c: &Comparison) -> String {
+    c.delta.as_ref().map_or("–".into(), |d| {
         format!(
-            "{} [{}, {}]",
-            perf(task, i.point),
-            perf(task, i.lo),
-            perf(task, i.hi)
+            "{} [{}, {}] ({})",
+            perf(task, d.point),
+            perf(task, d.lo),
+            perf(task, d.hi),
+            level_name(c.level)
         )
+    })
+}
+
+/// A confidence level as a percentage: `95 %`, `98.75 %`.
+pub fn level_name(level: f64) -> String {
+    let p = format!("{:.2}", level * 100.0);
+    format!("{} %", p.trim_end_matches('0').trim_end_matches('.'))
+}
+
+fn comparison_row(report: &Report, c: &Comparison, samples: &Samples<'_>) -> String {
+    let task = report.scoring.task;
+    let poi = c.poi.as_ref().map_or("–".into(), |i| {
+        format!("{:.2} [{:.2}, {:.2}]", i.point, i.lo, i.hi)
     });
+    let means = match &c.welch {
+        Some(w) => format!("{} / {}", p_value(w.p_greater), p_value(w.p_less())),
+        None => "–".into(),
+    };
     let decides = if c.decides { "" } else { " (context)" };
     let note = c.note.as_ref().map_or(String::new(), |n| format!(" — {n}"));
     format!(
-        "| {} | {} | {} | {t} | {df} | {p} | {iqm} | **{}**: {}{decides}{note} |",
+        "| {} | {} | {} | {} | {poi} | {means} | **{}**: {}{decides}{note} |",
         c.claim_text(),
-        side(c.x.config),
-        side(c.y.config),
+        side_cell(report, c.x.config, samples),
+        side_cell(report, c.y.config, samples),
+        delta_cell(task, c),
         c.result_text(),
         c.outcome.name()
     )
 }
 
-fn comparisons_table(
-    report: &Report,
-    f: &Finding,
-    stats: &dyn Fn(usize) -> Option<ConfigStats>,
-) -> String {
+fn comparisons_table(report: &Report, f: &Finding, samples: &Samples<'_>) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "| claim | first side: mean ± SE | second side: mean ± SE | Welch t | df | one-sided p (first > second / first < second) | IQM difference [{:.0} % CI] | result |",
-        LEVEL * 100.0
+        "| claim | first side | second side | Δ = IQM difference [interval] (deciding) | P(first > second) [95 %] | Welch p, means (first > / first <) | result |"
     );
-    let _ = writeln!(s, "|---|---|---|---:|---:|---:|---:|---|");
+    let _ = writeln!(s, "|---|---|---|---:|---:|---:|---|");
     for c in &f.comparisons {
-        let _ = writeln!(s, "{}", comparison_row(report, c, stats));
+        let _ = writeln!(s, "{}", comparison_row(report, c, samples));
     }
     s
 }
 
-fn sensitivity_lines(report: &Report, f: &Finding) -> String {
-    let task = report.scoring.task;
-    let fmt = |x: f64| perf(task, x);
+/// The finding's caveats: where the test of means disagrees with the IQM.
+fn disagreement_lines(f: &Finding) -> String {
     let mut s = String::new();
     for c in f.comparisons.iter().filter(|c| c.decides) {
-        if let Some(t) = c.sensitivity_text(&fmt) {
-            let _ = writeln!(s, "  - {t}.");
-        }
-        if let (Some(w), Some(i)) = (c.welch, c.iqm_diff) {
-            let mean_sig = w.p_greater < ALPHA || w.p_less() < ALPHA;
-            let iqm_sig = i.lo > 0.0 || i.hi < 0.0;
-            if mean_sig != iqm_sig {
-                let _ = writeln!(
-                    s,
-                    "  - {} against {}: the IQM difference's interval {} zero while the test of \
-                     means is {}significant: the result rests on a few runs (diverged runs pull \
-                     the mean).",
-                    c.x.label,
-                    c.y.label,
-                    if iqm_sig { "excludes" } else { "includes" },
-                    if mean_sig { "" } else { "not " }
-                );
-            }
+        if let Some(t) = c.disagreement() {
+            let _ = writeln!(s, "- {t}.");
         }
     }
     s
+}
+
+/// How a finding is decided, in one sentence: rule, statistic, interval,
+/// family and, on confirmation runs, the seed.
+pub fn decision_line(f: &Finding, seed: Option<(u32, u32)>) -> String {
+    let m = f.family();
+    let on = match seed {
+        Some((seed, n)) => format!("runs 0..{n} of confirmation seed {seed}"),
+        None => "the sweep's own runs (in-sample)".into(),
+    };
+    format!(
+        "Decided by rule *{}* over {m} deciding comparison(s): Δ = IQM(first) − IQM(second), \
+         two-sided {} paired-bootstrap interval ({} resamples; α = {ALPHA} over the finding, \
+         Bonferroni over {m}), on {on}",
+        f.rule.name(),
+        level_name(super::findings::level(m)),
+        RESAMPLES
+    )
 }
 
 /// One finding, Markdown: the verdict on the confirmation runs (when
@@ -364,31 +391,32 @@ pub fn finding_md(report: &Report, f: &Finding) -> String {
         None => format!("in-sample: **{}**", f.verdict.name()),
     };
     let _ = writeln!(s, "### Finding {}: {} — {heading}\n", f.number, f.claim);
-    let _ = writeln!(s, "Rule: {}.\n", f.rule);
-    let in_sample = |c: usize| report.stats.get(c).cloned();
+    let _ = writeln!(s, "Rule: {}.\n", f.rule_text);
+    let in_sample = Samples {
+        stats: &|c| report.stats.get(c),
+        iqm: &|c| report.iqm.get(&c),
+    };
     if let Some((k, g)) = confirmed {
         let _ = writeln!(
             s,
-            "**On the confirmation runs** (runs {}..{} of the configurations chosen on the sweep's \
-             runs): {}.\n",
-            k.first_run,
-            k.first_run + k.n,
+            "**On the confirmation runs** (the configurations chosen on the sweep's runs): {}.\n",
             g.summary()
         );
-        let _ = writeln!(
-            s,
-            "{}",
-            comparisons_table(report, g, &|c| k.stats.get(&c).cloned())
-        );
+        let _ = writeln!(s, "{}.\n", decision_line(g, Some((k.seed, k.n))));
+        let fresh = Samples {
+            stats: &|c| k.stats.get(&c),
+            iqm: &|c| report.iqm_confirm.get(&c),
+        };
+        let _ = writeln!(s, "{}", comparisons_table(report, g, &fresh));
         let _ = writeln!(
             s,
             "What would change the verdict: {}.\n\n{}",
             g.what_would_change(),
-            sensitivity_lines(report, g)
+            disagreement_lines(g)
         );
         let _ = writeln!(
             s,
-            "**In-sample** (chosen and tested on the same runs: optimistic): {}.\n",
+            "**In-sample** (chosen and tested on the same runs: optimistic, not deciding): {}.\n",
             f.summary()
         );
     } else {
@@ -398,6 +426,7 @@ pub fn finding_md(report: &Report, f: &Finding) -> String {
              on fresh runs): {}.\n",
             f.summary()
         );
+        let _ = writeln!(s, "{}.\n", decision_line(f, None));
     }
     let _ = writeln!(s, "{}", comparisons_table(report, f, &in_sample));
     if confirmed.is_none() {
@@ -405,24 +434,64 @@ pub fn finding_md(report: &Report, f: &Finding) -> String {
             s,
             "What would change the verdict: {}.\n\n{}",
             f.what_would_change(),
-            sensitivity_lines(report, f)
+            disagreement_lines(f)
         );
     }
-    if f.number == 2 {
-        let taus: Vec<String> = report
-            .best
-            .iter()
-            .filter_map(|b| {
-                b.config.map(|c| {
-                    format!(
-                        "{} τ = {}",
-                        b.algorithm.name(),
-                        report.results.configs[c].tau
-                    )
-                })
-            })
-            .collect();
-        let _ = writeln!(s, "Best τ overall: {}.", taus.join(", "));
+    if let Some(p) = &f.paper_criterion {
+        let _ = writeln!(
+            s,
+            "**By the paper's criterion** (the best τ of each algorithm; a point estimate, no \
+             test): **{}** — {}.\n",
+            p.verdict.name(),
+            p.text
+        );
+    }
+    s
+}
+
+/// Each compared configuration's diverged runs with their 95 % Wilson
+/// intervals, in-sample and on the confirmation runs: divergence analysed
+/// on its own, beside performance.
+pub fn divergence_table(report: &Report) -> String {
+    use super::stats::wilson;
+    let configs = super::findings::compared_configs(&report.results.configs, &report.stats);
+    let rate = |st: Option<&ConfigStats>| match st.and_then(|st| {
+        wilson(st.diverged, st.scores.len()).map(|w| (st.diverged, st.scores.len(), w))
+    }) {
+        Some((k, n, (_, lo, hi))) => {
+            format!("{k} / {n} [{:.0} %, {:.0} %]", lo * 100.0, hi * 100.0)
+        }
+        None => "–".into(),
+    };
+    let mut s = String::new();
+    let conf = report.confirmation.as_ref();
+    let _ = writeln!(
+        s,
+        "| config | algorithm | parameters | diverged, in-sample [95 % Wilson] |{}",
+        if conf.is_some() {
+            " diverged, confirmation [95 % Wilson] |"
+        } else {
+            ""
+        }
+    );
+    let _ = writeln!(
+        s,
+        "|---:|---|---|---:|{}",
+        if conf.is_some() { "---:|" } else { "" }
+    );
+    for c in configs {
+        let row = &report.results.configs[c];
+        let _ = write!(
+            s,
+            "| {c} | {} | {} | {} |",
+            row.algorithm.name(),
+            describe(row),
+            rate(report.stats.get(c))
+        );
+        if let Some(k) = conf {
+            let _ = write!(s, " {} |", rate(k.stats.get(&c)));
+        }
+        let _ = writeln!(s);
     }
     s
 }
@@ -499,32 +568,34 @@ fn method(report: &Report) -> String {
          - **Learning curves**: each run's padded curve smoothed as the paper's Fig. 1 (mountain \
          car: mean of the previous 10 episodes; pendulum: 10,000-step bins), then mean ± one \
          standard error (s/√n, n − 1 variance) over runs.\n\
-         - **Tests**: Welch's two-sample t-test, one-sided, α = {ALPHA}, on the runs' scores of \
-         the two configurations compared (Student t CDF through the regularized incomplete beta \
-         function). A comparison's result is said in words: \"X is better than Y\" (p(X > Y) < α), \
-         \"X is worse than Y\" (p(X < Y) < α), or \"no significant difference\"; a finding's \
-         verdict is holds, contradicted or inconclusive. No correction for multiple comparisons.\n\
+         - **Decisions** (the protocol: `docs/reproduction/protocol.md` in acrl's repository): each comparison's statistic is Δ = IQM(first) − \
+         IQM(second) of the runs' scores, its interval a two-sided paired percentile bootstrap \
+         ({RESAMPLES} resamples of run numbers, both sides at the same runs: common random \
+         numbers) at level 1 − α/m, with α = {ALPHA} and m the finding's deciding comparisons \
+         (Bonferroni). \"X is better than Y\": the interval lies above 0; \"worse\": below 0; \
+         else \"no clear difference\". Finding 4 has a margin δ = {} ({} % of the score range): \
+         it holds where the natural gradient's interval lies wholly below δ. Beside each \
+         comparison, not deciding: the probability of improvement P(X > Y) (rliable) with its \
+         95 % interval, each side's diverged runs, and Welch's one-sided test of means (flagged \
+         where it disagrees with the IQM).\n\
          - **Interquartile means** (rliable, Agarwal et al. 2021): the mean of the middle half of \
-         the runs' scores (⌊n/4⌋ cut from each end), with a {:.0} % percentile interval from \
-         {RESAMPLES} stratified bootstrap resamples (the runs of a configuration are one stratum; \
-         seeded Threefry draws, so the intervals are reproducible). Less moved by a few diverged \
-         runs than the mean.\n\
+         the runs' scores (⌊n/4⌋ cut from each end), each configuration's with a {:.0} % \
+         percentile interval from {RESAMPLES} bootstrap resamples (seeded Threefry draws, so \
+         the intervals are reproducible). Less moved by a few diverged runs than the mean.\n\
          - **Selection**: {}\n",
         sc.score_name(),
+        perf(sc.task, super::findings::margin(sc.task, sc.worst)),
+        super::findings::MARGIN_FRACTION * 100.0,
         LEVEL * 100.0,
         match &report.confirmation {
             Some(k) => format!(
-                "the configurations compared are chosen on the sweep's {} runs, then rerun on {} \
-                 fresh runs (run numbers {}..{}, same seed: `acrl report --confirm {}`); the \
-                 verdicts come from the fresh runs only. The in-sample verdicts (chosen and tested \
+                "the configurations compared are chosen on the sweep's {} runs (seed {}), then \
+                 rerun on {} fresh runs (runs 0..{} of confirmation seed {}: `acrl report \
+                 --confirm {} --confirm-seed {}`); the verdicts come from the fresh runs only. The in-sample verdicts (chosen and tested \
                  on the same runs) are shown beside them: they are optimistic, since the winner of \
                  many configurations is partly the luckiest, and more so for an algorithm with \
                  more configurations to choose from.",
-                report.results.spec.runs,
-                k.n,
-                k.first_run,
-                k.first_run + k.n,
-                k.n
+                report.results.spec.runs, report.results.spec.seed, k.n, k.n, k.seed, k.n, k.seed
             ),
             None => "the configurations compared are chosen on the same runs that are tested \
                      (in-sample), so p-values are optimistic (the winner's curse favours \
@@ -584,17 +655,16 @@ pub fn text(report: &Report) -> String {
             f.verdict.name().to_uppercase()
         );
         for c in &f.comparisons {
-            let stats = match &c.welch {
-                Some(w) => format!(
-                    " ({} vs {}, Welch t = {:.2}, df = {:.1}, p(>) = {}, p(<) = {})",
-                    mean_se(task, &w.x),
-                    mean_se(task, &w.y),
-                    w.t,
-                    w.df,
-                    p_value(w.p_greater),
-                    p_value(w.p_less())
+            let stats = match &c.delta {
+                Some(_) => format!(
+                    " (IQM difference {}; P(>) {})",
+                    delta_cell(task, c),
+                    c.poi.map_or("–".into(), |p| format!(
+                        "{:.2} [{:.2}, {:.2}]",
+                        p.point, p.lo, p.hi
+                    ))
                 ),
-                None => " (a side is not in the sweep or has fewer than two runs)".into(),
+                None => " (a side is not in the sweep or the runs cannot be paired)".into(),
             };
             let _ = writeln!(
                 s,
@@ -604,10 +674,18 @@ pub fn text(report: &Report) -> String {
                 if c.decides { "" } else { " (context)" }
             );
         }
+        if let Some(p) = &f.paper_criterion {
+            let _ = writeln!(
+                s,
+                "  by the paper's criterion: {} ({})",
+                p.verdict.name(),
+                p.text
+            );
+        }
     };
     match &report.confirmation {
         Some(k) => {
-            let sample = format!("confirmation, {} fresh runs", k.n);
+            let sample = format!("confirmation, {} fresh runs of seed {}", k.n, k.seed);
             for (f, g) in report.findings.iter().zip(&k.findings) {
                 text_finding(&mut s, g, &sample);
                 let _ = writeln!(
@@ -668,6 +746,14 @@ pub fn render(report: &Report, source_label: &str) -> String {
     );
     let _ = writeln!(s, "{}", best_table(report));
     let _ = writeln!(s, "### Grid edges\n\n{}", edges_md(report));
+    let _ = writeln!(
+        s,
+        "### Divergence\n\nDivergence analysed on its own, beside performance: each compared \
+         configuration's diverged runs with a 95 % Wilson interval for the rate. A diverged run \
+         counts in the scores by the divergence rule; the IQM that decides is moved by at most \
+         a quarter of the runs diverging, a mean by one.\n\n{}",
+        divergence_table(report)
+    );
     let _ = writeln!(s, "## The paper's four findings\n");
     let verdicts: Vec<String> = report
         .findings

@@ -63,7 +63,7 @@ use select::{Axis, ConfigStats, SensitivityPoint};
         curves.csv and summary.json held to what the journal gives, byte for byte) or compact \
         results (acrl compact) and writes into --out: report.md (the best configuration of \
         each algorithm with its average reward per run ± standard error, the four findings of \
-        the paper's Section V with their Welch t-tests, the sensitivity tables), \
+        the paper's Section V with their intervals and verdicts, the sensitivity tables), \
         learning-curves.png/.svg (Fig. 1 top, ± one standard error over runs) and \
         sensitivity.png/.svg. Prints the table and the findings.\n\n\
         A run's score is the mean of its curve (pendulum: average reward per step; mountain \
@@ -71,10 +71,12 @@ use select::{Axis, ConfigStats, SensitivityPoint};
         the task's worst value (−1 per step; −5,000 per episode). The best configuration of an \
         algorithm has the largest mean score over runs.\n\n\
         With --confirm N, the configurations the findings compare (each algorithm's best, and \
-        its best with τ > 1 and with τ = 1) are rerun on N fresh runs (run numbers after the \
-        sweep's, same seed), into OUT/confirm/ (resumable: run the same command again), and \
-        the findings are tested on those runs only; the in-sample verdicts are shown beside \
-        them.\n\n\
+        its best with τ > 1 and with τ = 1) are rerun on N fresh runs (runs 0..N of the \
+        confirmation seed, --confirm-seed, never the sweep's), into OUT/confirm/ (resumable: \
+        run the same command again), and the findings are decided on those runs only, by the \
+        protocol of docs/reproduction/protocol.md (interquartile-mean differences with paired \
+        bootstrap intervals, Bonferroni within each finding); the in-sample verdicts are shown \
+        beside them.\n\n\
         Also writes scores.csv (one row per run, the divergence rule applied, the parameters \
         joined), padded_curves.csv and findings.json. report.md is written last.\n\n\
         An unfinished sweep (no summary.json), a missing, malformed or altered file (a CSV that \
@@ -99,6 +101,12 @@ pub struct ReportArgs {
     /// sweep's run numbers) and test the findings on those only.
     #[arg(long, value_name = "N")]
     pub confirm: Option<u32>,
+
+    /// The confirmation runs' seed: never the sweep's own, and best one no
+    /// other selection sweep used [default: derived from the spec's
+    /// fingerprint].
+    #[arg(long, value_name = "S", requires = "confirm")]
+    pub confirm_seed: Option<u32>,
 
     /// CPU threads for the confirmation runs and, for compact results, the reruns of the
     /// best configurations [default: every core].
@@ -247,7 +255,7 @@ pub fn analyse_scored(results: SweepResults, scoring: Scoring, runs: Vec<Vec<Run
         sensitivity.push((axis, per_alg));
     }
     let task: Task = results.spec.task;
-    let findings = findings::findings(task, configs, &stats);
+    let findings = findings::findings(task, scoring.worst, configs, &stats);
     let iqm = findings::compared_configs(configs, &stats)
         .into_iter()
         .filter_map(|c| {
@@ -445,7 +453,11 @@ pub fn main(args: &ReportArgs) -> Result<(), CliError> {
         .clone()
         .unwrap_or_else(|| args.dir.display().to_string());
     if let Some(n) = args.confirm {
-        confirm::check_n(&report, n)?;
+        confirm::check_n(n)?;
+        let seed = args
+            .confirm_seed
+            .unwrap_or_else(|| confirm::default_seed(&report));
+        confirm::check_seed(&report, seed)?;
         // An earlier report.md must not outlive a confirmation that fails
         // or is killed: it would pass for this invocation's.
         if out.is_dir() {
@@ -453,12 +465,13 @@ pub fn main(args: &ReportArgs) -> Result<(), CliError> {
         }
         let plan = confirm::RunPlan {
             n,
+            seed,
             dir: out.join(confirm::CONFIRM_DIR),
             threads: args.threads,
             progress: !args.no_progress,
         };
         let runs = confirm::run(&report, &plan)?;
-        let c = confirm::apply(&report, n, runs)?;
+        let c = confirm::apply(&report, n, seed, runs)?;
         report.confirm(c);
     }
     let other = match &args.figure1_with {

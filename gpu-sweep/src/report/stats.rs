@@ -149,6 +149,23 @@ pub fn t_cdf(t: f64, df: f64) -> f64 {
     if t >= 0.0 { 1.0 - tail } else { tail }
 }
 
+/// A proportion's Wilson score interval: `k` of `n` at confidence 95 %
+/// (Wilson 1927; z = 1.959964, the standard normal's 0.975 quantile), as
+/// (k/n, lo, hi). It stays inside [0, 1] and is not degenerate at 0 or `n`,
+/// unlike the Wald interval. `None` for `n = 0` or `k > n`.
+pub fn wilson(k: usize, n: usize) -> Option<(f64, f64, f64)> {
+    if n == 0 || k > n {
+        return None;
+    }
+    let z = 1.959_963_984_540_054_f64;
+    let (k, n) = (k as f64, n as f64);
+    let p = k / n;
+    let denom = 1.0 + z * z / n;
+    let centre = (p + z * z / (2.0 * n)) / denom;
+    let half = z * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt() / denom;
+    Some((p, (centre - half).max(0.0), (centre + half).min(1.0)))
+}
+
 /// Welch's two-sample t-test of the one-sided alternative "mean of `x` >
 /// mean of `y`".
 #[derive(Clone, Copy, Debug, PartialEq)]

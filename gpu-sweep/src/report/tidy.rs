@@ -27,7 +27,7 @@ use serde_json::{Value, json};
 
 use super::Report;
 use super::bootstrap::Interval;
-use super::findings::{Comparison, Finding};
+use super::findings::{Claim, Comparison, Finding};
 use super::read::ConfigRow;
 use super::score::RunScore;
 use crate::sweep::results::num;
@@ -129,28 +129,76 @@ fn comparison(c: &Comparison) -> Value {
             "t": w.t, "df": w.df, "p_greater": w.p_greater, "p_less": w.p_less(),
         })
     });
+    let (claim, margin) = match c.claim {
+        Claim::Greater => ("greater", None),
+        Claim::NotGreater { margin } => ("not_greater_by_margin", Some(margin)),
+    };
+    let diverged = c.diverged.map_or(Value::Null, |[x, y]| {
+        json!({
+            "x": x.diverged, "x_runs": x.runs, "y": y.diverged, "y_runs": y.runs,
+            "x_wilson": wilson_json(x.diverged, x.runs),
+            "y_wilson": wilson_json(y.diverged, y.runs),
+        })
+    });
     json!({
         "claim": c.claim_text(),
+        "claim_kind": claim,
+        "margin": margin,
         "x": c.x.label, "x_config": c.x.config,
         "y": c.y.label, "y_config": c.y.config,
         "result": c.result_text(),
         "outcome": c.outcome.name(),
         "decides": c.decides,
+        "family": c.family,
+        "level": c.level,
         "note": c.note,
-        "welch": welch,
-        "iqm_difference": interval(c.iqm_diff),
-        "what_would_change": c.sensitivity_text(&|x| format!("{x:.6}")),
+        "iqm_difference": interval(c.delta),
+        "probability_of_improvement": interval(c.poi),
+        "diverged": diverged,
+        "welch_means": welch,
+        "means_disagree": c.disagreement(),
     })
 }
 
-fn finding(f: &Finding) -> Value {
+/// A Wilson 95 % interval as JSON, `{point, lo, hi}`.
+fn wilson_json(k: usize, n: usize) -> Value {
+    super::stats::wilson(k, n).map_or(
+        Value::Null,
+        |(p, lo, hi)| json!({"point": p, "lo": lo, "hi": hi}),
+    )
+}
+
+/// The decision rule of a finding, as `findings.json` records it.
+fn decision(f: &Finding, seed: u32, runs: u32) -> Value {
+    let m = f.family();
+    json!({
+        "rule": f.rule.name(),
+        "statistic": "IQM(first) - IQM(second) of the runs' scores (scipy.stats.trim_mean(x, 0.25))",
+        "interval": format!(
+            "two-sided percentile interval of a paired bootstrap ({} resamples of run numbers)",
+            super::bootstrap::RESAMPLES
+        ),
+        "level": super::findings::level(m),
+        "family": m,
+        "alpha": super::findings::ALPHA,
+        "multiple_comparisons": "Bonferroni within the finding",
+        "seed": seed,
+        "runs": runs,
+    })
+}
+
+fn finding(f: &Finding, seed: u32, runs: u32) -> Value {
     json!({
         "number": f.number,
         "claim": f.claim,
-        "rule": f.rule,
+        "rule": f.rule_text,
+        "decision": decision(f, seed, runs),
         "verdict": f.verdict.name(),
         "summary": f.summary(),
         "what_would_change": f.what_would_change(),
+        "paper_criterion": f.paper_criterion.as_ref().map(|p| json!({
+            "verdict": p.verdict.name(), "text": p.text,
+        })),
         "comparisons": f.comparisons.iter().map(comparison).collect::<Vec<_>>(),
     })
 }
@@ -199,18 +247,40 @@ pub fn findings_json(report: &Report) -> String {
             })
         })
         .collect();
+    // Per axis and algorithm: the best configuration at each value
+    // (in-sample), as report.md's sensitivity tables.
+    let sensitivity: Vec<Value> = report
+        .sensitivity
+        .iter()
+        .flat_map(|(axis, per)| {
+            per.iter().map(move |(alg, points)| {
+                json!({
+                    "axis": axis.name(),
+                    "algorithm": alg.name(),
+                    "points": points.iter().map(|p| json!({
+                        "value": p.value, "config": p.config, "mean": p.perf.mean,
+                        "se": p.perf.se, "runs": p.perf.n, "diverged_runs": p.diverged,
+                    })).collect::<Vec<_>>(),
+                })
+            })
+        })
+        .collect();
     let confirmation = report.confirmation.as_ref().map(|k| {
         json!({
             "runs_per_config": k.n,
-            "first_run": k.first_run,
+            "seed": k.seed,
+            "runs": format!("0..{}", k.n),
             "configs": k.configs,
-            "findings": k.findings.iter().map(finding).collect::<Vec<_>>(),
+            "findings": k.findings.iter().map(|f| finding(f, k.seed, k.n)).collect::<Vec<_>>(),
         })
     });
     let doc = json!({
         "task": report.scoring.task.name(),
         "score": report.scoring.score_name(),
         "alpha": super::findings::ALPHA,
+        "protocol": "docs/reproduction/protocol.md",
+        "margin_finding_4": super::findings::margin(report.scoring.task, report.scoring.worst),
+        "selection_seed": report.results.spec.seed,
         "bootstrap": {
             "statistic": "interquartile mean (scipy.stats.trim_mean(x, 0.25))",
             "resamples": super::bootstrap::RESAMPLES,
@@ -221,9 +291,15 @@ pub fn findings_json(report: &Report) -> String {
         "runs_per_config": report.results.spec.runs,
         "best": best,
         "grid_edges": edges,
+        "sensitivity": sensitivity,
         "in_sample": {
             "note": "configurations chosen and tested on the same runs: optimistic",
-            "findings": report.findings.iter().map(finding).collect::<Vec<_>>(),
+            "seed": report.results.spec.seed,
+            "findings": report
+                .findings
+                .iter()
+                .map(|f| finding(f, report.results.spec.seed, report.results.spec.runs))
+                .collect::<Vec<_>>(),
         },
         "confirmation": confirmation,
     });
