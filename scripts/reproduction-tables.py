@@ -234,16 +234,25 @@ def claims_table(docs):
             for b in r
         )
 
-    tops = {t: [b["algorithm"] for b in ranked(docs[t][0])[:2]] for t, _ in TASKS}
+    tops = {t: ranked(docs[t][0])[:2] for t, _ in TASKS}
+
+    def top_two(t, name):
+        names = sorted(b["algorithm"] for b in tops[t])
+        traces = all(b["tau"] > 1 for b in tops[t])
+        two = " and ".join(
+            f"{b['algorithm']} (τ = {b['tau']:g})" for b in tops[t]
+        )
+        if names != ["AC", "AC-S"]:
+            return f"{name}: the top two are {two} (differs)"
+        if not traces:
+            return f"{name}: the top two are {two} (agrees, but not both with traces)"
+        return f"{name}: the top two are {two} (agrees)"
+
     rows.append((
         "“the best performing algorithms were AC and AC-S with eligibility traces” (Fig. 1)",
         "fresh IQM of each best: " + top(pend, "pendulum"),
         "fresh IQM of each best: " + top(mc, "mountain-car"),
-        "; ".join(
-            f"{name}: the top two are {' and '.join(tops[t])}"
-            + (" (agrees)" if sorted(tops[t]) == ["AC", "AC-S"] else " (differs)")
-            for t, name in TASKS
-        ),
+        "; ".join(top_two(t, name) for t, name in TASKS),
     ))
     # Section VII's advice for AC and AC-S: α_r low (e.g. 0.001).
     parts = []
@@ -252,8 +261,10 @@ def claims_table(docs):
         b = best(pend, alg)
         at = sensitivity_at(pend, alg, "α_r", 0.001)
         if b is None or at is None:
-            parts.append(f"{alg}: –")
-            continue
+            sys.exit(
+                f"reproduction-tables: {pend_path}: no {alg} best configuration or no "
+                "α_r = 0.001 in its sensitivity curves"
+            )
         mean = b["in_sample"]["mean"]
         parts.append(
             f"{alg}: best α_r = {b['alpha_r_factor']:g} ({num('pendulum', mean)}), "
