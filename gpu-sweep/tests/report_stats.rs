@@ -55,6 +55,91 @@ fn welch_matches_a_hand_computation() {
     assert!((m.se - f64::sqrt(5.0 / 12.0)).abs() < 1e-12);
 }
 
+/// P(T ≥ t) for Student's t with `df` degrees of freedom by Simpson's rule
+/// on the unnormalised density (1 + u²/df)^(−(df+1)/2), after u = tan θ so
+/// that both tails are finite intervals; normalised by the same integral over
+/// the whole line. Independent of the code's incomplete beta function.
+fn t_upper_tail_by_quadrature(t: f64, df: f64) -> f64 {
+    let g = |theta: f64| {
+        let u = theta.tan();
+        let c = theta.cos();
+        (1.0 + u * u / df).powf(-(df + 1.0) / 2.0) / (c * c)
+    };
+    let simpson = |a: f64, b: f64| {
+        let n = 200_000;
+        let h = (b - a) / n as f64;
+        let mut sum = g(a) + g(b);
+        for i in 1..n {
+            sum += g(a + i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+        }
+        sum * h / 3.0
+    };
+    // The endpoints ±π/2 have g → 0 for df > 1; stop a hair short of them.
+    let edge = std::f64::consts::FRAC_PI_2 - 1e-9;
+    simpson(t.atan(), edge) / simpson(-edge, edge)
+}
+
+/// The sample mean and the n − 1 variance, by the textbook loops.
+fn mean_var(xs: &[f64]) -> (f64, f64) {
+    let n = xs.len() as f64;
+    let m = xs.iter().sum::<f64>() / n;
+    (
+        m,
+        xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1.0),
+    )
+}
+
+#[test]
+fn welch_t_df_and_p_on_unequal_sizes_and_variances() {
+    let cases: [(&[f64], &[f64]); 4] = [
+        // n 5 against 12, the small sample far more spread.
+        (
+            &[0.9, -0.4, 1.7, 0.2, 2.6],
+            &[
+                0.31, 0.28, 0.33, 0.30, 0.29, 0.35, 0.27, 0.32, 0.30, 0.31, 0.26, 0.34,
+            ],
+        ),
+        // n 3 against 8, x below y.
+        (
+            &[-3.0, -1.0, -2.5],
+            &[0.5, 1.5, -0.5, 2.0, 1.0, 0.0, 1.2, 0.8],
+        ),
+        // n 30 against 7: a diverged run's worst value on one side.
+        (
+            &[
+                -320.0, -331.0, -315.0, -340.0, -322.0, -318.0, -5000.0, -325.0, -329.0, -317.0,
+                -321.0, -333.0, -319.0, -327.0, -324.0, -316.0, -330.0, -323.0, -326.0, -328.0,
+                -314.0, -335.0, -320.5, -322.5, -319.5, -324.5, -331.5, -318.5, -326.5, -329.5,
+            ],
+            &[-360.0, -372.0, -355.0, -349.0, -381.0, -366.0, -358.0],
+        ),
+        // Equal sizes, very unequal variances.
+        (&[10.0, 10.1, 9.9, 10.0], &[0.0, 25.0, -3.0, 12.0]),
+    ];
+    for (x, y) in cases {
+        let ((mx, sx), (my, sy)) = (mean_var(x), mean_var(y));
+        let (nx, ny) = (x.len() as f64, y.len() as f64);
+        let (vx, vy) = (sx / nx, sy / ny);
+        let t = (mx - my) / (vx + vy).sqrt();
+        // Welch–Satterthwaite: each variance term over its own n − 1.
+        let df = (vx + vy).powi(2) / (vx * vx / (nx - 1.0) + vy * vy / (ny - 1.0));
+        let p = t_upper_tail_by_quadrature(t, df);
+        let w = welch_greater(x, y).unwrap();
+        assert!(
+            (w.t - t).abs() < 1e-9 * t.abs().max(1.0),
+            "t {} vs {t}",
+            w.t
+        );
+        assert!((w.df - df).abs() < 1e-9 * df, "df {} vs {df}", w.df);
+        assert!(
+            (w.p_greater - p).abs() < 1e-7,
+            "p {} vs {p} (t {t}, df {df})",
+            w.p_greater
+        );
+        assert!((w.p_less() - (1.0 - p)).abs() < 1e-7);
+    }
+}
+
 #[test]
 fn welch_degenerate_cases_are_spelled_out() {
     assert!(welch_greater(&[1.0], &[0.0, 1.0]).is_none());
