@@ -242,3 +242,61 @@ fn a_deciding_comparison_is_bonferroni_corrected_within_its_family() {
     let c = compare(&st, side("X", 0), side("Y", 1), Claim::Greater, false, 4);
     assert_eq!((c.family, c.level), (1, 0.95));
 }
+
+/// A deciding comparison with the given outcome (its numbers do not matter
+/// to the rule).
+fn with_outcome(outcome: Outcome) -> acrl_gpu_sweep::report::findings::Comparison {
+    let mut c = compare(
+        &shifted(0.0),
+        side("X", 0),
+        side("Y", 1),
+        Claim::Greater,
+        true,
+        2,
+    );
+    c.outcome = outcome;
+    c
+}
+
+#[test]
+fn the_all_and_any_rules_read_every_combination_as_the_protocol_words_them() {
+    use Outcome::{Contradicted as C, Inconclusive as I, NotTestable as N, Supported as S};
+    use acrl_gpu_sweep::report::findings::{Rule, Verdict};
+    let all = [S, C, I, N];
+    for a in all {
+        for b in all {
+            let cs = vec![with_outcome(a), with_outcome(b)];
+            let testable: Vec<Outcome> = [a, b].into_iter().filter(|&o| o != N).collect();
+            let agree = testable.iter().filter(|&&o| o == S).count();
+            let against = testable.iter().filter(|&&o| o == C).count();
+            // Rule all (protocol.md §3): holds iff every deciding comparison
+            // agrees; contradicted iff one contradicts.
+            let want_all = if testable.is_empty() {
+                Verdict::NotTestable
+            } else if against > 0 {
+                Verdict::Contradicted
+            } else if agree == testable.len() {
+                Verdict::Holds
+            } else {
+                Verdict::Inconclusive
+            };
+            // Rule any: holds iff one agrees and none contradicts;
+            // contradicted iff one contradicts and none agrees.
+            let want_any = if testable.is_empty() {
+                Verdict::NotTestable
+            } else if agree > 0 && against == 0 {
+                Verdict::Holds
+            } else if against > 0 && agree == 0 {
+                Verdict::Contradicted
+            } else {
+                Verdict::Inconclusive
+            };
+            assert_eq!(Rule::All.apply(&cs), want_all, "all of {a:?}, {b:?}");
+            assert_eq!(Rule::Any.apply(&cs), want_any, "any of {a:?}, {b:?}");
+        }
+    }
+    // A context comparison never decides, whatever its outcome.
+    let mut context = with_outcome(C);
+    context.decides = false;
+    assert_eq!(Rule::All.apply(&[with_outcome(S), context]), Verdict::Holds);
+}
