@@ -635,8 +635,16 @@ pub fn findings_on(
         let exception = is_exception(task, alg);
         let mut c = cmp(traces, none, Claim::Greater, !exception, m2);
         if exception {
-            c.note =
-                Some("the paper's exception: its best INAC-S on mountain car has τ = 1".into());
+            let here = match best(alg).map(|b| configs[b].tau) {
+                Some(t) if t > 1.0 => {
+                    format!("; acrl's best INAC-S here has τ = {t}, the opposite")
+                }
+                Some(_) => "; acrl's best INAC-S here has τ = 1 too".into(),
+                None => String::new(),
+            };
+            c.note = Some(format!(
+                "the paper's exception: its best INAC-S on mountain car has τ = 1{here}"
+            ));
         }
         c2.push(c);
     }
