@@ -815,6 +815,11 @@ impl Compact {
         self.files.len()
     }
 
+    /// Instance `i`'s row as the files hold it, newline included.
+    pub fn row(&self, i: u64) -> &str {
+        &self.rows[i as usize]
+    }
+
     /// The number of instances (rows).
     pub fn instances(&self) -> u64 {
         self.rows.len() as u64

@@ -20,23 +20,30 @@
 //! the file and line. Lines of runs not needed now (a larger N before) are
 //! kept and ignored. The directory is locked for the whole run, as a sweep's
 //! is.
+//!
+//! **Longer runs** (`--confirm-length L`): the confirmation runs last L
+//! steps (pendulum) or episodes instead of the spec's length, scored over
+//! all of them; the journal key then ends in `-steps{L}` or `-episodes{L}`,
+//! so that runs of one length are never taken for another's. Pooled
+//! results (`--extend`) add each further source's fingerprint to the key
+//! ([`super::pool::journal_suffix`]), as their numbering depends on them.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use super::Report;
 use super::findings::{self, Finding};
-use super::score::{RunScore, result_points, score_points};
+use super::score::{RunScore, Scoring, result_points, score_points};
 use super::select::{ConfigStats, config_stats_of};
 use crate::cli_error::CliError;
-use crate::experiment::RunResult;
+use crate::experiment::{Length, RunResult, Task};
 use crate::output_dir::OutputDir;
 use crate::sweep::CpuBackend;
-use crate::sweep::configs;
 use crate::sweep::dir_lock::DirLock;
 use crate::sweep::journal::{self, Journal};
 use crate::sweep::progress::Progress;
 use crate::sweep::record::InstanceRecord;
+use crate::sweep::spec::SweepSpec;
 
 /// The confirmation runs' directory under the report's output.
 pub const CONFIRM_DIR: &str = "confirm";
@@ -62,11 +69,88 @@ pub struct Confirmation {
     pub stats: BTreeMap<usize, ConfigStats>,
     /// The findings, tested on these runs (sides chosen on the sweep's).
     pub findings: Vec<Finding>,
+    /// The runs' length where it is not the spec's (`--confirm-length`).
+    pub length: Option<Length>,
+    /// How these runs are scored (the sweep's scoring, at their length).
+    pub scoring: Scoring,
 }
 
-/// The journal sweep key of `report`'s confirmation runs.
-pub fn journal_key(report: &Report) -> String {
-    format!("{}-confirm", report.results.summary.spec_fingerprint)
+/// The journal sweep key of `report`'s confirmation runs of `length`
+/// (`None`: the spec's).
+pub fn journal_key(report: &Report, length: Option<Length>) -> String {
+    let len = match length {
+        None => String::new(),
+        Some(Length::Steps(n)) => format!("-steps{n}"),
+        Some(Length::Episodes(n)) => format!("-episodes{n}"),
+    };
+    format!(
+        "{}{}-confirm{len}",
+        report.results.summary.spec_fingerprint,
+        super::pool::journal_suffix(report)
+    )
+}
+
+/// `--confirm-length L` for `report`: L steps on the pendulum, L episodes
+/// on the other tasks; `None` when that is the spec's own length. Refused:
+/// 0, a length the generator's 32-bit step key cannot reach, a pendulum
+/// length that is not a whole number of the spec's bins, and a run of more
+/// curve points than a run may record.
+pub fn length(report: &Report, l: u64) -> Result<Option<Length>, CliError> {
+    let spec = &report.results.spec;
+    let bad = |why: String| CliError::flag("--confirm-length", why);
+    let max_steps = u64::from(u32::MAX);
+    let length = match (spec.task, spec.bin_steps) {
+        (Task::Pendulum, Some(bin)) => {
+            if !(1..=max_steps).contains(&l) {
+                return Err(bad(format!("must be in 1..={max_steps} steps, got {l}")));
+            }
+            if !l.is_multiple_of(bin) {
+                return Err(bad(format!(
+                    "{l} steps is not a whole number of the spec's {bin}-step bins"
+                )));
+            }
+            Length::Steps(l)
+        }
+        (task, _) => {
+            let max = max_steps / task.longest_episode().unwrap_or(1).max(1);
+            if !(1..=max).contains(&l) {
+                return Err(bad(format!(
+                    "must be in 1..={max} episodes (the generator's step key is 32 bits), got {l}"
+                )));
+            }
+            Length::Episodes(l)
+        }
+    };
+    let points =
+        crate::sweep::limits::curve_points(spec.task, length, spec.bin_steps.unwrap_or(1), None);
+    if points > crate::sweep::limits::MAX_POINTS_PER_RUN {
+        return Err(bad(format!(
+            "a run of {l} would record up to {points} curve points, more than {}",
+            crate::sweep::limits::MAX_POINTS_PER_RUN
+        )));
+    }
+    Ok((length != spec.length).then_some(length))
+}
+
+/// The spec the confirmation runs run: the sweep's, at `length` if given.
+fn spec_at(report: &Report, length: Option<Length>) -> SweepSpec {
+    let mut spec = report.results.spec.clone();
+    if let Some(l) = length {
+        spec.length = l;
+    }
+    spec
+}
+
+/// How confirmation runs of `length` are scored: the sweep's scoring with
+/// the points such a run plans.
+pub fn scoring_at(report: &Report, length: Option<Length>) -> Scoring {
+    let mut s = report.scoring;
+    match (length, s.bin_steps) {
+        (Some(Length::Steps(n)), Some(bin)) => s.planned = (n / bin) as usize,
+        (Some(Length::Episodes(n)), _) => s.planned = n as usize,
+        _ => {}
+    }
+    s
 }
 
 /// A confirmation run's journal index: `config · 2³² + run`.
@@ -100,11 +184,18 @@ pub fn check_n(report: &Report, n: u32) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Scores a confirmation run as the sweep's runs are scored; an error names
-/// the journal when the run's shape is not the spec's.
-fn score(report: &Report, run: u32, result: &RunResult, at: &str) -> Result<RunScore, CliError> {
+/// Scores a confirmation run as the sweep's runs are scored (`scoring`: at
+/// the confirmation's length); an error names the journal when the run's
+/// shape is not the spec's.
+fn score(
+    report: &Report,
+    scoring: &Scoring,
+    run: u32,
+    result: &RunResult,
+    at: &str,
+) -> Result<RunScore, CliError> {
     let pts = result_points(result, report.results.spec.bin_steps.is_some());
-    score_points(run, result.diverged.is_some(), &pts, &report.scoring)
+    score_points(run, result.diverged.is_some(), &pts, scoring)
         .map_err(|e| CliError::Usage(format!("{at}: run {run} {e}")))
 }
 
@@ -115,6 +206,16 @@ fn score(report: &Report, run: u32, result: &RunResult, at: &str) -> Result<RunS
 pub fn apply(
     report: &Report,
     n: u32,
+    runs: BTreeMap<usize, Vec<RunScore>>,
+) -> Result<Confirmation, CliError> {
+    apply_at(report, n, None, runs)
+}
+
+/// [`apply`] to runs of `length` (`None`: the spec's; `--confirm-length`).
+pub fn apply_at(
+    report: &Report,
+    n: u32,
+    length: Option<Length>,
     mut runs: BTreeMap<usize, Vec<RunScore>>,
 ) -> Result<Confirmation, CliError> {
     check_n(report, n)?;
@@ -152,6 +253,8 @@ pub fn apply(
         runs,
         stats,
         findings,
+        length,
+        scoring: scoring_at(report, length),
     })
 }
 
@@ -166,6 +269,9 @@ pub struct RunPlan {
     pub threads: Option<usize>,
     /// Whether to draw the progress bar.
     pub progress: bool,
+    /// Each run's length where it is not the spec's (`--confirm-length`,
+    /// checked by [`length`]).
+    pub length: Option<Length>,
 }
 
 /// Reads `dir`'s journal: the records of `key` for the configurations
@@ -221,8 +327,9 @@ fn recover(
 /// journal are not run again.
 pub fn run(report: &Report, plan: &RunPlan) -> Result<BTreeMap<usize, Vec<RunScore>>, CliError> {
     check_n(report, plan.n)?;
-    let spec = &report.results.spec;
-    let all = configs::enumerate(spec)?;
+    let spec = &spec_at(report, plan.length);
+    let scoring = scoring_at(report, plan.length);
+    let all = super::pool::run_configs(report)?;
     if all.len() != report.results.configs.len() {
         return Err(CliError::Usage(format!(
             "{}: the spec gives {} configurations, configs.csv has {}",
@@ -233,7 +340,7 @@ pub fn run(report: &Report, plan: &RunPlan) -> Result<BTreeMap<usize, Vec<RunSco
     }
     let wanted = findings::compared_configs(&report.results.configs, &report.stats);
     let first = spec.runs;
-    let key = journal_key(report);
+    let key = journal_key(report, plan.length);
     let _lock = DirLock::exclusive(&plan.dir)?;
     let out = OutputDir::existing(&plan.dir);
     // A summary says the runs are complete: gone until they are again.
@@ -300,11 +407,17 @@ pub fn run(report: &Report, plan: &RunPlan) -> Result<BTreeMap<usize, Vec<RunSco
                 ))
             })?;
             let result = rec.result().expect("checked when read");
-            v.push(score(report, r, &result, &path.display().to_string())?);
+            v.push(score(
+                report,
+                &scoring,
+                r,
+                &result,
+                &path.display().to_string(),
+            )?);
         }
         runs.insert(c, v);
     }
-    let summary = serde_json::json!({
+    let mut summary = serde_json::json!({
         "sweep": key,
         "runs_per_config": plan.n,
         "first_run": first,
@@ -312,6 +425,9 @@ pub fn run(report: &Report, plan: &RunPlan) -> Result<BTreeMap<usize, Vec<RunSco
         "instances": needed,
         "diverged": runs.values().flatten().filter(|r| r.diverged).count(),
     });
+    if let Some(l) = plan.length {
+        summary["length"] = super::pool::length_text(l).into();
+    }
     out.stage(CONFIRM_SUMMARY, format!("{summary:#}\n").as_bytes())?;
     out.commit(CONFIRM_SUMMARY)?;
     Ok(runs)

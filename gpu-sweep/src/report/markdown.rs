@@ -509,7 +509,7 @@ fn method(report: &Report) -> String {
          {RESAMPLES} stratified bootstrap resamples (the runs of a configuration are one stratum; \
          seeded Threefry draws, so the intervals are reproducible). Less moved by a few diverged \
          runs than the mean.\n\
-         - **Selection**: {}\n",
+         - **Selection**: {}\n{}",
         sc.score_name(),
         LEVEL * 100.0,
         match &report.confirmation {
@@ -531,6 +531,15 @@ fn method(report: &Report) -> String {
                      algorithms with more configurations). `acrl report --confirm N` tests \
                      the findings on N fresh runs instead."
                 .into(),
+        },
+        match report.confirmation.as_ref().and_then(|k| k.length) {
+            Some(l) => format!(
+                "- **Confirmation length**: the confirmation runs last {} each, the sweep's {} \
+                 (`--confirm-length`); their scores are over the whole of that length.\n",
+                super::pool::length_text(l),
+                super::pool::length_text(report.results.spec.length)
+            ),
+            None => String::new(),
         }
     )
 }
@@ -654,6 +663,9 @@ pub fn render(report: &Report, source_label: &str) -> String {
         r.summary.instance_steps,
         r.summary.bit_exact
     );
+    if let Some(sources) = super::pool::sources_md(report) {
+        s.push_str(&sources);
+    }
     let _ = writeln!(s, "## Method\n\n{}", method(report));
     let _ = writeln!(s, "## Learning curves (Fig. 1, top)\n");
     let _ = writeln!(

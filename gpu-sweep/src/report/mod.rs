@@ -13,6 +13,8 @@
 //! - [`findings`] checks the four findings; [`confirm`] reruns the compared
 //!   configurations on fresh runs (`--confirm N`) and tests them there;
 //! - [`edges`] flags best values on a grid edge;
+//! - [`pool`] pools the configurations of further results of the same task
+//!   (`--extend`);
 //! - [`figures`] draws the PNG and SVG pictures; [`markdown`] writes
 //!   `report.md` and the text printed on stdout; [`tidy`] writes
 //!   `scores.csv`, `padded_curves.csv` and `findings.json`.
@@ -28,6 +30,7 @@ pub mod edges;
 pub mod figures;
 pub mod findings;
 pub mod markdown;
+pub mod pool;
 pub mod read;
 pub mod score;
 pub mod select;
@@ -124,6 +127,19 @@ pub struct ReportArgs {
     /// The PNG figures' resolution, pixels per inch.
     #[arg(long, value_name = "DPI", default_value_t = 200, value_parser = clap::value_parser!(u32).range(30..=1200))]
     pub dpi: u32,
+
+    /// Pool the configurations of further results (a sweep directory or
+    /// compact results, e.g. a sub-grid) of the same task, seed, runs,
+    /// length and recording with RESULTS_DIR's, and select, test and
+    /// confirm over them all; a configuration in two of them must have the
+    /// same runs bit for bit. Repeatable.
+    #[arg(long, value_name = "DIR")]
+    pub extend: Vec<PathBuf>,
+
+    /// With --confirm: each confirmation run lasts L steps (pendulum) or
+    /// episodes (mountain car, the robot) instead of the spec's length.
+    #[arg(long, value_name = "L", requires = "confirm")]
+    pub confirm_length: Option<u64>,
 }
 
 /// One algorithm's best configuration.
@@ -172,6 +188,8 @@ pub struct Report {
     pub edges: Vec<EdgeFlag>,
     /// The findings on fresh runs (`--confirm`).
     pub confirmation: Option<Confirmation>,
+    /// Where the configurations came from, when pooled (`--extend`).
+    pub pool: Option<pool::Pool>,
 }
 
 /// The bootstrap stream of configuration `config`'s IQM: in-sample, or on
@@ -275,6 +293,7 @@ pub fn analyse_scored(results: SweepResults, scoring: Scoring, runs: Vec<Vec<Run
         iqm_confirm: BTreeMap::new(),
         edges,
         confirmation: None,
+        pool: None,
     }
 }
 
@@ -370,7 +389,7 @@ pub fn write_with(
         put(
             &cdir,
             tidy::SCORES_CSV,
-            tidy::scores_csv(&report.results.configs, planned, runs()),
+            tidy::scores_csv(&report.results.configs, c.scoring.planned, runs()),
         )?;
         put(
             &cdir,
@@ -428,7 +447,11 @@ pub fn main(args: &ReportArgs) -> Result<(), CliError> {
         ));
     }
     check_threads(args.threads)?;
-    if args.threads.is_some() && args.confirm.is_none() && !compact::is_compact(&args.dir) {
+    if args.threads.is_some()
+        && args.confirm.is_none()
+        && !compact::is_compact(&args.dir)
+        && !args.extend.iter().any(|d| compact::is_compact(d))
+    {
         return Err(CliError::flag(
             "--threads",
             format!(
@@ -438,14 +461,28 @@ pub fn main(args: &ReportArgs) -> Result<(), CliError> {
             ),
         ));
     }
-    let mut report = load(&args.dir, args.threads, !args.no_progress)?;
-    let out = args.out.clone().unwrap_or_else(|| args.dir.join("report"));
     let label = args
         .source_label
         .clone()
         .unwrap_or_else(|| args.dir.display().to_string());
+    let mut report = if args.extend.is_empty() {
+        load(&args.dir, args.threads, !args.no_progress)?
+    } else {
+        pool::load(
+            &args.dir,
+            &label,
+            &args.extend,
+            args.threads,
+            !args.no_progress,
+        )?
+    };
+    let out = args.out.clone().unwrap_or_else(|| args.dir.join("report"));
     if let Some(n) = args.confirm {
         confirm::check_n(&report, n)?;
+        let length = match args.confirm_length {
+            Some(l) => confirm::length(&report, l)?,
+            None => None,
+        };
         // An earlier report.md must not outlive a confirmation that fails
         // or is killed: it would pass for this invocation's.
         if out.is_dir() {
@@ -456,9 +493,10 @@ pub fn main(args: &ReportArgs) -> Result<(), CliError> {
             dir: out.join(confirm::CONFIRM_DIR),
             threads: args.threads,
             progress: !args.no_progress,
+            length,
         };
         let runs = confirm::run(&report, &plan)?;
-        let c = confirm::apply(&report, n, runs)?;
+        let c = confirm::apply_at(&report, n, length, runs)?;
         report.confirm(c);
     }
     let other = match &args.figure1_with {

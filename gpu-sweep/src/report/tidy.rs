@@ -204,6 +204,7 @@ pub fn findings_json(report: &Report) -> String {
             "runs_per_config": k.n,
             "first_run": k.first_run,
             "configs": k.configs,
+            "length": k.length.map(super::pool::length_text),
             "findings": k.findings.iter().map(finding).collect::<Vec<_>>(),
         })
     });
@@ -226,6 +227,7 @@ pub fn findings_json(report: &Report) -> String {
             "findings": report.findings.iter().map(finding).collect::<Vec<_>>(),
         },
         "confirmation": confirmation,
+        "sources": super::pool::sources_json(report),
     });
     format!("{doc:#}\n")
 }

@@ -51,7 +51,7 @@ pub fn spec_fingerprint(spec_text: &str) -> String {
 }
 
 /// What `summary.json` holds.
-#[derive(Debug, Serialize, serde::Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, PartialEq)]
 pub struct Summary {
     /// This file's format version.
     pub format: u32,
