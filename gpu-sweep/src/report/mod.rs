@@ -77,7 +77,13 @@ use select::{Axis, ConfigStats, SensitivityPoint};
         its best with τ > 1 and with τ = 1) are rerun on N fresh runs (run numbers after the \
         sweep's, same seed), into OUT/confirm/ (resumable: run the same command again), and \
         the findings are tested on those runs only; the in-sample verdicts are shown beside \
-        them.\n\n\
+        them; --confirm-length L makes each of those runs L steps (pendulum) or episodes \
+        long instead of the spec's length.\n\n\
+        With --extend MORE (repeatable), the configurations of further results of the same \
+        task, seed, runs, length and recording (a sweep directory or compact results, e.g. a \
+        sub-grid) are pooled with RESULTS_DIR's, and the best configurations, findings and \
+        confirmation are chosen over them all; a configuration (its parameters) found in two \
+        of them must have the same runs bit for bit.\n\n\
         Also writes scores.csv (one row per run, the divergence rule applied, the parameters \
         joined), padded_curves.csv and findings.json. report.md is written last.\n\n\
         An unfinished sweep (no summary.json), a missing, malformed or altered file (a CSV that \
