@@ -202,6 +202,8 @@ fn the_pool_selects_tests_and_confirms_as_one_sweep_of_its_configurations_would(
         s(&out),
         "--confirm",
         "2",
+        "--confirm-seed",
+        "99",
         "--threads",
         "2",
         "--no-progress",
@@ -313,16 +315,17 @@ fn the_pool_selects_tests_and_confirms_as_one_sweep_of_its_configurations_would(
     let md = fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("## Sources (`--extend`)"), "{md}");
 
-    // The confirmation runs (runs 4 and 5 of the compared configurations,
-    // those of the extension included) equal independent runs of their
-    // parameters.
-    let cover_spec = spec::parse("cover", COVER).unwrap();
+    // The confirmation runs (runs 0 and 1 of seed 99 of the compared
+    // configurations, those of the extension included) equal independent
+    // runs of their parameters.
+    let mut cover_spec = spec::parse("cover", COVER).unwrap();
+    cover_spec.seed = 99;
     let all = configs::enumerate(&cover_spec).unwrap();
     let cover_params = params_of(&cover_rows);
     let conf = scores(&out.join("confirm").join("scores.csv"));
     assert!(conf.keys().any(|(p, _)| p[0] == "INAC"));
     for ((p, run), (score, _)) in &conf {
-        assert!([4, 5].contains(run), "{run}");
+        assert!([0, 1].contains(run), "{run}");
         let k = cover_params.iter().find(|(_, q)| *q == p).unwrap().0;
         let result = experiment::run(&all[*k].run_spec::<f32>(&cover_spec, *run)).unwrap();
         let (_, want) = pad_and_score(&result.reward_bins, 4, -1.0);
@@ -337,7 +340,7 @@ fn the_pool_selects_tests_and_confirms_as_one_sweep_of_its_configurations_would(
     };
     assert_eq!(
         summary["sweep"],
-        format!("{}+{}-confirm", fp(&base), fp(&ext))
+        format!("{}+{}-confirm-seed-99", fp(&base), fp(&ext))
     );
 }
 
@@ -468,6 +471,8 @@ fn confirmation_runs_of_another_length_never_mix_with_the_specs() {
             s(out),
             "--confirm",
             "2",
+            "--confirm-seed",
+            "99",
             "--threads",
             "1",
             "--no-progress",
@@ -485,7 +490,7 @@ fn confirmation_runs_of_another_length_never_mix_with_the_specs() {
     // are another sweep's, refused, never taken for runs of 4,000 steps.
     let o = confirm(&short, Some("4000"));
     let msg = assert_refused(&o, "a record of another sweep");
-    assert!(msg.contains("-confirm-steps4000"), "{msg}");
+    assert!(msg.contains("-confirm-seed-99-steps4000"), "{msg}");
     assert!(!short.join("report.md").exists());
 
     // Into a fresh directory: runs of 4,000 steps (8 bins), each an
@@ -496,6 +501,7 @@ fn confirmation_runs_of_another_length_never_mix_with_the_specs() {
     let spec = spec::parse("base", BASE).unwrap();
     let mut at_4000 = spec.clone();
     at_4000.length = Length::Steps(4000);
+    at_4000.seed = 99;
     let all = configs::enumerate(&spec).unwrap();
     let long_rows = scores(&long.join("confirm").join("scores.csv"));
     let short_rows = scores(&short.join("confirm").join("scores.csv"));
@@ -521,7 +527,7 @@ fn confirmation_runs_of_another_length_never_mix_with_the_specs() {
         summary["sweep"]
             .as_str()
             .unwrap()
-            .ends_with("-confirm-steps4000")
+            .ends_with("-confirm-seed-99-steps4000")
     );
     assert_eq!(summary["length"], "4000 steps");
     let findings = json(&long.join("findings.json"));
