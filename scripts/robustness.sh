@@ -22,7 +22,8 @@
 # Usage: scripts/robustness.sh [--update-readme]
 #   THREADS (default 2) and NICE (default 10) are passed on; ACRL_BIN=PATH
 #   runs that binary instead of building one; ONLY="mountain-car-edges …"
-#   reruns only those reports (the section is still made from all of them).
+#   reruns only those reports (the section is still made from all of them;
+#   ONLY=- reruns none and only remakes the section).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -170,6 +171,14 @@ def describe_best(b):
 
 data = {t: {v: load(t, v) for v in VARS} for t in TASKS}
 
+def same(o, b):
+    return all(o.get(k) == b.get(k) for k, _ in AXES)
+
+def best_text(t, v, b):
+    """A best configuration's parameters, as its confirm/scores.csv row has them."""
+    row = data[t][v][1].get(b["config"])
+    return describe(row) if row else describe_best(b)
+
 def verdicts(f):
     return {g["number"]: g["verdict"] for g in f["confirmation"]["findings"]}
 
@@ -240,6 +249,21 @@ for t in TASKS:
             cells.append(x if v == "base" or x == base[n] else f"**{x}**")
         p(f"| {TITLE[t].lower()} | {n}. {names[n].split(' (')[0]} | " + " | ".join(cells) + " |")
 p("")
+changed = []
+for t in TASKS:
+    bfind = {g["number"]: g for g in data[t]["base"][0]["confirmation"]["findings"]}
+    for v in VARS[1:]:
+        for g in data[t][v][0]["confirmation"]["findings"]:
+            o = bfind[g["number"]]
+            if g["verdict"] != o["verdict"]:
+                changed.append(f"- {TITLE[t]}, finding {g['number']}, {HEAD[v]}: "
+                               f"{o['verdict']} → **{g['verdict']}**: {g['summary']} "
+                               f"(full grid: {o['summary']}).")
+p("**Verdicts that changed**: " + ("none." if not changed else ""))
+if changed:
+    p("")
+    lines.extend(changed)
+p("")
 p("### What each variation changed")
 for t in TASKS:
     bf, bparams = data[t]["base"]
@@ -255,16 +279,16 @@ for t in TASKS:
             o = bbest.get(a)
             conf = b["confirmation"]
             oconf = o["confirmation"] if o else None
-            if o and describe_best(o) == describe_best(b):
+            if o and same(o, b):
                 if v == "length-2x" and conf and oconf:
-                    moved.append(f"{a}: the same best ({describe_best(b)}); fresh runs "
+                    moved.append(f"{a}: the same best ({best_text(t, v, b)}); fresh runs "
                                  f"{fmt(t, oconf['mean'], oconf['se'])} at the spec's length, "
                                  f"{fmt(t, conf['mean'], conf['se'])} at twice it "
                                  f"({conf['diverged_runs']} of {conf['runs']} diverged)")
                 continue
             src = source_of(f, b["config"])
             moved.append(
-                f"{a}'s best moved from ({describe_best(o) if o else '–'}) to ({describe_best(b)})"
+                f"{a}'s best moved from ({best_text(t, 'base', o) if o else '–'}) to ({best_text(t, v, b)})"
                 + (f", from `{src}`" if src else "")
                 + f": in-sample {fmt(t, o['in_sample']['mean'], o['in_sample']['se'])} → "
                 f"{fmt(t, b['in_sample']['mean'], b['in_sample']['se'])}"
@@ -282,7 +306,9 @@ for t in TASKS:
             moved.append("no best configuration moved")
         for m in moved:
             p(f"- {m}.")
-        edges = [e["text"] for e in f["grid_edges"]]
+        edges = [e["text"] + (" (nothing lower exists: r̄ is then never learned)"
+                              if e["axis"] == "α_r" and e["value"] == 0 else "")
+                 for e in f["grid_edges"]]
         p(f"- Best values still on the edge of what was tried: "
           + ("; ".join(edges) if edges else "none") + ".")
 p("")
@@ -346,7 +372,8 @@ text = open(readme).read()
 new = open(section).read().rstrip("\n") + "\n"
 start = text.find("## Which verdicts survive")
 if start < 0:
-    text = text.rstrip("\n") + "\n\n" + new
+    at = text.find("## Reduced grids")
+    text = (text[:at] + new + "\n" + text[at:]) if at >= 0 else (text.rstrip("\n") + "\n\n" + new)
 else:
     end = text.find("\n## ", start + 1)
     text = text[:start] + new + ("\n" + text[end + 1:] if end >= 0 else "")
