@@ -315,7 +315,8 @@ p("")
 p("A best value inside the pooled values is not known to be an optimum either: the "
   "sub-grids cover only the neighbourhood of the full grid's best configurations, so "
   "the pool is no longer a full grid (the edge check looks at the values tried per "
-  "algorithm and axis, whatever the other parameters were).")
+  "algorithm and axis, whatever the other parameters were), and in a pooled report's "
+  "sensitivity tables a value only a sub-grid tried is the best of that neighbourhood alone.")
 p("")
 p("### The sub-grids")
 p("")
