@@ -271,6 +271,7 @@ pub fn findings_json(report: &Report) -> String {
             "seed": k.seed,
             "runs": format!("0..{}", k.n),
             "configs": k.configs,
+            "length": k.length.map(super::pool::length_text),
             "findings": k.findings.iter().map(|f| finding(f, k.seed, k.n)).collect::<Vec<_>>(),
         })
     });
@@ -302,6 +303,7 @@ pub fn findings_json(report: &Report) -> String {
                 .collect::<Vec<_>>(),
         },
         "confirmation": confirmation,
+        "sources": super::pool::sources_json(report),
     });
     format!("{doc:#}\n")
 }
