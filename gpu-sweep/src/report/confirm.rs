@@ -124,7 +124,7 @@ pub fn check_seed(report: &Report, seed: u32) -> Result<(), CliError> {
         return Err(CliError::flag(
             "--confirm-seed",
             format!(
-                "{seed} is the sweep's own seed: its runs are the runs the configurations were                  chosen on (a run's draws depend on the seed and run number only); choose a seed                  no selection sweep used, or leave the flag out for one derived from the spec"
+                "{seed} is the sweep's own seed: its runs are the runs the configurations were chosen on (a run's draws depend on the seed and run number only); choose a seed no selection sweep used, or leave the flag out for one derived from the spec"
             ),
         ));
     }
