@@ -106,6 +106,14 @@ impl Draws {
     }
 }
 
+/// Draw `i` of resample `b` of the stream keyed `[seed, key]`: an index
+/// uniform in `0..n` (`n` ≥ 1), by the same Threefry draws and rejection
+/// as the IQM intervals' (which use `seed` = [`BOOTSTRAP_SEED`]). For
+/// other bootstrap statistics, under their own `seed`.
+pub fn draw(seed: u32, key: u32, b: u32, i: u32, n: usize) -> usize {
+    Draws { key: [seed, key] }.index(b, i, n)
+}
+
 fn interval(point: f64, mut reps: Vec<f64>) -> Interval {
     reps.sort_by(f64::total_cmp);
     let tail = (1.0 - LEVEL) / 2.0;
