@@ -280,6 +280,36 @@ fn the_report_writes_report_md_and_the_pictures() {
         let svg = fs::read_to_string(out_dir.join(format!("{name}.svg"))).unwrap();
         assert!(svg.contains("<svg"), "{name}.svg");
     }
+    // The pictures say what they draw: the in-sample runs (no --confirm),
+    // the band, the error bars, and the step sizes as factors ÷ 11.
+    let words = |name: &str| -> String {
+        let svg = fs::read_to_string(out_dir.join(name)).unwrap();
+        svg.split("</text>")
+            .filter_map(|t| t.rsplit('>').next())
+            .map(str::trim)
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    let curves = words("learning-curves.svg");
+    for want in [
+        "best configuration of each algorithm, 4 runs (in-sample)",
+        "95 % CI of the mean",
+        "the runs the configurations were chosen on",
+    ] {
+        assert!(curves.contains(want), "`{want}` not in: {curves}");
+    }
+    let sensitivity = words("sensitivity.svg");
+    for want in [
+        "bars: ± 1 standard error of that mean",
+        "α_u factor, ÷ 11 (log scale)",
+        "the factor ÷ 11, the active features",
+    ] {
+        assert!(sensitivity.contains(want), "`{want}` not in: {sensitivity}");
+    }
+    assert!(
+        !out_dir.join("performance-profiles.svg").exists(),
+        "no profiles without fresh runs"
+    );
     let md = fs::read_to_string(out_dir.join("report.md")).unwrap();
     assert!(md.contains("![learning curves](learning-curves.png)"));
     assert!(

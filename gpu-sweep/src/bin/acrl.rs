@@ -35,6 +35,7 @@ enum Command {
     Sweep(sweep::args::SweepArgs),
     Merge(sweep::args::MergeArgs),
     Report(acrl_gpu_sweep::report::ReportArgs),
+    Figure1(acrl_gpu_sweep::report::figure1::Figure1Args),
     Compact(acrl_gpu_sweep::report::compact::CompactArgs),
     Verify(acrl_gpu_sweep::report::verify::VerifyArgs),
     Status(sweep::status::StatusArgs),
@@ -70,6 +71,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => sweep::command::main(args),
         Command::Merge(args) => sweep::merge::main(args),
         Command::Report(args) => acrl_gpu_sweep::report::main(args),
+        Command::Figure1(args) => acrl_gpu_sweep::report::figure1::main(args),
         Command::Compact(args) => acrl_gpu_sweep::report::compact::main(args),
         Command::Verify(args) => acrl_gpu_sweep::report::verify::main(args),
         // Exit 0 when every shard is done, 3 when some are not.

@@ -5,7 +5,6 @@ use std::fmt::Write as _;
 
 use super::Report;
 use super::bootstrap::{Interval, LEVEL, RESAMPLES};
-use super::figures::{CurvesFigure, SensitivityFigure};
 use super::findings::{ALPHA, Comparison, Finding};
 use super::score::{MOUNTAIN_CAR_WORST, PENDULUM_WORST, robot_worst};
 use super::select::ConfigStats;
@@ -42,88 +41,6 @@ pub fn p_value(p: f64) -> String {
         format!("{p:.2e}")
     } else {
         format!("{p:.3}")
-    }
-}
-
-/// The learning-curve figure of `report`.
-pub fn curves_figure(report: &Report) -> CurvesFigure<'_> {
-    let task = report.scoring.task;
-    let runs = report.results.spec.runs;
-    let (x_desc, smoothing) = match task {
-        Task::Pendulum => ("time step", "10,000-step bins"),
-        Task::MountainCar | Task::Robot(_) => ("episode", "mean of the previous 10 episodes"),
-    };
-    let bands = report
-        .bands
-        .iter()
-        .map(|(alg, band)| {
-            let row = report.best.iter().find(|b| b.algorithm == *alg);
-            let label = match row.and_then(|r| r.config) {
-                Some(c) => format!("{} ({})", alg.name(), describe(&report.results.configs[c])),
-                None => alg.name().to_string(),
-            };
-            (*alg, label, band)
-        })
-        .collect();
-    CurvesFigure {
-        title: format!(
-            "{}: best configuration of each algorithm, mean ± SE over {runs} runs",
-            task_title(task)
-        ),
-        x_desc: x_desc.into(),
-        y_desc: format!("{} ({smoothing})", report.scoring.point_name()),
-        bands,
-    }
-}
-
-/// `report`'s panel of the paper's Fig. 1 layout: its learning curves,
-/// titled by the task.
-pub fn figure1_panel(report: &Report) -> CurvesFigure<'_> {
-    let mut fig = curves_figure(report);
-    let runs = report.results.spec.runs;
-    fig.title = format!("{}, {runs} runs", task_title(report.scoring.task));
-    (fig.x_desc, fig.y_desc) = match report.scoring.task {
-        Task::Pendulum => ("time step".into(), "reward per step".into()),
-        Task::MountainCar | Task::Robot(_) => ("episode".into(), "return per episode".into()),
-    };
-    fig
-}
-
-/// `md` with a section showing `figure1.png` (this sweep beside `other`,
-/// the sweep `label`) after the learning curves.
-pub fn with_figure1(md: &str, other: &Report, label: &str) -> String {
-    let section = format!(
-        "### Both tasks, as the paper's Fig. 1 (top)\n\nBeside the {} sweep `{label}` (its best \
-         configurations chosen on its own runs, as in its own report). Each point is the mean \
-         of the previous 10 episodes (mountain car) or of 10,000 steps (pendulum), ± one \
-         standard error over runs.\n\n\
-         ![Fig. 1](figure1.png)\n\n([SVG](figure1.svg))\n\n",
-        task_title(other.scoring.task)
-    );
-    md.replacen(
-        "## Best parameters (Fig. 1, bottom)",
-        &format!("{section}## Best parameters (Fig. 1, bottom)"),
-        1,
-    )
-}
-
-/// The sensitivity figure of `report`.
-pub fn sensitivity_figure(report: &Report) -> SensitivityFigure<'_> {
-    SensitivityFigure {
-        title: format!(
-            "{}: best {} at each parameter value, ± SE",
-            task_title(report.scoring.task),
-            report.scoring.score_name()
-        ),
-        y_desc: match report.scoring.task {
-            Task::Pendulum => "average reward per step".into(),
-            Task::MountainCar | Task::Robot(_) => "mean return per episode".into(),
-        },
-        panels: report
-            .sensitivity
-            .iter()
-            .map(|(axis, per)| (*axis, per.iter().map(|(a, p)| (*a, p.as_slice())).collect()))
-            .collect(),
     }
 }
 
@@ -497,8 +414,10 @@ fn method(report: &Report) -> String {
          - **Best configuration** of an algorithm: the largest mean score over its runs (ties: \
          the lowest configuration number).\n\
          - **Learning curves**: each run's padded curve smoothed as the paper's Fig. 1 (mountain \
-         car: mean of the previous 10 episodes; pendulum: 10,000-step bins), then mean ± one \
-         standard error (s/√n, n − 1 variance) over runs.\n\
+         car: mean of the previous 10 episodes; pendulum: 10,000-step bins), then the mean over \
+         runs with its 95 % confidence band, mean ± t₀.₉₇₅·SE (s/√n, n − 1 variance; Student's \
+         t with n − 1 degrees of freedom), drawn from the fresh runs when there are any. The \
+         figures show mountain car in steps per episode (= −return), on a log axis.\n\
          - **Tests**: Welch's two-sample t-test, one-sided, α = {ALPHA}, on the runs' scores of \
          the two configurations compared (Student t CDF through the regularized incomplete beta \
          function). A comparison's result is said in words: \"X is better than Y\" (p(X > Y) < α), \
@@ -658,8 +577,34 @@ pub fn render(report: &Report, source_label: &str) -> String {
     let _ = writeln!(s, "## Learning curves (Fig. 1, top)\n");
     let _ = writeln!(
         s,
-        "![learning curves](learning-curves.png)\n\n([SVG](learning-curves.svg))\n"
+        "{}\n\n![learning curves](learning-curves.png)\n\n([SVG](learning-curves.svg))\n",
+        match &report.confirmation {
+            Some(k) => format!(
+                "Each algorithm's best configuration on the {} fresh runs (not the runs it was \
+                 chosen on): the mean over runs, with its 95 % confidence band (mean ± t·SE).",
+                k.n
+            ),
+            None => format!(
+                "Each algorithm's best configuration on the sweep's {} runs, the runs it was \
+                 chosen on (in-sample: `--confirm N` draws them from fresh runs): the mean over \
+                 runs, with its 95 % confidence band (mean ± t·SE).",
+                r.spec.runs
+            ),
+        }
     );
+    if let Some(k) = &report.confirmation {
+        let _ = writeln!(
+            s,
+            "### Performance profiles\n\nFor each algorithm's best configuration, the fraction \
+             of its {} fresh runs whose score is better than x, for every x, with a 95 % \
+             stratified-bootstrap band (rliable, Agarwal et al. 2021). Read it as: the higher \
+             the curve, the better; a curve above another at every x is better whatever \
+             threshold one picks, and a curve that drops early has runs that did badly \
+             (diverged runs sit at the task's worst end).\n\n\
+             ![performance profiles](performance-profiles.png)\n\n([SVG](performance-profiles.svg))\n",
+            k.n
+        );
+    }
     let _ = writeln!(s, "## Best parameters (Fig. 1, bottom)\n");
     let _ = writeln!(
         s,
@@ -708,7 +653,9 @@ pub fn render(report: &Report, source_label: &str) -> String {
             s,
             "Each point is the best configuration with that parameter value (over every other \
              parameter), mean ± SE over runs; in brackets its diverged runs of all runs. A narrow \
-             peak is an algorithm that needs its step sizes tuned.\n"
+             peak is an algorithm that needs its step sizes tuned. The figure's step sizes are \
+             factors (÷ {} active features), every panel on one y range.\n",
+            task.tile_coder::<f64>().n_active()
         );
         let _ = writeln!(
             s,

@@ -13,9 +13,13 @@
 //! - [`findings`] checks the four findings; [`confirm`] reruns the compared
 //!   configurations on fresh runs (`--confirm N`) and tests them there;
 //! - [`edges`] flags best values on a grid edge;
-//! - [`figures`] draws the PNG and SVG pictures; [`markdown`] writes
-//!   `report.md` and the text printed on stdout; [`tidy`] writes
-//!   `scores.csv`, `padded_curves.csv` and `findings.json`.
+//! - [`figures`] draws the PNG and SVG pictures, [`figure_data`] says
+//!   what each draws (learning curves from the fresh runs when there are
+//!   any), [`profiles`] computes the performance profiles; [`markdown`]
+//!   writes `report.md` and the text printed on stdout; [`tidy`] writes
+//!   `scores.csv`, `padded_curves.csv` and `findings.json`;
+//! - [`figure1`] is `acrl figure1`: the paper's whole Fig. 1, both tasks,
+//!   from two finished reports' fresh runs.
 //!
 //! `report.md` is written last, after every other file, and removed first:
 //! an output directory without it is unfinished.
@@ -25,9 +29,12 @@ pub mod compact;
 pub mod confirm;
 pub mod curves;
 pub mod edges;
+pub mod figure1;
+pub mod figure_data;
 pub mod figures;
 pub mod findings;
 pub mod markdown;
+pub mod profiles;
 pub mod read;
 pub mod score;
 pub mod select;
@@ -64,8 +71,10 @@ use select::{Axis, ConfigStats, SensitivityPoint};
         results (acrl compact) and writes into --out: report.md (the best configuration of \
         each algorithm with its average reward per run ± standard error, the four findings of \
         the paper's Section V with their Welch t-tests, the sensitivity tables), \
-        learning-curves.png/.svg (Fig. 1 top, ± one standard error over runs) and \
-        sensitivity.png/.svg. Prints the table and the findings.\n\n\
+        learning-curves.png/.svg (Fig. 1 top: the mean over runs with its 95 % confidence \
+        band, from the fresh runs with --confirm), sensitivity.png/.svg and, with --confirm, \
+        performance-profiles.png/.svg. Prints the table and the findings. The whole of \
+        Fig. 1, both tasks, is drawn by `acrl figure1` from two such reports.\n\n\
         A run's score is the mean of its curve (pendulum: average reward per step; mountain \
         car: mean return per episode); a diverged run's points after its divergence count as \
         the task's worst value (−1 per step; −5,000 per episode). The best configuration of an \
@@ -110,15 +119,16 @@ pub struct ReportArgs {
     pub no_progress: bool,
 
     /// Every figure's size in inches, WIDTHxHEIGHT, 1 to 40 each (PNG at
-    /// --dpi; SVG in physical units) [default: learning curves 7x4.2,
-    /// figure1 7x3, sensitivity 7 wide and 2.4 high per row of panels].
+    /// --dpi; SVG in physical units) [default: learning curves and
+    /// performance profiles 7x4.4, sensitivity 7 wide and 2.3 high per row
+    /// of panels].
     #[arg(long, value_name = "WxH", value_parser = FigureSize::parse_size)]
     pub figure_size: Option<(f64, f64)>,
 
-    /// Also draw figure1.png/.svg, the paper's Fig. 1 (top) layout: this
-    /// sweep's learning curves beside those of the other task's finished
-    /// sweep in DIR (mountain car left, pendulum right).
-    #[arg(long, value_name = "DIR")]
+    /// Gone: `acrl figure1 --mountain-car REPORT_DIR --pendulum REPORT_DIR
+    /// --out DIR` draws Fig. 1 from two reports' fresh runs. Refused with
+    /// a message saying so.
+    #[arg(long, value_name = "DIR", hide = true)]
     pub figure1_with: Option<PathBuf>,
 
     /// The PNG figures' resolution, pixels per inch.
@@ -305,39 +315,22 @@ pub fn write(
     source_label: &str,
     size: &FigureSize,
 ) -> Result<Vec<PathBuf>, CliError> {
-    write_with(report, None, out, source_label, size)
-}
-
-/// [`write()`], with `figure1.png`/`.svg` drawn from `report` and `other`
-/// (the other task's report, labelled `other.1`) when given.
-pub fn write_with(
-    report: &Report,
-    other: Option<(&Report, &str)>,
-    out: &Path,
-    source_label: &str,
-    size: &FigureSize,
-) -> Result<Vec<PathBuf>, CliError> {
     let dir = OutputDir::create(out, "report.md")?;
     let mut written = Vec::new();
-    if let Some((o, _)) = other {
-        let mut panels = vec![markdown::figure1_panel(report), markdown::figure1_panel(o)];
-        // The paper's order: mountain car left, the pendulum right.
-        if report.scoring.task == Task::Pendulum {
-            panels.reverse();
-        }
-        written.extend(figures::write_figure1(out, &panels, size)?);
-    }
     written.extend(figures::write_curves(
         out,
-        &markdown::curves_figure(report),
+        &figure_data::curves_figure(report),
         size,
     )?);
     if !report.sensitivity.is_empty() {
         written.extend(figures::write_sensitivity(
             out,
-            &markdown::sensitivity_figure(report),
+            &figure_data::sensitivity_figure(report),
             size,
         )?);
+    }
+    if let Some(fig) = figure_data::profiles_figure(report) {
+        written.extend(figures::write_profiles(out, &fig, size)?);
     }
     let planned = report.scoring.planned;
     let bin = report.scoring.bin_steps;
@@ -379,11 +372,7 @@ pub fn write_with(
         )?;
     }
     put(&dir, tidy::FINDINGS_JSON, tidy::findings_json(report))?;
-    let mut md = markdown::render(report, source_label);
-    if let Some((o, label)) = other {
-        md = markdown::with_figure1(&md, o, label);
-    }
-    put(&dir, "report.md", md)?;
+    put(&dir, "report.md", markdown::render(report, source_label))?;
     Ok(written)
 }
 
@@ -413,7 +402,10 @@ pub fn main(args: &ReportArgs) -> Result<(), CliError> {
         dpi: args.dpi,
     };
     let pixels = |(w, h): (f64, f64)| w * h * f64::from(size.dpi).powi(2);
-    let largest = size.inches.unwrap_or((figures::SENSITIVITY_WIDTH, 5.4));
+    // The largest default: sensitivity's two rows of panels.
+    let largest = size
+        .inches
+        .unwrap_or(figures::sensitivity::default_inches(Axis::ALL.len(), 2));
     if pixels(largest) > MAX_PIXELS {
         return Err(CliError::flag(
             "--figure-size",
@@ -428,6 +420,14 @@ pub fn main(args: &ReportArgs) -> Result<(), CliError> {
         ));
     }
     check_threads(args.threads)?;
+    if args.figure1_with.is_some() {
+        return Err(CliError::flag(
+            "--figure1-with",
+            "is gone: Fig. 1 is drawn from two reports' fresh runs by `acrl figure1 \
+             --mountain-car REPORT_DIR --pendulum REPORT_DIR --out DIR`, each report made by \
+             `acrl report RESULTS --confirm N --out REPORT_DIR`",
+        ));
+    }
     if args.threads.is_some() && args.confirm.is_none() && !compact::is_compact(&args.dir) {
         return Err(CliError::flag(
             "--threads",
@@ -461,31 +461,7 @@ pub fn main(args: &ReportArgs) -> Result<(), CliError> {
         let c = confirm::apply(&report, n, runs)?;
         report.confirm(c);
     }
-    let other = match &args.figure1_with {
-        Some(d) => {
-            let o = load(d, args.threads, !args.no_progress)?;
-            if o.scoring.task == report.scoring.task {
-                return Err(CliError::flag(
-                    "--figure1-with",
-                    format!(
-                        "`{}` is a {} sweep like `{}`: Fig. 1 sets two tasks side by side",
-                        d.display(),
-                        o.scoring.task.name(),
-                        args.dir.display()
-                    ),
-                ));
-            }
-            Some((o, d.display().to_string()))
-        }
-        None => None,
-    };
-    let written = write_with(
-        &report,
-        other.as_ref().map(|(o, l)| (o, l.as_str())),
-        &out,
-        &label,
-        &size,
-    )?;
+    let written = write(&report, &out, &label, &size)?;
     print!("{}", markdown::text(&report));
     let names: Vec<String> = written
         .iter()

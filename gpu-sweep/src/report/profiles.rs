@@ -9,7 +9,7 @@
 //! with replacement from them (one stratum; rliable resamples within each
 //! task). At each threshold the interval is the [`LEVEL`] percentile
 //! interval of the resampled fractions over [`RESAMPLES`] resamples,
-//! quantiles interpolated linearly as NumPy's (and [`quantile`]).
+//! quantiles interpolated linearly as NumPy's (and [`super::bootstrap::quantile`]).
 //!
 //! The draws are [`bootstrap::draw`]'s under the seed [`PROFILE_SEED`] and
 //! the key the caller gives (the configuration's number): the same scores
@@ -152,20 +152,23 @@ mod tests {
     fn the_band_is_the_percentile_interval_of_the_resampled_fractions() {
         // The same resamples drawn here one by one, their fractions sorted
         // and cut at the 2.5 % and 97.5 % quantiles.
-        let scores: Vec<f64> = (0..12).map(|i| f64::from(i).sin()).collect();
-        let t = 0.2;
-        let p = profile(&scores, &[t], 7);
-        let mut reps: Vec<f64> = (0..RESAMPLES)
-            .map(|b| {
-                (0..12u32)
-                    .filter(|&i| scores[bootstrap::draw(PROFILE_SEED, 7, b, i, 12)] > t)
-                    .count() as f64
-                    / 12.0
-            })
-            .collect();
-        reps.sort_by(f64::total_cmp);
-        assert_eq!(p.lo[0], quantile(&reps, 0.025));
-        assert_eq!(p.hi[0], quantile(&reps, 0.975));
-        assert!(p.lo[0] < p.fraction[0] && p.fraction[0] < p.hi[0], "{p:?}");
+        let n = 200u32;
+        let scores: Vec<f64> = (0..n).map(|i| f64::from(i).sin()).collect();
+        let ts = [-0.5, 0.2, 0.7];
+        let p = profile(&scores, &ts, 7);
+        for (k, &t) in ts.iter().enumerate() {
+            let mut reps: Vec<f64> = (0..RESAMPLES)
+                .map(|b| {
+                    (0..n)
+                        .filter(|&i| scores[bootstrap::draw(PROFILE_SEED, 7, b, i, n as usize)] > t)
+                        .count() as f64
+                        / f64::from(n)
+                })
+                .collect();
+            reps.sort_by(f64::total_cmp);
+            assert_eq!(p.lo[k], quantile(&reps, 0.025), "t = {t}");
+            assert_eq!(p.hi[k], quantile(&reps, 0.975), "t = {t}");
+        }
+        assert!(p.lo[1] < p.fraction[1] && p.fraction[1] < p.hi[1], "{p:?}");
     }
 }

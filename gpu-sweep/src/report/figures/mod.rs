@@ -1,27 +1,43 @@
 //! The report's pictures, as PNG and SVG (plotters, DejaVu Sans), sized
-//! for a paper: `learning-curves` (Fig. 1 top: each algorithm's best
-//! configuration, mean over runs with a ± one standard-error band) and
-//! `sensitivity` (performance of the best configuration at each value of
-//! each swept parameter, ± one standard error).
+//! for a paper:
+//!
+//! - [`curves`]: `learning-curves`, each algorithm's best configuration,
+//!   the mean over runs with its 95 % confidence band;
+//! - [`sensitivity`]: the best performance at each value of each swept
+//!   parameter, ± one standard error;
+//! - [`profiles`]: `performance-profiles`, the fraction of runs scoring
+//!   above each threshold, with stratified-bootstrap bands;
+//! - [`figure1`]: the paper's whole Fig. 1, both tasks, learning curves on
+//!   top and (the [`best`] panels) each algorithm's best parameters and
+//!   score beneath.
+//!
+//! What they share:
 //!
 //! - **Size**: each figure is given in inches ([`FigureSize`], `acrl report
 //!   --figure-size 7x4.2 --dpi 200`); the PNG has `inches × dpi` pixels,
 //!   the SVG states its size in inches (1 user unit = 1 pt), so either
 //!   drops into a two-column paper at its printed size.
 //! - **Text** is set in points: 9 pt tick labels and legend, 9.5 pt axis
-//!   labels, 10 pt titles — readable at 7 in (two columns) and, scaled to
-//!   3.4 in (one column), still about 4.5 pt.
+//!   labels, 10 pt titles, 7.5 pt captions — readable at 7 in (two
+//!   columns).
 //! - **Lines that do not hide each other**: every algorithm has its own
 //!   colour (Okabe & Ito's colour-blind-safe palette), marker and dash
-//!   pattern; on the sensitivity panels the five algorithms' points are set
-//!   side by side around each grid value (a small multiplicative offset), so
-//!   error bars never cover each other; the legends sit outside the plots.
-//! - **Axes**: step sizes and τ on log axes with one tick at each value of
-//!   the grid, labelled compactly (`1e-4`, `0.005`, `0.5`); labels that
-//!   would collide are left out, the ticks stay.
+//!   pattern; the legends sit outside the plots.
+//! - **Units** ([`Unit`]): the pendulum's reward per step on a linear axis;
+//!   mountain car in the paper's unit, steps per episode (its return is
+//!   −1 per step, so steps = −return), on a log axis, where 320 and 1,054
+//!   steps lie far apart. Fewer steps are better.
+//! - **Every picture says what its bands and bars are**, in its legend or
+//!   its caption line.
 //!
 //! PDF is not written: plotters has no PDF backend. The SVGs convert
 //! losslessly (`rsvg-convert -f pdf`, Inkscape).
+
+pub mod best;
+pub mod curves;
+pub mod figure1;
+pub mod profiles;
+pub mod sensitivity;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -31,19 +47,17 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::curves::Band;
-use super::select::{Axis, SensitivityPoint};
 use crate::cli_error::CliError;
+use crate::experiment::Task;
+
+pub use curves::{CURVES_INCHES, CurveBand, CurvesFigure, write_curves};
+pub use figure1::{FIGURE1_INCHES, Figure1, Figure1Task, write_figure1};
+pub use profiles::{PROFILES_INCHES, ProfilesFigure, write_profiles};
+pub use sensitivity::{Panel, SENSITIVITY_WIDTH, SensitivityFigure, write_sensitivity};
 
 const FONT: &str = "sans-serif";
-
-/// The learning-curve figure's default size, inches.
-pub const CURVES_INCHES: (f64, f64) = (7.0, 4.2);
-
-/// The sensitivity figure's default width, inches (its height: 2.4 in per
-/// row of panels, plus the legend).
-pub const SENSITIVITY_WIDTH: f64 = 7.0;
 
 /// How large to draw.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -82,6 +96,175 @@ impl FigureSize {
             }
         };
         Ok((dim(w, "width")?, dim(h, "height")?))
+    }
+}
+
+/// The fewest steps an axis in steps shows (a log axis has no 0).
+pub const STEP_FLOOR: f64 = 1.0;
+
+/// How a task's values are drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Unit {
+    /// As they are, on a linear axis (the pendulum's reward per step; the
+    /// robot's return). More is better.
+    Linear,
+    /// Returns of −1 per step drawn as steps per episode (−return) on a
+    /// log axis (mountain car). Fewer is better.
+    StepsLog,
+}
+
+impl Unit {
+    /// The unit `task`'s values are drawn in.
+    pub fn of(task: Task) -> Self {
+        match task {
+            Task::MountainCar => Self::StepsLog,
+            Task::Pendulum | Task::Robot(_) => Self::Linear,
+        }
+    }
+
+    /// A value (a reward or return: more is better) in this unit.
+    pub fn value(self, v: f64) -> f64 {
+        match self {
+            Self::Linear => v,
+            Self::StepsLog => -v,
+        }
+    }
+
+    /// The interval `[lo, hi]` of values in this unit, ends ascending.
+    pub fn interval(self, lo: f64, hi: f64) -> (f64, f64) {
+        match self {
+            Self::Linear => (lo, hi),
+            Self::StepsLog => (-hi, -lo),
+        }
+    }
+
+    /// Where a value in this unit sits on the axis: itself, or its log10
+    /// (from [`STEP_FLOOR`] steps).
+    pub fn axis(self, v: f64) -> f64 {
+        match self {
+            Self::Linear => v,
+            Self::StepsLog => v.max(STEP_FLOOR).log10(),
+        }
+    }
+
+    /// The value in this unit at axis position `y` ([`Unit::axis`]'s inverse).
+    pub fn from_axis(self, y: f64) -> f64 {
+        match self {
+            Self::Linear => y,
+            Self::StepsLog => 10f64.powf(y),
+        }
+    }
+
+    /// The axis range (axis coordinates) for values spanning `[lo, hi]`
+    /// (axis coordinates): 5 % more each side on a linear axis; out to the
+    /// nearest tick ([`Unit::ticks`]) each side on a log one, so that its
+    /// ends are labelled.
+    pub fn range(self, lo: f64, hi: f64) -> (f64, f64) {
+        let (plo, phi) = padded(lo, hi);
+        match self {
+            Self::Linear => (plo, phi),
+            Self::StepsLog => {
+                let snap = |y: f64, up: bool| {
+                    let k = y.floor();
+                    let cands = [0.0, 2f64.log10(), 5f64.log10(), 1.0, 1.0 + 2f64.log10()];
+                    let c = cands.iter().map(|c| k + c);
+                    if up {
+                        c.filter(|&t| t >= y - 1e-9).fold(f64::INFINITY, f64::min)
+                    } else {
+                        c.filter(|&t| t <= y + 1e-9)
+                            .fold(f64::NEG_INFINITY, f64::max)
+                    }
+                };
+                let (a, b) = (snap(lo, false), snap(hi, true));
+                if a < b { (a, b) } else { (plo, phi) }
+            }
+        }
+    }
+
+    /// The tick positions (axis coordinates) on `[lo, hi]`: about eight
+    /// round values on a linear axis; 1, 2 and 5 times the powers of ten
+    /// on a log one.
+    pub fn ticks(self, lo: f64, hi: f64) -> Vec<f64> {
+        match self {
+            Self::Linear => linear_ticks(lo, hi, 8),
+            Self::StepsLog => {
+                let mut out = Vec::new();
+                for k in (lo.floor() as i32)..=(hi.ceil() as i32) {
+                    for m in [1.0, 2.0, 5.0] {
+                        let y = (m * 10f64.powi(k)).log10();
+                        if y >= lo - 1e-9 && y <= hi + 1e-9 {
+                            out.push(y);
+                        }
+                    }
+                }
+                out
+            }
+        }
+    }
+
+    /// The label of the tick at axis position `y`.
+    pub fn tick_label(self, y: f64) -> String {
+        match self {
+            Self::Linear => tick(y),
+            Self::StepsLog => format!("{:.0}", self.from_axis(y)),
+        }
+    }
+}
+
+/// About `target` round ticks (1, 2, 2.5 or 5 times a power of ten apart) on
+/// `[lo, hi]`.
+pub fn linear_ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
+    if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
+        return vec![lo];
+    }
+    let raw = (hi - lo) / target.max(1) as f64;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 2.5, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * mag)
+        .find(|&s| s >= raw)
+        .unwrap_or(10.0 * mag);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last).map(|i| i as f64 * step).collect()
+}
+
+/// A linear f64 axis ticked where the figure says (plotters' own
+/// `with_key_points` cannot be labelled on a linear f64 axis): its grid
+/// lines and labels sit at `ticks`, and no light lines are drawn.
+#[derive(Clone, Debug)]
+struct Ticked {
+    range: std::ops::Range<f64>,
+    ticks: Vec<f64>,
+}
+
+impl Ticked {
+    fn new(lo: f64, hi: f64, ticks: Vec<f64>) -> Self {
+        Self {
+            range: lo..hi,
+            ticks,
+        }
+    }
+}
+
+impl plotters::coord::ranged1d::Ranged for Ticked {
+    type FormatOption = plotters::coord::ranged1d::DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        plotters::coord::types::RangedCoordf64::from(self.range.clone()).map(value, limit)
+    }
+
+    fn key_points<Hint: plotters::coord::ranged1d::KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            Vec::new()
+        } else {
+            self.ticks.clone()
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.range.clone()
     }
 }
 
@@ -128,7 +311,7 @@ fn marker_shape(algorithm: Algorithm) -> Vec<(f64, f64)> {
     }
 }
 
-/// The position of each algorithm among the five (for the side-by-side offset).
+/// The position of each algorithm among the five (for staggering markers).
 fn slot(algorithm: Algorithm) -> i32 {
     match algorithm {
         Algorithm::A => -2,
@@ -146,33 +329,6 @@ fn register_fonts() -> Result<(), String> {
             .map_err(|_| "cannot load the DejaVu Sans font".to_string())
     })
     .clone()
-}
-
-/// The learning curves to draw.
-#[derive(Clone, Debug)]
-pub struct CurvesFigure<'a> {
-    /// The title.
-    pub title: String,
-    /// The x axis' label.
-    pub x_desc: String,
-    /// The y axis' label.
-    pub y_desc: String,
-    /// Each algorithm's band, with its legend label.
-    pub bands: Vec<(Algorithm, String, &'a Band)>,
-}
-
-/// One sensitivity panel: an axis, and each algorithm's curve along it.
-pub type Panel<'a> = (Axis, Vec<(Algorithm, &'a [SensitivityPoint])>);
-
-/// The sensitivity panels to draw.
-#[derive(Clone, Debug)]
-pub struct SensitivityFigure<'a> {
-    /// The title.
-    pub title: String,
-    /// The y axis' label.
-    pub y_desc: String,
-    /// One panel per axis: each algorithm's curve along it.
-    pub panels: Vec<Panel<'a>>,
 }
 
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
@@ -233,90 +389,6 @@ fn write_both(
     Ok(vec![png, svg_path])
 }
 
-/// Writes `learning-curves.png` and `.svg` into `dir`.
-pub fn write_curves(
-    dir: &Path,
-    fig: &CurvesFigure<'_>,
-    size: &FigureSize,
-) -> Result<Vec<PathBuf>, CliError> {
-    write_both(
-        dir,
-        "learning-curves",
-        size.inches.unwrap_or(CURVES_INCHES),
-        size.dpi,
-        |root, s| draw_curves(root, fig, s).map_err(|e| e.to_string()),
-        |root, s| draw_curves(root, fig, s).map_err(|e| e.to_string()),
-    )
-}
-
-/// The paper's Fig. 1 (top) layout's default size, inches: two panels side
-/// by side.
-pub const FIGURE1_INCHES: (f64, f64) = (7.0, 3.0);
-
-/// Writes `figure1.png` and `.svg` into `dir`: the paper's layout, one
-/// learning-curve panel per task side by side (in the order given; the
-/// paper puts mountain car left, the pendulum right), one legend for both.
-pub fn write_figure1(
-    dir: &Path,
-    panels: &[CurvesFigure<'_>],
-    size: &FigureSize,
-) -> Result<Vec<PathBuf>, CliError> {
-    write_both(
-        dir,
-        "figure1",
-        size.inches.unwrap_or(FIGURE1_INCHES),
-        size.dpi,
-        |root, s| draw_figure1(root, panels, s).map_err(|e| e.to_string()),
-        |root, s| draw_figure1(root, panels, s).map_err(|e| e.to_string()),
-    )
-}
-
-fn draw_figure1<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    panels: &[CurvesFigure<'_>],
-    s: Scale,
-) -> DrawResult<DB> {
-    root.fill(&WHITE)?;
-    let (strip, body) = root.margin(s.px(3.0), 0, 0, 0).split_vertically(s.px(16.0));
-    let mut entries: Vec<(Algorithm, String)> = Vec::new();
-    for fig in panels {
-        for (a, _, _) in &fig.bands {
-            if !entries.iter().any(|e| e.0 == *a) {
-                entries.push((*a, a.name().to_string()));
-            }
-        }
-    }
-    entries.sort_by_key(|e| slot(e.0));
-    legend_strip(&strip, &entries, s)?;
-    let areas = body.split_evenly((1, panels.len().max(1)));
-    for (fig, area) in panels.iter().zip(&areas) {
-        let area = area.titled(&fig.title, s.font(9.5))?;
-        curves_panel(&area, fig, s)?;
-    }
-    Ok(())
-}
-
-/// Writes `sensitivity.png` and `.svg` into `dir` (up to three panels per row).
-pub fn write_sensitivity(
-    dir: &Path,
-    fig: &SensitivityFigure<'_>,
-    size: &FigureSize,
-) -> Result<Vec<PathBuf>, CliError> {
-    let cols = fig.panels.len().clamp(1, 3);
-    let rows = fig.panels.len().div_ceil(cols).max(1);
-    let inches = size
-        .inches
-        .unwrap_or((SENSITIVITY_WIDTH, 2.4 * rows as f64 + 0.6));
-    write_both(
-        dir,
-        "sensitivity",
-        inches,
-        size.dpi,
-        |root, s| draw_sensitivity(root, fig, rows, cols, s).map_err(|e| e.to_string()),
-        |root, s| draw_sensitivity(root, fig, rows, cols, s).map_err(|e| e.to_string()),
-    )
-}
-
 /// A tick label: at most 4 decimals, trailing zeros and `-0` dropped.
 pub fn tick(v: f64) -> String {
     let s = format!("{v:.4}");
@@ -363,60 +435,191 @@ pub fn labelled(values: &[f64], lo: f64, hi: f64, width_px: f64, char_px: f64) -
     out
 }
 
-/// The y range covering every `(centre, half-width)`, with a margin.
-fn y_range(points: impl Iterator<Item = (f64, f64)>) -> (f64, f64) {
+/// The smallest and largest of the finite `values`; `(-1, 1)` if none is.
+fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for (m, s) in points {
-        lo = lo.min(m - s);
-        hi = hi.max(m + s);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
     }
-    if !lo.is_finite() || !hi.is_finite() {
-        return (-1.0, 1.0);
+    if lo.is_finite() {
+        (lo, hi)
+    } else {
+        (-1.0, 1.0)
     }
+}
+
+/// `[lo, hi]` with a 5 % margin each side (at least 0.001).
+fn padded(lo: f64, hi: f64) -> (f64, f64) {
     let pad = ((hi - lo) * 0.05).max(1e-3);
     (lo - pad, hi + pad)
 }
 
-/// The legend strip: each algorithm's line, marker and name in a row.
+/// One entry of a legend strip.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LegendEntry {
+    /// An algorithm's line and marker, with its name.
+    Algorithm(Algorithm),
+    /// A shaded box: what the bands are.
+    Band(String),
+    /// A filled dot on a bar: a point with its interval.
+    PointBar(String),
+    /// An open circle: a second statistic.
+    Open(String),
+}
+
+/// The legend strip: its entries in a row, centred.
 fn legend_strip<DB: DrawingBackend>(
     strip: &DrawingArea<DB, Shift>,
-    entries: &[(Algorithm, String)],
+    entries: &[LegendEntry],
     s: Scale,
 ) -> DrawResult<DB> {
     let (w, h) = strip.dim_in_pixel();
     let y = h as i32 / 2;
-    // Entry widths from their text; centred as one row.
-    let char_w = 5.0;
-    let widths: Vec<f64> = entries
-        .iter()
-        .map(|(_, l)| 26.0 + l.chars().count() as f64 * char_w + 12.0)
-        .collect();
+    let font = s.font(8.5);
+    let label = |e: &LegendEntry| match e {
+        LegendEntry::Algorithm(a) => a.name().to_string(),
+        LegendEntry::Band(t) | LegendEntry::PointBar(t) | LegendEntry::Open(t) => t.clone(),
+    };
+    let mut widths = Vec::new();
+    for e in entries {
+        let (tw, _) = strip.estimate_text_size(&label(e), &font)?;
+        widths.push(f64::from(tw) / s.0 + 24.0 + 12.0);
+    }
     let total: f64 = widths.iter().sum();
     let mut x = ((f64::from(w) / s.0 - total) / 2.0).max(4.0);
-    for ((alg, label), width) in entries.iter().zip(&widths) {
-        let c = colour(*alg);
+    let grey = RGBColor(110, 110, 110);
+    for (e, width) in entries.iter().zip(&widths) {
         let (x0, x1) = (s.px(x), s.px(x + 20.0));
-        let style = c.stroke_width(s.upx(1.3));
-        match dashes(*alg) {
-            None => strip.draw(&PathElement::new(vec![(x0, y), (x1, y)], style))?,
-            Some((on, off)) => strip.draw(&DashedPathElement::new(
-                vec![(x0, y), (x1, y)],
-                s.px(on),
-                s.px(off),
-                style,
-            ))?,
+        match e {
+            LegendEntry::Algorithm(alg) => {
+                let c = colour(*alg);
+                let style = c.stroke_width(s.upx(1.3));
+                match dashes(*alg) {
+                    None => strip.draw(&PathElement::new(vec![(x0, y), (x1, y)], style))?,
+                    Some((on, off)) => strip.draw(&DashedPathElement::new(
+                        vec![(x0, y), (x1, y)],
+                        s.px(on),
+                        s.px(off),
+                        style,
+                    ))?,
+                }
+                strip.draw(
+                    &(EmptyElement::at(((x0 + x1) / 2, y))
+                        + Polygon::new(marker_px(*alg, s), c.filled())),
+                )?;
+            }
+            LegendEntry::Band(_) => {
+                strip.draw(&Rectangle::new(
+                    [(x0, y - s.px(4.0)), (x1, y + s.px(4.0))],
+                    grey.mix(0.25).filled(),
+                ))?;
+                strip.draw(&PathElement::new(
+                    vec![(x0, y), (x1, y)],
+                    grey.stroke_width(s.upx(1.3)),
+                ))?;
+            }
+            LegendEntry::PointBar(_) => {
+                strip.draw(&PathElement::new(
+                    vec![(x0, y), (x1, y)],
+                    grey.stroke_width(s.upx(1.2)),
+                ))?;
+                for xe in [x0, x1] {
+                    strip.draw(&PathElement::new(
+                        vec![(xe, y - s.px(2.5)), (xe, y + s.px(2.5))],
+                        grey.stroke_width(s.upx(1.0)),
+                    ))?;
+                }
+                strip.draw(&Circle::new(((x0 + x1) / 2, y), s.px(2.6), grey.filled()))?;
+            }
+            LegendEntry::Open(_) => {
+                strip.draw(&Circle::new(
+                    ((x0 + x1) / 2, y),
+                    s.px(2.6),
+                    grey.stroke_width(s.upx(1.0)),
+                ))?;
+            }
         }
-        strip.draw(
-            &(EmptyElement::at(((x0 + x1) / 2, y)) + Polygon::new(marker_px(*alg, s), c.filled())),
-        )?;
         strip.draw(&Text::new(
-            label.clone(),
-            (s.px(x + 24.0), y - s.px(4.5)),
-            s.font(9.0),
+            label(e),
+            (s.px(x + 24.0), y),
+            font.pos(Pos::new(HPos::Left, VPos::Center)),
         ))?;
         x += width;
     }
     Ok(())
+}
+
+/// The legend entries of `algorithms`, in the usual order.
+fn algorithm_entries(algorithms: impl Iterator<Item = Algorithm>) -> Vec<LegendEntry> {
+    let mut algs: Vec<Algorithm> = Vec::new();
+    for a in algorithms {
+        if !algs.contains(&a) {
+            algs.push(a);
+        }
+    }
+    algs.sort_by_key(|a| slot(*a));
+    algs.into_iter().map(LegendEntry::Algorithm).collect()
+}
+
+/// The caption's font size, points.
+const CAPTION_PT: f64 = 7.5;
+
+/// `paragraphs` broken into lines that fit `area`'s width (less a margin
+/// of 8 pt each side) in the caption's font.
+fn wrap<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    paragraphs: &[String],
+    s: Scale,
+) -> Result<Vec<String>, DrawingAreaErrorKind<DB::ErrorType>> {
+    let font = s.font(CAPTION_PT);
+    let width = area.dim_in_pixel().0.saturating_sub(s.upx(16.0));
+    let mut lines = Vec::new();
+    for p in paragraphs {
+        let mut line = String::new();
+        for word in p.split(' ') {
+            let candidate = if line.is_empty() {
+                word.to_string()
+            } else {
+                format!("{line} {word}")
+            };
+            if !line.is_empty() && area.estimate_text_size(&candidate, &font)?.0 > width {
+                lines.push(std::mem::replace(&mut line, word.to_string()));
+            } else {
+                line = candidate;
+            }
+        }
+        if !line.is_empty() {
+            lines.push(line);
+        }
+    }
+    Ok(lines)
+}
+
+/// `root` split into the area above the caption and the caption, drawn:
+/// `paragraphs` wrapped to the width, 7.5 pt, left-aligned.
+fn with_caption<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    paragraphs: &[String],
+    s: Scale,
+) -> Result<DrawingArea<DB, Shift>, DrawingAreaErrorKind<DB::ErrorType>> {
+    let lines = wrap(root, paragraphs, s)?;
+    let (_, h) = root.dim_in_pixel();
+    let foot_pt = if lines.is_empty() {
+        0.0
+    } else {
+        4.0 + 10.0 * lines.len() as f64
+    };
+    let (body, foot) = root.split_vertically(h as i32 - s.px(foot_pt));
+    let font = s.font(CAPTION_PT).pos(Pos::new(HPos::Left, VPos::Top));
+    for (i, line) in lines.iter().enumerate() {
+        foot.draw(&Text::new(
+            line.clone(),
+            (s.px(8.0), s.px(2.0 + 10.0 * i as f64)),
+            font.clone(),
+        ))?;
+    }
+    Ok(body)
 }
 
 /// The marker of `alg` as a polygon in pixels around (0, 0).
@@ -427,264 +630,44 @@ fn marker_px(alg: Algorithm, s: Scale) -> Vec<(i32, i32)> {
         .collect()
 }
 
-fn draw_curves<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    fig: &CurvesFigure<'_>,
-    s: Scale,
-) -> DrawResult<DB> {
-    root.fill(&WHITE)?;
-    let body = root
-        .margin(s.px(4.0), 0, 0, 0)
-        .titled(&fig.title, s.font(10.0))?;
-    let (strip, body) = body.split_vertically(s.px(16.0));
-    let entries: Vec<(Algorithm, String)> = fig
-        .bands
-        .iter()
-        .map(|(a, _, _)| (*a, a.name().to_string()))
-        .collect();
-    legend_strip(&strip, &entries, s)?;
-    curves_panel(&body, fig, s)
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-/// One learning-curve chart (no title, no legend) in `body`.
-fn curves_panel<DB: DrawingBackend>(
-    body: &DrawingArea<DB, Shift>,
-    fig: &CurvesFigure<'_>,
-    s: Scale,
-) -> DrawResult<DB> {
-    let x_max = fig
-        .bands
-        .iter()
-        .filter_map(|b| b.2.x.last().copied())
-        .fold(1.0, f64::max);
-    let x_min = fig
-        .bands
-        .iter()
-        .filter_map(|b| b.2.x.first().copied())
-        .fold(x_max, f64::min)
-        .min(x_max - 1.0);
-    let (y_lo, y_hi) = y_range(
-        fig.bands
-            .iter()
-            .flat_map(|b| b.2.mean.iter().copied().zip(b.2.se.iter().copied())),
-    );
-    let mut chart = ChartBuilder::on(body)
-        .margin(s.px(4.0))
-        .margin_right(s.px(12.0))
-        .x_label_area_size(s.px(30.0))
-        .y_label_area_size(s.px(44.0))
-        .build_cartesian_2d(x_min..x_max, y_lo..y_hi)?;
-    let steps = fig.x_desc.contains("step");
-    chart
-        .configure_mesh()
-        .x_desc(fig.x_desc.as_str())
-        .y_desc(fig.y_desc.as_str())
-        .max_light_lines(1)
-        .light_line_style(BLACK.mix(0.04))
-        .bold_line_style(BLACK.mix(0.12))
-        .x_labels(8)
-        .y_labels(7)
-        .x_label_formatter(&|x| {
-            if steps {
-                steps_label(*x)
-            } else {
-                format!("{x:.0}")
-            }
-        })
-        .y_label_formatter(&|y| tick(*y))
-        .label_style(s.font(9.0))
-        .axis_desc_style(s.font(9.5))
-        .draw()?;
-    for (alg, _, band) in &fig.bands {
-        let c = colour(*alg);
-        let upper = band
-            .x
-            .iter()
-            .zip(band.mean.iter().zip(&band.se))
-            .map(|(&x, (&m, &e))| (x, m + e));
-        let lower = band
-            .x
-            .iter()
-            .zip(band.mean.iter().zip(&band.se))
-            .map(|(&x, (&m, &e))| (x, m - e));
-        let polygon: Vec<(f64, f64)> = upper.chain(lower.rev()).collect();
-        chart.draw_series(std::iter::once(Polygon::new(polygon, c.mix(0.15).filled())))?;
-    }
-    for (alg, _, band) in &fig.bands {
-        let c = colour(*alg);
-        let pts: Vec<(f64, f64)> = band
-            .x
-            .iter()
-            .copied()
-            .zip(band.mean.iter().copied())
+    #[test]
+    fn a_log_axis_in_steps_is_ticked_at_1_2_5_times_powers_of_ten() {
+        let u = Unit::StepsLog;
+        let labels: Vec<String> = u
+            .ticks(u.axis(150.0), u.axis(5000.0))
+            .into_iter()
+            .map(|y| u.tick_label(y))
             .collect();
-        let style = c.stroke_width(s.upx(1.3));
-        match dashes(*alg) {
-            None => {
-                chart.draw_series(LineSeries::new(pts.iter().copied(), style))?;
-            }
-            Some((on, off)) => {
-                chart.draw_series(DashedLineSeries::new(
-                    pts.iter().copied(),
-                    s.px(on),
-                    s.px(off),
-                    style,
-                ))?;
-            }
-        }
-        // About eight markers per curve, staggered between algorithms so
-        // that they do not fall on one another.
-        let every = (pts.len() / 8).max(1);
-        let phase = (slot(*alg) + 2) as usize * every / 5;
-        let marks: Vec<(f64, f64)> = pts.iter().copied().skip(phase).step_by(every).collect();
-        let a = *alg;
-        chart.draw_series(
-            marks
-                .into_iter()
-                .map(move |p| EmptyElement::at(p) + Polygon::new(marker_px(a, s), c.filled())),
-        )?;
-    }
-    Ok(())
-}
-
-/// Whether a parameter value has a place on a log axis: a value of 0 (an
-/// unused step size) or ∞ (τ for λ = 1) has none and is left out.
-fn on_log_axis(v: f64) -> bool {
-    v > 0.0 && v.is_finite()
-}
-
-fn draw_sensitivity<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    fig: &SensitivityFigure<'_>,
-    rows: usize,
-    cols: usize,
-    s: Scale,
-) -> DrawResult<DB> {
-    root.fill(&WHITE)?;
-    let body = root
-        .margin(s.px(4.0), 0, 0, 0)
-        .titled(&fig.title, s.font(10.0))?;
-    // One legend for every panel, in a strip under the title.
-    let (strip, body) = body.split_vertically(s.px(16.0));
-    let mut algorithms: Vec<Algorithm> = Vec::new();
-    for (_, curves) in &fig.panels {
-        for (a, _) in curves {
-            if !algorithms.contains(a) {
-                algorithms.push(*a);
-            }
-        }
-    }
-    let entries: Vec<(Algorithm, String)> = algorithms
-        .iter()
-        .map(|a| (*a, a.name().to_string()))
-        .collect();
-    legend_strip(&strip, &entries, s)?;
-    let areas = body.split_evenly((rows, cols));
-    for (i, ((axis, curves), area)) in fig.panels.iter().zip(&areas).enumerate() {
-        let mut values: Vec<f64> = curves
-            .iter()
-            .flat_map(|c| c.1.iter().map(|p| p.value))
-            .filter(|&v| on_log_axis(v))
-            .collect();
-        values.sort_by(f64::total_cmp);
-        values.dedup();
-        let (x_lo, x_hi) = match (values.first(), values.last()) {
-            (Some(&lo), Some(&hi)) => {
-                let pad = (hi / lo).powf(0.08).max(1.4);
-                (lo / pad, hi * pad)
-            }
-            _ => (0.1, 10.0),
-        };
-        // Side-by-side offset: a fraction of the smallest gap between values.
-        let gap = values
-            .windows(2)
-            .map(|w| (w[1] / w[0]).ln())
-            .fold((x_hi / x_lo).ln() / 4.0, f64::min);
-        let dodge = |alg: Algorithm, v: f64| v * (gap * 0.07 * f64::from(slot(alg))).exp();
-        let (y_lo, y_hi) = y_range(
-            curves
-                .iter()
-                .flat_map(|c| c.1.iter().map(|p| (p.perf.mean, p.perf.se))),
+        assert_eq!(labels, ["200", "500", "1000", "2000", "5000"]);
+        // A log range reaches out to the ticks around its values.
+        let (lo, hi) = u.range(u.axis(260.0), u.axis(4300.0));
+        assert_eq!(
+            (u.tick_label(lo), u.tick_label(hi)),
+            ("200".into(), "5000".into())
         );
-        let y_label_pt = if i % cols == 0 { 44.0 } else { 34.0 };
-        let (area_w, _) = area.dim_in_pixel();
-        let plot_px = f64::from(area_w) - s.0 * (y_label_pt + 14.0);
-        let labels = labelled(&values, x_lo, x_hi, plot_px, 5.2 * s.0);
-        let mut chart = ChartBuilder::on(area)
-            .margin(s.px(4.0))
-            .margin_right(s.px(10.0))
-            .x_label_area_size(s.px(28.0))
-            .y_label_area_size(s.px(y_label_pt))
-            .build_cartesian_2d(
-                (x_lo..x_hi).log_scale().with_key_points(values.clone()),
-                y_lo..y_hi,
-            )?;
-        let x_fmt = |x: &f64| {
-            if labels.iter().any(|v| (v / x - 1.0).abs() < 1e-9) {
-                grid_label(*x)
-            } else {
-                String::new()
-            }
-        };
-        let mut mesh = chart.configure_mesh();
-        mesh.x_desc(format!("{} (log scale)", axis.name()))
-            .max_light_lines(0)
-            .bold_line_style(BLACK.mix(0.08))
-            .y_labels(6)
-            .x_label_formatter(&x_fmt)
-            .y_label_formatter(&|y| tick(*y))
-            .label_style(s.font(8.5))
-            .axis_desc_style(s.font(9.5));
-        if i % cols == 0 {
-            mesh.y_desc(fig.y_desc.as_str());
-        }
-        mesh.draw()?;
-        for (alg, points) in curves {
-            let c = colour(*alg);
-            let pts: Vec<(f64, f64)> = points
-                .iter()
-                .filter(|p| on_log_axis(p.value))
-                .map(|p| (dodge(*alg, p.value), p.perf.mean))
-                .collect();
-            let style = c.stroke_width(s.upx(1.1));
-            match dashes(*alg) {
-                None => {
-                    chart.draw_series(LineSeries::new(pts.iter().copied(), style))?;
-                }
-                Some((on, off)) => {
-                    chart.draw_series(DashedLineSeries::new(
-                        pts.iter().copied(),
-                        s.px(on),
-                        s.px(off),
-                        style,
-                    ))?;
-                }
-            }
-            // Error bars: ± one SE, with caps.
-            let cap = s.px(1.8);
-            for p in points.iter().filter(|p| on_log_axis(p.value)) {
-                let x = dodge(*alg, p.value);
-                let (lo, hi) = (p.perf.mean - p.perf.se, p.perf.mean + p.perf.se);
-                chart.draw_series(std::iter::once(PathElement::new(
-                    vec![(x, lo), (x, hi)],
-                    c.stroke_width(s.upx(0.9)),
-                )))?;
-                for y in [lo, hi] {
-                    chart.draw_series(std::iter::once(
-                        EmptyElement::at((x, y))
-                            + PathElement::new(
-                                vec![(-cap, 0), (cap, 0)],
-                                c.stroke_width(s.upx(0.9)),
-                            ),
-                    ))?;
-                }
-            }
-            let a = *alg;
-            chart
-                .draw_series(pts.into_iter().map(move |p| {
-                    EmptyElement::at(p) + Polygon::new(marker_px(a, s), c.filled())
-                }))?;
-        }
+        let (lo, hi) = u.range(u.axis(120.0), u.axis(180.0));
+        assert_eq!(
+            (u.tick_label(lo), u.tick_label(hi)),
+            ("100".into(), "200".into())
+        );
+        // Returns become steps, and an interval's ends swap.
+        assert_eq!(u.value(-320.0), 320.0);
+        assert_eq!(u.interval(-330.0, -310.0), (310.0, 330.0));
+        assert_eq!(Unit::Linear.interval(-0.5, 0.5), (-0.5, 0.5));
     }
-    Ok(())
+
+    #[test]
+    fn linear_ticks_are_round() {
+        // 2 / 6 = 0.33 rounds up to steps of 0.5; 7 / 6 to 2; 1.6 / 7 to 0.25.
+        assert_eq!(linear_ticks(-1.0, 1.0, 6), vec![-1.0, -0.5, 0.0, 0.5, 1.0]);
+        assert_eq!(linear_ticks(0.0, 7.0, 6), vec![0.0, 2.0, 4.0, 6.0]);
+        assert_eq!(
+            linear_ticks(-0.8, 0.8, 7),
+            vec![-0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75]
+        );
+    }
 }
