@@ -297,13 +297,14 @@ pub fn sensitivity_figure(report: &Report) -> SensitivityFigure<'_> {
             ""
         }
     )];
-    if task == Task::MountainCar {
-        caption.push(format!(
+    caption.push(match task {
+        Task::MountainCar => format!(
             "Mountain car's score in steps per episode over the run (= −return; fewer is \
              better), log scale. {}",
             divergence_rule(task, report.scoring.worst)
-        ));
-    }
+        ),
+        _ => divergence_rule(task, report.scoring.worst),
+    });
     SensitivityFigure {
         title: format!(
             "{}: best {} at each parameter value",
