@@ -219,27 +219,31 @@ pub fn read_report(dir: &Path, flag: &str, want: Task) -> Result<FreshReport, Cl
             ),
         ));
     }
-    let confirmation = doc.get("confirmation").unwrap_or(&Value::Null);
-    if confirmation.is_null() {
+    let entries = doc
+        .get("best")
+        .and_then(Value::as_array)
+        .ok_or_else(|| CliError::Usage(format!("{at}: `best` is missing or not a list")))?;
+    if entries.is_empty() {
+        return Err(CliError::Usage(format!("{at}: `best` is empty")));
+    }
+    let unconfirmed = |e: &Value| e.get("confirmation").is_none_or(Value::is_null);
+    if entries.iter().all(unconfirmed) {
         return Err(CliError::flag(
             flag,
             format!(
-                "`{}` was reported without fresh runs (its findings.json has no confirmation): \
-                 Fig. 1 is drawn from the confirmation runs, which decide the verdicts; report \
-                 it again with `acrl report RESULTS --confirm 30 --out {}`",
+                "`{}` was reported without fresh runs (its findings.json's best configurations \
+                 have no confirmation): Fig. 1 is drawn from the confirmation runs, which decide \
+                 the verdicts; report it again with `acrl report RESULTS --confirm 30 --out {}`",
                 dir.display(),
                 dir.display()
             ),
         ));
     }
-    let first_run = confirmation
-        .get("first_run")
+    let first_run = doc
+        .get("confirmation")
+        .and_then(|c| c.get("first_run"))
         .and_then(Value::as_u64)
         .and_then(|f| u32::try_from(f).ok());
-    let entries = doc
-        .get("best")
-        .and_then(Value::as_array)
-        .ok_or_else(|| CliError::Usage(format!("{at}: `best` is missing or not a list")))?;
     let mut best = Vec::new();
     let mut configs = Vec::new();
     for (i, e) in entries.iter().enumerate() {
@@ -284,9 +288,6 @@ pub fn read_report(dir: &Path, flag: &str, want: Task) -> Result<FreshReport, Cl
             runs,
         });
         configs.push(config);
-    }
-    if best.is_empty() {
-        return Err(CliError::Usage(format!("{at}: `best` is empty")));
     }
     let csv = dir.join(CONFIRM_DIR).join(PADDED_CURVES_CSV);
     let points = read_curves(&csv, &configs, flag)?;
