@@ -240,10 +240,16 @@ fn figure1_draws_both_tasks_both_rows_from_the_fresh_runs() {
     }
     find(&t, "95 % CI of the mean");
     find(&t, "IQM, bar: its 95 % bootstrap CI");
+    // The caption, its lines joined (where it wraps depends on its length).
+    let caption = t
+        .iter()
+        .map(|x| x.text.as_str())
+        .collect::<Vec<_>>()
+        .join(" ");
     assert!(
-        t.iter()
-            .any(|x| x.text.contains(&format!("t = {T_975_3}")) && x.text.contains("3 degrees")),
-        "the caption gives the band's t: {t:?}"
+        caption.contains(&format!("t = {T_975_3}, the 97.5 % quantile"))
+            && caption.contains("with 3 degrees of freedom"),
+        "the caption gives the band's t: {caption}"
     );
     // Mountain car in steps per episode on a log axis: its tick labels
     // (right-aligned, left of the top-left plot) are 1, 2 or 5 times a

@@ -135,17 +135,23 @@ pub fn iqm_interval(xs: &[f64], key: u32) -> Option<Interval> {
     if xs.is_empty() {
         return None;
     }
+    Some(interval(iqm(xs), iqm_replicates(xs, key)))
+}
+
+/// The [`RESAMPLES`] bootstrap IQMs behind [`iqm_interval`], in resample
+/// order: resample `b` takes `xs[draw(BOOTSTRAP_SEED, key, b, i, n)]` for
+/// `i` in `0..n`.
+pub fn iqm_replicates(xs: &[f64], key: u32) -> Vec<f64> {
     let draws = Draws {
         key: [BOOTSTRAP_SEED, key],
     };
     let mut buf = Vec::with_capacity(xs.len());
-    let reps = (0..RESAMPLES)
+    (0..RESAMPLES)
         .map(|b| {
             draws.resample(b, xs, 0, &mut buf);
             iqm_sorted(&buf)
         })
-        .collect();
-    Some(interval(iqm(xs), reps))
+        .collect()
 }
 
 /// IQM(`x`) − IQM(`y`) with its stratified-bootstrap interval (each side
