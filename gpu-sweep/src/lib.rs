@@ -16,6 +16,7 @@ pub mod cli_run;
 pub mod crosscheck;
 pub mod curve;
 pub mod experiment;
+pub mod migrate;
 pub mod output_dir;
 pub mod plot;
 pub mod regular_file;

@@ -149,7 +149,7 @@ fn a_spec_beyond_the_limits_is_refused_when_read() {
     // With summary.json's fingerprint made to match, so only the limits stand.
     edit(&dir.join("spec.toml"), huge);
     let text = fs::read_to_string(dir.join("spec.toml")).unwrap();
-    let fp = format!("{:016x}", sweep_support::fnv1a64(text.as_bytes()));
+    let fp = sweep_support::spec_fingerprint(&text);
     edit(&dir.join("summary.json"), |t| {
         let v: serde_json::Value = serde_json::from_str(&t).unwrap();
         let old = v["spec_fingerprint"].as_str().unwrap().to_owned();

@@ -3,7 +3,9 @@
 //! CSVs, `summary.json`, `spec.toml`, journal) or a compact results
 //! directory (its gzipped shards, `spec.toml`), the commands never panic or
 //! abort, and never exit 0 with a report, or compact rows, other than the
-//! clean directory's.
+//! clean directory's (but for report.md quoting a spec.toml laid out
+//! otherwise, when it is still the same spec: a spec's fingerprint is of
+//! its parsed values).
 //!
 //! The accidents are bytes flipped or cut off, lines lost, repeated or
 //! reordered, one cell changed, a file removed, `spec.toml` edited (alone,
@@ -225,8 +227,8 @@ fn apply(m: &Mutation, dir: &Path, compact: bool) {
             std::fs::write(&path, &edited).unwrap();
             let summary = dir.join("summary.json");
             if *with_summary && let Ok(t) = std::fs::read_to_string(&summary) {
-                let old = format!("{:016x}", fnv1a64(text.as_bytes()));
-                let new = format!("{:016x}", fnv1a64(edited.as_bytes()));
+                let old = spec_fingerprint(&text);
+                let new = spec_fingerprint(&edited);
                 std::fs::write(&summary, t.replace(&old, &new)).unwrap();
             }
         }
@@ -247,10 +249,27 @@ fn no_panic(what: &str, out: &Output) -> bool {
     out.status.success()
 }
 
-fn same_report(out: &Path, clean: &Path) -> Result<(), String> {
+/// Checks the report in `out` against the clean one in `clean`, made from
+/// the results whose spec.toml was `clean_spec`: the same bytes, except that
+/// report.md quotes the spec.toml the results now have, `spec_now`, which
+/// may be laid out otherwise (two keys swapped, a blank line more) if it is
+/// the same spec: its fingerprint, of the parsed spec, unchanged.
+fn same_report(out: &Path, clean: &Path, clean_spec: &str, spec_now: &str) -> Result<(), String> {
     for name in REPORT_FILES {
         let a = std::fs::read(out.join(name)).map_err(|e| format!("{name}: {e}"))?;
-        if a != std::fs::read(clean.join(name)).unwrap() {
+        let mut want = std::fs::read(clean.join(name)).unwrap();
+        if name == "report.md" && spec_now != clean_spec {
+            if spec_fingerprint(spec_now) != spec_fingerprint(clean_spec) {
+                return Err(format!("reported on another spec:\n{spec_now}"));
+            }
+            let quote = |t: &str| format!("```toml\n{}\n```", t.trim_end());
+            let text = String::from_utf8(want).unwrap();
+            assert_eq!(text.matches(&quote(clean_spec)).count(), 1);
+            want = text
+                .replace(&quote(clean_spec), &quote(spec_now))
+                .into_bytes();
+        }
+        if a != want {
             return Err(format!("{name} differs from the clean report's"));
         }
     }
@@ -282,8 +301,10 @@ fn damaged_results_never_report_as_anything_but_the_clean_results() {
                 &fx.sweep_report
             };
             passed.set(passed.get() + 1);
+            let spec_at = |d: &Path| std::fs::read_to_string(d.join("spec.toml")).unwrap();
+            let clean_dir = if compact { &fx.compact } else { &fx.sweep };
             prop_assert_eq!(
-                same_report(&out, clean),
+                same_report(&out, clean, &spec_at(clean_dir), &spec_at(&dir)),
                 Ok(()),
                 "report exited 0 after {:?}",
                 mutations

@@ -14,7 +14,8 @@ use std::process::Command;
 use acrl_gpu_sweep::report::figures::FigureSize;
 use acrl_gpu_sweep::report::read::{ConfigRow, InstanceRow, SweepResults};
 use acrl_gpu_sweep::report::{self, findings::Verdict};
-use acrl_gpu_sweep::sweep::results::{Summary, spec_fingerprint};
+use acrl_gpu_sweep::sweep::fingerprint::spec_fingerprint;
+use acrl_gpu_sweep::sweep::results::Summary;
 use acrl_gpu_sweep::sweep::spec;
 use acrl_reference::algorithm::Algorithm;
 
@@ -122,7 +123,7 @@ fn results(configs: &[Config]) -> SweepResults {
     }
     let summary = Summary {
         format: 1,
-        spec_fingerprint: spec_fingerprint(SPEC),
+        spec_fingerprint: spec_fingerprint(&spec),
         task: "pendulum".into(),
         precision: "f32".into(),
         shard: None,

@@ -38,6 +38,7 @@ enum Command {
     Compact(acrl_gpu_sweep::report::compact::CompactArgs),
     Verify(acrl_gpu_sweep::report::verify::VerifyArgs),
     Status(sweep::status::StatusArgs),
+    Migrate(acrl_gpu_sweep::migrate::MigrateArgs),
     Robot(acrl_gpu_sweep::robot::RobotArgs),
     /// List the Vulkan adapters and the guarantee the wgpu backend gives on each.
     Devices,
@@ -78,6 +79,7 @@ fn main() -> ExitCode {
             Ok(false) => return ExitCode::from(sweep::status::NOT_DONE),
             Err(e) => Err(e),
         },
+        Command::Migrate(args) => acrl_gpu_sweep::migrate::main(args),
         Command::Robot(args) => acrl_gpu_sweep::robot::main(args),
         #[cfg(feature = "wgpu")]
         Command::Devices => acrl_gpu_sweep::wgpu_backend::devices::main().map_err(CliError::Io),

@@ -7,8 +7,9 @@
 //!
 //! `spec,instance,config,run,steps,diverged,divergence_step,completed_points,score,curve_final`
 //!
-//! - `spec`: the spec's fingerprint ([`results::spec_fingerprint`]), on
-//!   every row, so a row can never be read against another spec;
+//! - `spec`: the spec's fingerprint
+//!   ([`crate::sweep::fingerprint::spec_fingerprint`], of the parsed spec),
+//!   on every row, so a row can never be read against another spec;
 //! - `score`: the run's score with the divergence rule applied
 //!   ([`score::pad_and_score`]), exactly (shortest round-trip form), the
 //!   number every choice and test of the report starts from;
@@ -58,8 +59,9 @@ use crate::output_dir::OutputDir;
 use crate::sweep::CpuBackend;
 use crate::sweep::configs;
 use crate::sweep::dir_lock::DirLock;
+use crate::sweep::fingerprint;
 use crate::sweep::progress::Progress;
-use crate::sweep::results::{self, CURVES_CSV, SPEC_TOML, SUMMARY_JSON, Summary, num};
+use crate::sweep::results::{CURVES_CSV, SPEC_TOML, SUMMARY_JSON, Summary, num};
 use crate::sweep::shard::Shard;
 use crate::sweep::spec;
 
@@ -224,7 +226,7 @@ const MAX_ROW_BYTES: u64 = 256;
 /// The text of the compact file `path`, which must hold `rows` rows:
 /// decompressed within the size those rows can have, the whole file one
 /// gzip member, and its digest checked.
-fn read_text(path: &Path, rows: u64) -> Result<String, CliError> {
+pub(crate) fn read_text(path: &Path, rows: u64) -> Result<String, CliError> {
     let bad = |why: String| CliError::Usage(format!("`{}`: {why}", path.display()));
     let limit = (rows + 1).saturating_mul(MAX_ROW_BYTES);
     let file = crate::regular_file::open(path).map_err(|e| match e.kind() {
@@ -317,13 +319,18 @@ pub fn main(args: &CompactArgs) -> Result<(), CliError> {
     let mut written = 0;
     for (dir, results, name, bytes) in made {
         match crate::regular_file::read_to_string(&spec_path) {
-            Ok(t) if t == results.spec_text => {}
-            Ok(_) => {
-                return Err(CliError::Usage(format!(
-                    "`{}` holds compact results of another spec (its spec.toml differs from `{}`'s)",
-                    args.into.display(),
-                    dir.display()
-                )));
+            Ok(t) => {
+                // The same spec, whatever its comments or layout.
+                let there = spec::parse(&spec_path.display().to_string(), &t)?;
+                if fingerprint::spec_fingerprint(&there) != results.summary.spec_fingerprint {
+                    return Err(CliError::Usage(format!(
+                        "`{}` holds compact results of another spec (its spec.toml differs from \
+                         `{}`'s in a value, {})",
+                        args.into.display(),
+                        dir.display(),
+                        crate::sweep::sweep_dir::first_difference(&there, &results.spec)
+                    )));
+                }
             }
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
                 out.stage(SPEC_TOML, results.spec_text.as_bytes())?;
@@ -614,7 +621,8 @@ pub fn read(dir: &Path) -> Result<Compact, CliError> {
         })?;
     let spec = spec::parse(&spec_path.display().to_string(), &spec_text)?;
     crate::sweep::limits::check(&spec)?;
-    let fp = results::spec_fingerprint(&spec_text);
+    let fp = fingerprint::spec_fingerprint(&spec);
+    let legacy = fingerprint::legacy_fingerprint(&spec_text);
     let configs = config_rows(&spec)?;
     let runs = spec.runs;
     let total = configs.len() as u64 * u64::from(runs);
@@ -713,6 +721,11 @@ pub fn read(dir: &Path) -> Result<Compact, CliError> {
         let mut count = 0u64;
         for (i, line) in lines.enumerate() {
             let at = format!("{}:{}", path.display(), i + 2);
+            if line.split(',').next() == Some(legacy.as_str()) && legacy != fp {
+                return Err(crate::sweep::fingerprint::needs_migration(
+                    dir, &at, &legacy, &fp,
+                ));
+            }
             let (config, run, row) = parse_row(&at, line, &fp, &results.spec, &scoring)?;
             if row.instance >= total {
                 return Err(CliError::Usage(format!(

@@ -174,6 +174,7 @@ pub struct RunPlan {
 fn recover(
     path: &Path,
     key: &str,
+    legacy_key: &str,
     n_configs: usize,
     first: u32,
     journal: &journal::Recovered,
@@ -181,6 +182,16 @@ fn recover(
     let mut out: BTreeMap<(usize, u32), InstanceRecord> = BTreeMap::new();
     for (line, r) in &journal.records {
         let at = format!("{}:{line}", path.display());
+        if r.sweep == legacy_key && r.sweep != key {
+            return Err(CliError::Usage(format!(
+                "{at}: a record under the spec's fingerprint in its old form (`{}`, of \
+                 spec.toml's bytes), written by an acrl from before the fingerprint of the \
+                 parsed spec (`{key}`): remove `{}` (its runs are made again) or report into \
+                 another --out",
+                r.sweep,
+                path.parent().unwrap_or(path).display()
+            )));
+        }
         if r.sweep != key {
             return Err(CliError::Io(format!(
                 "{at}: a record of another sweep (`{}`, this one is `{key}`): this directory \
@@ -234,13 +245,17 @@ pub fn run(report: &Report, plan: &RunPlan) -> Result<BTreeMap<usize, Vec<RunSco
     let wanted = findings::compared_configs(&report.results.configs, &report.stats);
     let first = spec.runs;
     let key = journal_key(report);
+    let legacy_key = format!(
+        "{}-confirm",
+        crate::sweep::fingerprint::legacy_fingerprint(&report.results.spec_text)
+    );
     let _lock = DirLock::exclusive(&plan.dir)?;
     let out = OutputDir::existing(&plan.dir);
     // A summary says the runs are complete: gone until they are again.
     out.remove(CONFIRM_SUMMARY)?;
     let path = plan.dir.join(journal::JOURNAL);
     let recovered = journal::read(&path)?;
-    let mut done = recover(&path, &key, all.len(), first, &recovered)?;
+    let mut done = recover(&path, &key, &legacy_key, all.len(), first, &recovered)?;
     let mut journal = Journal::open(&path, &recovered)?;
     let todo: Vec<(usize, u32)> = wanted
         .iter()

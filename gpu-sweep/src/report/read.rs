@@ -1,7 +1,7 @@
 //! Reading a finished sweep's results directory for a report, from its
 //! journal: `summary.json` (its presence means the directory is complete),
-//! `spec.toml` (checked against the fingerprint `summary.json` records, then
-//! parsed again for the task, the run length and the bin size), and
+//! `spec.toml` (parsed for the task, the run length and the bin size, and
+//! checked against the fingerprint `summary.json` records), and
 //! `journal.jsonl`, every line checksummed and admitted against the spec
 //! ([`crate::sweep::admit`]). `configs.csv`, `instances.csv`, `curves.csv`
 //! and `summary.json` are written from the journal, so they are held to
@@ -125,20 +125,31 @@ pub fn read(dir: &Path) -> Result<SweepResults, CliError> {
     Ok(results)
 }
 
-/// Refuses a `spec.toml` (at `spec_path`, text `spec_text`) that is not the
-/// one the results were made with, whose fingerprint `summary.json` records
-/// as `recorded`.
+/// Refuses a `spec.toml` (at `spec_path`, parsed as `spec`, text
+/// `spec_text`) that is not the one the results were made with, whose
+/// fingerprint `summary.json` records as `recorded`. A `recorded` of the
+/// fingerprint's old form (of the file's bytes) is sent to `acrl migrate`.
 pub fn check_fingerprint(
     spec_path: &Path,
+    spec: &SweepSpec,
     spec_text: &str,
     recorded: &str,
 ) -> Result<(), CliError> {
-    let fp = crate::sweep::results::spec_fingerprint(spec_text);
+    let fp = crate::sweep::fingerprint::spec_fingerprint(spec);
     if fp == recorded {
         return Ok(());
     }
+    let dir = spec_path.parent().unwrap_or(spec_path);
+    if recorded == crate::sweep::fingerprint::legacy_fingerprint(spec_text) {
+        let at = dir.join(SUMMARY_JSON).display().to_string();
+        return Err(crate::sweep::fingerprint::needs_migration(
+            dir, &at, recorded, &fp,
+        ));
+    }
     Err(usage(format!(
-        "`{}` is not the spec these results were made with: its fingerprint is {fp}, and          summary.json, written with the results, records {}: spec.toml was edited after the          sweep ran; restore it (the results belong to the spec that made them)",
+        "`{}` is not the spec these results were made with: its fingerprint is {fp}, and \
+         summary.json, written with the results, records {}: a value of spec.toml was changed \
+         after the sweep ran; restore it (the results belong to the spec that made them)",
         spec_path.display(),
         crate::sweep::location::quoted(recorded, '`')
     )))
@@ -206,8 +217,8 @@ pub fn read_verified(dir: &Path) -> Result<SweepResults, CliError> {
         .map_err(|e| usage(format!("{}: {e}", summary_path.display())))?;
     let spec_path = dir.join(SPEC_TOML);
     let spec_text = read_text(&spec_path)?;
-    check_fingerprint(&spec_path, &spec_text, &summary.spec_fingerprint)?;
     let spec = spec::parse(&spec_path.display().to_string(), &spec_text)?;
+    check_fingerprint(&spec_path, &spec, &spec_text, &summary.spec_fingerprint)?;
     crate::sweep::limits::check(&spec)?;
     let (configs, records) = derived::records(dir, &spec, &spec_text, summary.shard)?;
     derived::check_files(

@@ -3,7 +3,9 @@
 //!
 //! A record is admitted when
 //! - it carries this sweep's spec fingerprint (a line of another sweep's
-//!   journal, or a journal under an edited `spec.toml`, carries another);
+//!   journal, or a journal under a `spec.toml` edited in a value, carries
+//!   another; a journal of the fingerprint's old form, of the file's bytes,
+//!   is refused with the command that carries it over, `acrl migrate`);
 //! - its instance is in the sweep and in this directory's shard;
 //! - its divergence cause is one the reference knows;
 //! - its shape fits the spec: the steps the length allows (all of them
@@ -19,9 +21,10 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
+use super::fingerprint::needs_migration;
+use super::fingerprint::{legacy_fingerprint, spec_fingerprint};
 use super::location::quoted;
 use super::record::InstanceRecord;
-use super::results::spec_fingerprint;
 use super::shard::Shard;
 use super::spec::SweepSpec;
 use crate::cli_error::CliError;
@@ -32,18 +35,23 @@ use crate::experiment::{Length, Recording};
 pub struct Rules<'a> {
     spec: &'a SweepSpec,
     fingerprint: String,
+    legacy: String,
     total: u64,
     shard: Option<Shard>,
 }
 
 impl<'a> Rules<'a> {
     /// The rules of the directory of `shard` (`None`: the whole sweep) of
-    /// the sweep `spec`, whose text is `spec_text` and whose instances number
-    /// `total`.
-    pub fn new(spec: &'a SweepSpec, spec_text: &str, total: u64, shard: Option<Shard>) -> Self {
+    /// the sweep `spec`, whose instances number `total`. `run_text` is the
+    /// text of the directory's `spec.toml` (the spec as the sweep started;
+    /// the given spec's for a new directory), by whose old-form fingerprint
+    /// ([`legacy_fingerprint`]) a journal written before the canonical form
+    /// is recognised and sent to `acrl migrate`.
+    pub fn new(spec: &'a SweepSpec, run_text: &str, total: u64, shard: Option<Shard>) -> Self {
         Self {
             spec,
-            fingerprint: spec_fingerprint(spec_text),
+            fingerprint: spec_fingerprint(spec),
+            legacy: legacy_fingerprint(run_text),
             total,
             shard,
         }
@@ -64,8 +72,8 @@ impl<'a> Rules<'a> {
         if record.sweep != self.fingerprint {
             return Err(format!(
                 "belongs to another sweep (spec fingerprint {}, but this spec's is {}): \
-                 spec.toml was edited after the sweep ran, or the line was copied from \
-                 another sweep's journal",
+                 a value of spec.toml was changed after the sweep ran, or the line was copied \
+                 from another sweep's journal",
                 quoted(&record.sweep, '`'),
                 self.fingerprint
             ));
@@ -170,6 +178,14 @@ impl<'a> Rules<'a> {
                 journal.display()
             ))
         };
+        if let Some((line, _)) = records
+            .iter()
+            .find(|(_, r)| r.sweep == self.legacy && r.sweep != self.fingerprint)
+        {
+            let dir = journal.parent().unwrap_or(journal);
+            let at = format!("{}:{line}", journal.display());
+            return Err(needs_migration(dir, &at, &self.legacy, &self.fingerprint));
+        }
         let mut done: BTreeMap<u64, (usize, InstanceRecord)> = BTreeMap::new();
         for (line, record) in records {
             self.check(&record).map_err(|why| bad(line, why))?;

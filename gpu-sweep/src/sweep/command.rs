@@ -112,9 +112,9 @@ pub fn main(args: &SweepArgs) -> Result<(), CliError> {
 
     // One process at a time; the journal checked record by record before
     // the directory is touched.
-    let dir = SweepDir::lock(&dir_path, &source.text)?;
+    let dir = SweepDir::lock(&dir_path, &spec, &source.text)?;
     let total = configs.len() as u64 * u64::from(spec.runs);
-    let rules = Rules::new(&spec, &source.text, total, shard);
+    let rules = Rules::new(&spec, dir.run_text(), total, shard);
     let mut recovered = journal::read(&dir.journal_path())?;
     let mut done = rules.admit(&dir.journal_path(), std::mem::take(&mut recovered.records))?;
     dir.begin()?;

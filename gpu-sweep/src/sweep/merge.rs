@@ -9,6 +9,8 @@ use super::admit::Rules;
 use super::args::MergeArgs;
 use super::configs;
 use super::dir_lock::DirLock;
+use super::fingerprint::needs_migration;
+use super::fingerprint::{legacy_fingerprint, spec_fingerprint};
 use super::journal::{self, JOURNAL};
 use super::limits;
 use super::record::InstanceRecord;
@@ -23,6 +25,8 @@ struct ShardDir {
     path: PathBuf,
     shard: Shard,
     spec_text: String,
+    spec: spec::SweepSpec,
+    fingerprint: String,
     records: Vec<(usize, InstanceRecord)>,
     _lock: DirLock,
 }
@@ -39,11 +43,13 @@ pub fn main(args: &MergeArgs) -> Result<(), CliError> {
         (f.path.clone(), f.shard, f.spec_text.clone())
     };
     for s in &shards[1..] {
-        if s.spec_text != first_spec {
+        if s.fingerprint != shards[0].fingerprint {
             return Err(CliError::Usage(format!(
-                "`{}` and `{}` are shards of different specs (their spec.toml differ)",
+                "`{}` and `{}` are shards of different specs (their spec.toml differ in a value, \
+                 {})",
                 first_path.display(),
-                s.path.display()
+                s.path.display(),
+                super::sweep_dir::first_difference(&shards[0].spec, &s.spec)
             )));
         }
         if s.shard.count != first_shard.count {
@@ -81,15 +87,14 @@ pub fn main(args: &MergeArgs) -> Result<(), CliError> {
         )));
     }
 
-    let spec_name = first_path.join(SPEC_TOML).display().to_string();
-    let spec = spec::parse(&spec_name, &first_spec)?;
+    let spec = shards[0].spec.clone();
     limits::check(&spec)?;
     let configs = configs::enumerate(&spec)?;
     let total = configs.len() as u64 * u64::from(spec.runs);
-    let dir = SweepDir::lock(&out, &first_spec)?;
+    let dir = SweepDir::lock(&out, &spec, &first_spec)?;
     let mut records: Vec<InstanceRecord> = Vec::new();
     for s in shards {
-        let rules = Rules::new(&spec, &first_spec, total, Some(s.shard));
+        let rules = Rules::new(&spec, &s.spec_text, total, Some(s.shard));
         let admitted = rules.admit(&s.path.join(JOURNAL), s.records)?;
         if admitted.len() as u64 != s.shard.size(total) {
             return Err(CliError::Usage(format!(
@@ -187,7 +192,17 @@ fn read_shard(dir: &Path) -> Result<ShardDir, CliError> {
     let shard = summary.shard.ok_or_else(|| {
         CliError::Usage(format!("`{}` is a whole sweep, not a shard", dir.display()))
     })?;
-    if summary.spec_fingerprint != results::spec_fingerprint(&spec_text) {
+    let spec = spec::parse(&spec_path.display().to_string(), &spec_text)?;
+    let fingerprint = spec_fingerprint(&spec);
+    if summary.spec_fingerprint != fingerprint {
+        if summary.spec_fingerprint == legacy_fingerprint(&spec_text) {
+            return Err(needs_migration(
+                dir,
+                &summary_path.display().to_string(),
+                &summary.spec_fingerprint,
+                &fingerprint,
+            ));
+        }
         return Err(CliError::Usage(format!(
             "`{}`: summary.json belongs to another spec.toml",
             dir.display()
@@ -204,6 +219,8 @@ fn read_shard(dir: &Path) -> Result<ShardDir, CliError> {
         path: dir.to_path_buf(),
         shard,
         spec_text,
+        spec,
+        fingerprint,
         records: recovered.records,
         _lock: lock,
     })

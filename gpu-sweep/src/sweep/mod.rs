@@ -6,6 +6,7 @@
 //! - [`cpu_backend`] runs instances on CPU threads; [`make_backend`] picks a
 //!   backend from `--backend`;
 //! - [`limits`] refuses specs too big to hold;
+//! - [`fingerprint`] names a spec by its parsed values;
 //! - [`journal`] and [`record`] keep finished instances across a kill,
 //!   [`admit`] checks each against the sweep; [`sweep_dir`] ties a results
 //!   directory to one spec and [`dir_lock`] to one process;
@@ -23,6 +24,7 @@ pub mod configs;
 pub mod cpu_backend;
 pub mod derived;
 pub mod dir_lock;
+pub mod fingerprint;
 pub mod gap;
 pub mod journal;
 pub mod limits;

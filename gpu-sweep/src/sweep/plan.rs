@@ -376,9 +376,9 @@ pub fn main(
 ) -> Result<(), CliError> {
     // A directory of another spec is refused as the sweep would refuse it,
     // rather than have its journal counted as this spec's work done.
-    super::sweep_dir::check_spec(dir, spec_text)?;
+    let run_text = super::sweep_dir::check_spec(dir, spec)?;
     let total = configs.len() as u64 * u64::from(spec.runs);
-    let rules = Rules::new(spec, spec_text, total, shard);
+    let rules = Rules::new(spec, run_text.as_deref().unwrap_or(spec_text), total, shard);
     let journal_path = dir.join(journal::JOURNAL);
     let done = if journal_path.exists() {
         let recovered = journal::read(&journal_path)?;

@@ -64,9 +64,10 @@ pub fn cause_from_name(name: &str) -> Option<DivergenceCause> {
 #[serde(deny_unknown_fields)]
 pub struct InstanceRecord {
     /// The sweep it belongs to: the spec's fingerprint
-    /// ([`super::results::spec_fingerprint`], 16 hex digits), so that a line
-    /// of another sweep's journal, or a journal under an edited `spec.toml`,
-    /// is refused instead of being taken for this sweep's result.
+    /// ([`super::fingerprint::spec_fingerprint`], 16 hex digits), so that a
+    /// line of another sweep's journal, or a journal under a `spec.toml`
+    /// changed in a value, is refused instead of being taken for this
+    /// sweep's result.
     pub sweep: String,
     /// The instance index.
     pub index: u64,

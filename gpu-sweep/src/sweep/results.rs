@@ -11,8 +11,8 @@ use std::io::{BufWriter, Write};
 
 use serde::Serialize;
 
-use super::checksum::fnv1a64;
 use super::configs::{SweepConfig, config_and_run};
+use super::fingerprint::spec_fingerprint;
 use super::record::InstanceRecord;
 use super::shard::Shard;
 use super::spec::SweepSpec;
@@ -45,17 +45,12 @@ pub fn num(x: f64) -> String {
     }
 }
 
-/// The spec's fingerprint: FNV-1a 64 of its bytes, 16 hex digits.
-pub fn spec_fingerprint(spec_text: &str) -> String {
-    format!("{:016x}", fnv1a64(spec_text.as_bytes()))
-}
-
 /// What `summary.json` holds.
 #[derive(Debug, Serialize, serde::Deserialize, PartialEq)]
 pub struct Summary {
     /// This file's format version.
     pub format: u32,
-    /// [`spec_fingerprint`] of `spec.toml`.
+    /// The spec's fingerprint ([`super::fingerprint::spec_fingerprint`]).
     pub spec_fingerprint: String,
     /// The task.
     pub task: String,
@@ -170,7 +165,7 @@ pub fn summary(f: &Finished<'_>) -> Summary {
     };
     Summary {
         format: 1,
-        spec_fingerprint: spec_fingerprint(f.spec_text),
+        spec_fingerprint: spec_fingerprint(f.spec),
         task: f.spec.task.name().into(),
         precision: f.spec.precision.name().into(),
         shard: f.shard,

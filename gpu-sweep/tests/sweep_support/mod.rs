@@ -225,3 +225,12 @@ pub fn assert_refused(out: &Output, needle: &str) -> String {
     assert!(stderr.contains(needle), "no `{needle}` in: {stderr}");
     stderr
 }
+
+/// The fingerprint `summary.json` records for the spec `text` (the crate's
+/// [`acrl_gpu_sweep::sweep::fingerprint::spec_fingerprint`] of it parsed;
+/// `tests/sweep_fingerprint.rs` checks that function against forms written
+/// by hand), for forging a `summary.json` that matches an edited spec.
+pub fn spec_fingerprint(text: &str) -> String {
+    let spec = acrl_gpu_sweep::sweep::spec::parse("spec.toml", text).expect("a valid spec");
+    acrl_gpu_sweep::sweep::fingerprint::spec_fingerprint(&spec)
+}
