@@ -11,6 +11,7 @@
 #![warn(missing_docs)]
 
 pub mod backend;
+pub mod build_info;
 pub mod cli_error;
 pub mod cli_run;
 pub mod crosscheck;

@@ -111,6 +111,29 @@ fn curve_rows(dir: &Path, config: &str) -> Vec<String> {
         .collect()
 }
 
+/// `bytes` of the report file `name` without what tells where the results
+/// came from (report.md's "Provenance" section, its last; findings.json's
+/// `"provenance"`), which a merged directory and compact files record each
+/// their own way.
+fn without_provenance(name: &str, bytes: &[u8]) -> Vec<u8> {
+    match name {
+        "report.md" => {
+            let text = String::from_utf8(bytes.to_vec()).unwrap();
+            let (before, _) = text
+                .split_once("\n## Provenance\n")
+                .expect("a provenance section");
+            before.as_bytes().to_vec()
+        }
+        "findings.json" => {
+            let mut v: serde_json::Value = serde_json::from_slice(bytes).unwrap();
+            assert!(v["provenance"].is_object(), "{v}");
+            v.as_object_mut().unwrap().remove("provenance");
+            format!("{v:#}").into_bytes()
+        }
+        _ => bytes.to_vec(),
+    }
+}
+
 /// The sharded sweep reported from its compact files equals the merged
 /// sweep's report: scores, findings, the words and the pictures.
 fn compact_equals_merged(spec: &str, shards: u64) {
@@ -133,11 +156,38 @@ fn compact_equals_merged(spec: &str, shards: u64) {
         "learning-curves.svg",
         "sensitivity.svg",
     ] {
-        assert_eq!(
+        let (full, compacted) = (
             fs::read(full_report.join(f)).unwrap(),
             fs::read(compact_report.join(f)).unwrap(),
+        );
+        assert_eq!(
+            without_provenance(f, &full),
+            without_provenance(f, &compacted),
             "{f} differs between the merged sweep's report and the compact one's"
         );
+    }
+    // Each names where its results came from, as its directory records it:
+    // nowhere here (no timings.tsv beside the compact files; the merged
+    // directory holds no shard directories).
+    let shards_named = match shards {
+        1 => "shard 0 of 1".to_owned(),
+        2 => "shards 0, 1 of 2".to_owned(),
+        n => format!("shards 0–{} of {n}", n - 1),
+    };
+    for (dir, what) in [
+        (&full_report, " instances of the sweep)".to_owned()),
+        (&compact_report, format!("({shards_named}, ")),
+    ] {
+        let md = fs::read_to_string(dir.join("report.md")).unwrap();
+        let sec = md
+            .split("\n## Provenance\n")
+            .nth(1)
+            .expect("a provenance section");
+        assert!(
+            sec.contains("an acrl whose commit is not recorded ("),
+            "{sec}"
+        );
+        assert!(sec.contains(&what), "{what} in {sec}");
     }
     // padded_curves.csv: the best configurations' runs, rerun, equal to the
     // sweep's own rows.

@@ -721,5 +721,8 @@ pub fn render(report: &Report, source_label: &str) -> String {
         "## The sweep (`spec.toml`)\n\n```toml\n{}\n```\n",
         r.spec_text.trim_end()
     );
+    if let Some(p) = &report.provenance {
+        let _ = write!(s, "{}", p.markdown());
+    }
     s
 }

@@ -12,7 +12,8 @@
 //!   intervals;
 //! - [`findings`] checks the four findings; [`confirm`] reruns the compared
 //!   configurations on fresh runs (`--confirm N`) and tests them there;
-//! - [`edges`] flags best values on a grid edge;
+//! - [`edges`] flags best values on a grid edge; [`provenance`] names the
+//!   acrl commits that made the results and the report;
 //! - [`figures`] draws the PNG and SVG pictures; [`markdown`] writes
 //!   `report.md` and the text printed on stdout; [`tidy`] writes
 //!   `scores.csv`, `padded_curves.csv` and `findings.json`.
@@ -28,6 +29,7 @@ pub mod edges;
 pub mod figures;
 pub mod findings;
 pub mod markdown;
+pub mod provenance;
 pub mod read;
 pub mod score;
 pub mod select;
@@ -172,6 +174,10 @@ pub struct Report {
     pub edges: Vec<EdgeFlag>,
     /// The findings on fresh runs (`--confirm`).
     pub confirmation: Option<Confirmation>,
+    /// The acrl commits that made the results and this report, as the
+    /// results directory records them (set by [`load`]; `None` for results
+    /// analysed from memory).
+    pub provenance: Option<provenance::Provenance>,
 }
 
 /// The bootstrap stream of configuration `config`'s IQM: in-sample, or on
@@ -275,6 +281,7 @@ pub fn analyse_scored(results: SweepResults, scoring: Scoring, runs: Vec<Vec<Run
         iqm_confirm: BTreeMap::new(),
         edges,
         confirmation: None,
+        provenance: None,
     }
 }
 
@@ -290,9 +297,16 @@ pub fn load(dir: &Path, threads: Option<usize>, progress: bool) -> Result<Report
             c.shards()
         );
         c.rerun_best(threads, progress)?;
-        Ok(analyse_scored(c.results, c.scoring, c.runs))
+        let parts = provenance::of_compact(dir, c.shards() as u64, c.instances())?;
+        let mut report = analyse_scored(c.results, c.scoring, c.runs);
+        report.provenance = Some(provenance::Provenance::new(parts));
+        Ok(report)
     } else {
-        analyse(read::read(dir)?)
+        let results = read::read(dir)?;
+        let parts = provenance::of_sweep(dir, &results.summary)?;
+        let mut report = analyse(results)?;
+        report.provenance = Some(provenance::Provenance::new(parts));
+        Ok(report)
     }
 }
 

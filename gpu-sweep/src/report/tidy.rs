@@ -226,6 +226,7 @@ pub fn findings_json(report: &Report) -> String {
             "findings": report.findings.iter().map(finding).collect::<Vec<_>>(),
         },
         "confirmation": confirmation,
+        "provenance": report.provenance.as_ref().map(super::provenance::Provenance::json),
     });
     format!("{doc:#}\n")
 }

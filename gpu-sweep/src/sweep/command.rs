@@ -209,6 +209,8 @@ pub fn main(args: &SweepArgs) -> Result<(), CliError> {
         },
     )?;
     let timing = serde_json::json!({
+        "acrl_commit": crate::build_info::THIS_BUILD,
+        "made_by": made_by(&dir_path.join(TIMING_JSON), ran),
         "backend": backend_name,
         "wall_seconds": progress.elapsed(),
         "instances_run": ran,
@@ -234,6 +236,50 @@ pub fn main(args: &SweepArgs) -> Result<(), CliError> {
         )
     );
     Ok(())
+}
+
+/// The commits that made the directory's instances: those the last
+/// `timing.json` at `path` records (of the invocations that finished before;
+/// one that was killed records nothing, so its instances stay unrecorded),
+/// and this binary's for the `ran` it ran now. Each `{"acrl_commit": TOKEN,
+/// "instances": N}` ([`crate::build_info`]).
+fn made_by(path: &Path, ran: u64) -> Vec<serde_json::Value> {
+    let mut by: BTreeMap<String, u64> = BTreeMap::new();
+    if let Ok(text) = crate::regular_file::read_to_string(path) {
+        let before: Option<Vec<(String, u64)>> = serde_json::from_str::<serde_json::Value>(&text)
+            .ok()
+            .and_then(|v| {
+                v.get("made_by")?
+                    .as_array()?
+                    .iter()
+                    .map(|e| {
+                        Some((
+                            e["acrl_commit"].as_str()?.to_owned(),
+                            e["instances"].as_u64()?,
+                        ))
+                    })
+                    .collect()
+            });
+        match before {
+            Some(list) => {
+                for (commit, n) in list {
+                    *by.entry(commit).or_default() += n;
+                }
+            }
+            None => eprintln!(
+                "note: `{}` records no commits of earlier runs (written by an older acrl, or \
+                 damaged): their instances are left unrecorded",
+                path.display()
+            ),
+        }
+    }
+    if ran > 0 {
+        *by.entry(crate::build_info::THIS_BUILD.to_owned())
+            .or_default() += ran;
+    }
+    by.into_iter()
+        .map(|(c, n)| serde_json::json!({ "acrl_commit": c, "instances": n }))
+        .collect()
 }
 
 /// Where finished instances go: the journal first, then memory.
