@@ -37,9 +37,10 @@ fn git(args: &[&str]) -> Option<String> {
 
 fn main() {
     let commit = git(&["rev-parse", "--short=12", "HEAD"]).filter(|s| !s.is_empty());
-    // Rebuild when HEAD moves: HEAD itself, the branch it names, packed refs;
-    // when the index changes (a commit, an add); and when a source changes.
-    for path in ["HEAD", "packed-refs", "index"] {
+    // Rebuild when HEAD moves (HEAD itself, the branch it names, packed
+    // refs) and when a source changes, which are all the ways the answer
+    // can change. Not on the index, which every `git status` rewrites.
+    for path in ["HEAD", "packed-refs"] {
         if let Some(p) = git(&["rev-parse", "--git-path", path]) {
             println!("cargo:rerun-if-changed={p}");
         }
