@@ -40,3 +40,21 @@ fn the_committed_pendulum_results_hold_under_audit() {
 fn the_committed_mountain_car_results_hold_under_audit() {
     verify("mountain-car");
 }
+
+/// The results' `spec.toml` is byte for byte the spec in `specs/`, as
+/// docs/reproduction/README.md says (a comment corrected in one is
+/// corrected in both; the fingerprint, of the parsed spec, would not tell).
+#[test]
+fn the_committed_results_spec_is_the_spec_byte_for_byte() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    for task in ["pendulum", "mountain-car"] {
+        let spec = root.join(format!("specs/fig1-{task}.toml"));
+        let copy = root.join(format!("docs/reproduction/results/fig1-{task}/spec.toml"));
+        assert!(
+            std::fs::read(&spec).unwrap() == std::fs::read(&copy).unwrap(),
+            "{} differs from {}",
+            copy.display(),
+            spec.display()
+        );
+    }
+}
