@@ -11,11 +11,13 @@
 #![warn(missing_docs)]
 
 pub mod backend;
+pub mod build_info;
 pub mod cli_error;
 pub mod cli_run;
 pub mod crosscheck;
 pub mod curve;
 pub mod experiment;
+pub mod migrate;
 pub mod output_dir;
 pub mod plot;
 pub mod regular_file;

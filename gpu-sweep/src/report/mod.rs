@@ -12,7 +12,8 @@
 //!   intervals;
 //! - [`findings`] checks the four findings; [`confirm`] reruns the compared
 //!   configurations on fresh runs (`--confirm N`) and tests them there;
-//! - [`edges`] flags best values on a grid edge;
+//! - [`edges`] flags best values on a grid edge; [`provenance`] names the
+//!   acrl commits that made the results and the report;
 //! - [`pool`] pools the configurations of further results of the same task
 //!   (`--extend`);
 //! - [`figures`] draws the PNG and SVG pictures, [`figure_data`] says
@@ -38,6 +39,7 @@ pub mod findings;
 pub mod markdown;
 pub mod pool;
 pub mod profiles;
+pub mod provenance;
 pub mod read;
 pub mod score;
 pub mod select;
@@ -215,6 +217,10 @@ pub struct Report {
     pub confirmation: Option<Confirmation>,
     /// Where the configurations came from, when pooled (`--extend`).
     pub pool: Option<pool::Pool>,
+    /// The acrl commits that made the results and this report, as the
+    /// results directory records them (set by [`load`]; `None` for results
+    /// analysed from memory).
+    pub provenance: Option<provenance::Provenance>,
 }
 
 /// The bootstrap stream of configuration `config`'s IQM: in-sample, or on
@@ -319,6 +325,7 @@ pub fn analyse_scored(results: SweepResults, scoring: Scoring, runs: Vec<Vec<Run
         edges,
         confirmation: None,
         pool: None,
+        provenance: None,
     }
 }
 
@@ -334,9 +341,16 @@ pub fn load(dir: &Path, threads: Option<usize>, progress: bool) -> Result<Report
             c.shards()
         );
         c.rerun_best(threads, progress)?;
-        Ok(analyse_scored(c.results, c.scoring, c.runs))
+        let parts = provenance::of_compact(dir, c.shards() as u64, c.instances())?;
+        let mut report = analyse_scored(c.results, c.scoring, c.runs);
+        report.provenance = Some(provenance::Provenance::new(parts));
+        Ok(report)
     } else {
-        analyse(read::read(dir)?)
+        let results = read::read(dir)?;
+        let parts = provenance::of_sweep(dir, &results.summary)?;
+        let mut report = analyse(results)?;
+        report.provenance = Some(provenance::Provenance::new(parts));
+        Ok(report)
     }
 }
 

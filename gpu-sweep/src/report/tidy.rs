@@ -304,6 +304,7 @@ pub fn findings_json(report: &Report) -> String {
         },
         "confirmation": confirmation,
         "sources": super::pool::sources_json(report),
+        "provenance": report.provenance.as_ref().map(super::provenance::Provenance::json),
     });
     format!("{doc:#}\n")
 }
