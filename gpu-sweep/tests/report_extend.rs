@@ -334,8 +334,12 @@ fn the_pool_selects_tests_and_confirms_as_one_sweep_of_its_configurations_would(
     // Its journal key names the extension (the pool's numbering depends on it).
     let summary = json(&out.join("confirm").join("summary.json"));
     let fp = |dir: &Path| {
-        acrl_gpu_sweep::sweep::results::spec_fingerprint(
-            &fs::read_to_string(dir.join("spec.toml")).unwrap(),
+        acrl_gpu_sweep::sweep::fingerprint::spec_fingerprint(
+            &acrl_gpu_sweep::sweep::spec::parse(
+                "spec.toml",
+                &fs::read_to_string(dir.join("spec.toml")).unwrap(),
+            )
+            .unwrap(),
         )
     };
     assert_eq!(
