@@ -226,9 +226,12 @@ fn apply(m: &Mutation, dir: &Path, compact: bool) {
             let edited = text.replace("seed = 7", "seed = 8");
             std::fs::write(&path, &edited).unwrap();
             let summary = dir.join("summary.json");
-            if *with_summary && let Ok(t) = std::fs::read_to_string(&summary) {
-                let old = spec_fingerprint(&text);
-                let new = spec_fingerprint(&edited);
+            // (A spec an earlier accident broke has no fingerprint to match.)
+            if *with_summary
+                && let Ok(t) = std::fs::read_to_string(&summary)
+                && let (Some(old), Some(new)) =
+                    (spec_fingerprint_of(&text), spec_fingerprint_of(&edited))
+            {
                 std::fs::write(&summary, t.replace(&old, &new)).unwrap();
             }
         }
@@ -259,7 +262,7 @@ fn same_report(out: &Path, clean: &Path, clean_spec: &str, spec_now: &str) -> Re
         let a = std::fs::read(out.join(name)).map_err(|e| format!("{name}: {e}"))?;
         let mut want = std::fs::read(clean.join(name)).unwrap();
         if name == "report.md" && spec_now != clean_spec {
-            if spec_fingerprint(spec_now) != spec_fingerprint(clean_spec) {
+            if spec_fingerprint_of(spec_now) != spec_fingerprint_of(clean_spec) {
                 return Err(format!("reported on another spec:\n{spec_now}"));
             }
             let quote = |t: &str| format!("```toml\n{}\n```", t.trim_end());

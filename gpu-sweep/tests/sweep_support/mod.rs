@@ -231,6 +231,11 @@ pub fn assert_refused(out: &Output, needle: &str) -> String {
 /// `tests/sweep_fingerprint.rs` checks that function against forms written
 /// by hand), for forging a `summary.json` that matches an edited spec.
 pub fn spec_fingerprint(text: &str) -> String {
-    let spec = acrl_gpu_sweep::sweep::spec::parse("spec.toml", text).expect("a valid spec");
-    acrl_gpu_sweep::sweep::fingerprint::spec_fingerprint(&spec)
+    spec_fingerprint_of(text).expect("a valid spec")
+}
+
+/// [`spec_fingerprint`], or `None` if `text` is not a valid spec.
+pub fn spec_fingerprint_of(text: &str) -> Option<String> {
+    let spec = acrl_gpu_sweep::sweep::spec::parse("spec.toml", text).ok()?;
+    Some(acrl_gpu_sweep::sweep::fingerprint::spec_fingerprint(&spec))
 }
