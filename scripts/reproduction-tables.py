@@ -93,6 +93,18 @@ def deciding(task, f):
     return "; ".join(parts)
 
 
+def context(task, f):
+    """The comparisons shown beside the deciding ones (finding 1's other
+    critic algorithms against A, finding 2's exception), 95 % intervals."""
+    parts = []
+    for c in f["comparisons"]:
+        if c["decides"]:
+            continue
+        d = c["iqm_difference"]
+        parts.append(f"{c['result']} (Δ IQM {interval(task, d)})" if d else c["result"])
+    return f"; context, not deciding: {'; '.join(parts)}" if parts else ""
+
+
 def best(doc, algorithm):
     for b in doc["best"]:
         if b["algorithm"] == algorithm:
@@ -115,7 +127,9 @@ def verdict_table(docs):
             doc, path = docs[t]
             f = finding(doc, path, n)
             g = finding(doc, path, n, "in_sample")
-            cells.append(f"**{f['verdict']}**: {deciding(t, f)} / {g['verdict']}")
+            cells.append(
+                f"**{f['verdict']}**: {deciding(t, f)}{context(t, f)} / {g['verdict']}"
+            )
         lines.append(f"| {title} | " + " | ".join(cells) + " |")
         if n == 2:
             crit = []
