@@ -8,7 +8,8 @@
 # resubmission (with the report job's acrl status gate), scontrol requeue,
 # kill -9 of a task's acrl, the same array submitted twice at once, and a
 # time limit. After each, the report must equal, byte for byte, the report
-# of the same spec swept by one process, and `acrl status` must say what the
+# of the same spec swept by one process (but for the provenance each
+# records of how it was made), and `acrl status` must say what the
 # directories hold. Every daemon started is stopped, by PID, on every way
 # out. Prints a table of the rounds; exits non-zero if any fails.
 #
@@ -217,6 +218,24 @@ check_status_truthful() { # WHAT
     return 1
   fi
 }
+# FILE A B: the two reports' FILE are the same but for their provenance
+# (report.md's last section, findings.json's "provenance"), which says how
+# each was made: from Slurm's compacted shards, or one process's sweep.
+same_report_file() {
+  case "$1" in
+    report.md) cmp -s <(sed '/^## Provenance$/,$d' "$2") <(sed '/^## Provenance$/,$d' "$3") ;;
+    findings.json)
+      python3 - "$2" "$3" <<'PY'
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+for d in (a, b):
+    d.pop("provenance", None)
+sys.exit(0 if a == b else 1)
+PY
+      ;;
+    *) cmp -s "$2" "$3" ;;
+  esac
+}
 final_report_matches() { # WHAT: run report.sbatch, compare with the single process's
   local job
   job=$(submit_report)
@@ -226,7 +245,7 @@ final_report_matches() { # WHAT: run report.sbatch, compare with the single proc
     return 1
   fi
   for f in report.md scores.csv findings.json; do
-    if ! cmp -s "$P/reports/check/$f" "$P/single-report/$f"; then
+    if ! same_report_file "$f" "$P/reports/check/$f" "$P/single-report/$f"; then
       echo "slurm-check: $1: reports/check/$f differs from the single process's (report job $job):" >&2
       tail -n 5 "$P/logs/acrl-report-$job.out" >&2 || true
       return 1
