@@ -23,7 +23,7 @@ const SOURCES: [&str; 12] = [
     "../envs/Cargo.toml",
     "../crosscheck/src",
     "../crosscheck/Cargo.toml",
-    "../specs/default.toml",
+    "specs/default.toml",
     "../Cargo.toml",
     "../Cargo.lock",
 ];

@@ -15,11 +15,12 @@
 # runs even when one fails; extra arguments go to `cargo test`), wgpu_runs
 # once more with the hardware layout forced (ACRL_WGPU_LAYOUT=32-workgroup),
 # and then the
-# Python package's suite: a virtual environment in target/pyenv (never the
-# system Python) gets maturin, gymnasium, pandas and pytest from PyPI, the
-# wheel of python/ is built with maturin and installed into it, and pytest
-# runs python/tests against the `acrl` binary the cargo tests built. Both
-# parts always run; the script fails if either does.
+# Python package's suite: its sdist and manylinux wheel are built (maturin,
+# auditwheel, in target/pyenv, never the system Python), each is installed
+# into a fresh virtual environment with its test extras from PyPI, and pytest
+# runs python/tests against each install and the `acrl` binary the cargo
+# tests built. Both parts always run; the script fails if either does.
+# ACRL_ONLY_PYTHON=1 runs the Python part alone (after a change to python/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -82,6 +83,7 @@ fi
 # Release: the statistical and long bit-exact tests run 10^6-step loops.
 cargo_status=0
 started=$SECONDS
+if [ "${ACRL_ONLY_PYTHON:-0}" != 1 ]; then
 cargo test --workspace --release --no-fail-fast "$@" || cargo_status=$?
 # The hardware adapters' learner layout (32 invocations per instance,
 # docs/gpu.md layout D) forced on lavapipe, gathering through workgroup
@@ -89,35 +91,75 @@ cargo test --workspace --release --no-fail-fast "$@" || cargo_status=$?
 # `--workspace`, as above, so that cargo resolves the same features and
 # reuses the build instead of recompiling acrl-gpu-sweep for `-p` alone.
 ACRL_WGPU_LAYOUT=32-workgroup cargo test --workspace --release --test wgpu_runs || cargo_status=$?
+fi
 cargo_seconds=$((SECONDS - started))
 
-# The Python package (python/): wheel, install, pytest. Every step's failure
-# is reported and fails the script; pytest's own exit codes are named.
-python_suite() {
-  local venv=target/pyenv
-  venv_python="$(numpy_python || command -v python3)"
-  if [ ! -x "$venv/bin/python" ]; then
-    echo "scripts/test.sh: creating $venv from $venv_python" >&2
-    "$venv_python" -m venv "$venv" || return 1
-  fi
-  "$venv/bin/python" -m pip install -q --disable-pip-version-check \
-    "maturin>=1.9,<2" "gymnasium>=1.0" "pandas>=1.5" "pytest>=7" || return 1
-  rm -rf target/wheels
-  "$venv/bin/maturin" build --release --quiet --manifest-path python/Cargo.toml \
-    --out target/wheels --interpreter "$venv/bin/python" || return 1
-  "$venv/bin/python" -m pip install -q --disable-pip-version-check --no-deps \
-    --force-reinstall target/wheels/acrl-*.whl || return 1
-  if [ ! -x target/release/acrl ]; then
-    cargo build --release -p acrl-gpu-sweep --bin acrl || return 1
-  fi
-  local status=0
-  ACRL_BIN="$PWD/target/release/acrl" "$venv/bin/python" -m pytest -q python/tests || status=$?
+# The Python package (python/), as users get it: an sdist and a manylinux
+# wheel built into target/python-dist, each installed into a fresh virtual
+# environment (never the system Python) with its test extras from PyPI, and
+# the pytest suite run against each install (never against python/pysrc).
+# Every step's failure is reported and fails the script; pytest's own exit
+# codes are named. The cargo target directory is cargo's own
+# (CARGO_TARGET_DIR or a config's build.target-dir are honoured).
+target_dir="$(cargo metadata --no-deps --format-version 1 \
+  | "$ACRL_PYTHON" -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')"
+
+# A fresh venv at $1 with the package installed from $2 (a wheel or an sdist)
+# and its test extras; then pytest against that install.
+suite_against() {
+  local venv="$PWD/$1" artifact="$2" status=0
+  rm -rf "$venv"
+  "$venv_python" -m venv "$venv" || return 1
+  "$venv/bin/python" -m pip install -q --disable-pip-version-check "${artifact}[test,typing]" || return 1
+  # The module imported must be the installed one.
+  "$venv/bin/python" -c 'import acrl, sys; sys.exit(0 if acrl.__file__.startswith(sys.prefix) else
+    f"acrl imported from {acrl.__file__}, not from the venv")' || return 1
+  echo "scripts/test.sh: pytest against $(basename "$artifact")" >&2
+  (cd python && ACRL_BIN="$target_dir/release/acrl" "$venv/bin/python" -m pytest -q -p no:cacheprovider tests) || status=$?
   case $status in
     0) ;;
-    1) echo "scripts/test.sh: pytest: some Python tests failed" >&2 ;;
+    1) echo "scripts/test.sh: pytest: some Python tests failed ($artifact)" >&2 ;;
     5) echo "scripts/test.sh: pytest collected no tests (python/tests missing?)" >&2 ;;
     *) echo "scripts/test.sh: pytest stopped with exit status $status (2: interrupted, 3: internal error, 4: usage error)" >&2 ;;
   esac
+  return $status
+}
+
+python_suite() {
+  local tools=target/pyenv dist=target/python-dist
+  venv_python="$(numpy_python || command -v python3)"
+  if [ ! -x "$tools/bin/python" ]; then
+    echo "scripts/test.sh: creating $tools from $venv_python" >&2
+    "$venv_python" -m venv "$tools" || return 1
+  fi
+  "$tools/bin/python" -m pip install -q --disable-pip-version-check \
+    "maturin>=1.9,<2" "auditwheel>=6" || return 1
+  rm -rf "$dist"
+  "$tools/bin/maturin" sdist --manifest-path python/Cargo.toml --out "$dist" || return 1
+  # The wheel: maturin refuses to tag it manylinux_2_34 unless it is.
+  "$tools/bin/maturin" build --release --quiet --manifest-path python/Cargo.toml \
+    --compatibility manylinux_2_34 --out "$dist" --interpreter "$tools/bin/python" || return 1
+  local wheel sdist
+  wheel="$(ls "$dist"/acrl_reference-*.whl)" && sdist="$(ls "$dist"/acrl_reference-*.tar.gz)" || return 1
+  local shown
+  shown="$("$tools/bin/auditwheel" show "$wheel" | tr -s ' \n' '  ')" || return 1
+  echo "scripts/test.sh: auditwheel: ${shown%%. The wheel references*}" >&2
+  grep -q 'consistent with the following platform tag: "manylinux_2_34_x86_64"' <<<"$shown" || {
+    echo "scripts/test.sh: auditwheel does not call $wheel manylinux_2_34" >&2
+    return 1
+  }
+  if [ ! -x "$target_dir/release/acrl" ]; then
+    cargo build --release -p acrl-gpu-sweep --bin acrl || return 1
+  fi
+  local status=0
+  suite_against target/pyenv-wheel "$wheel" || status=1
+  # pip builds the sdist in a temporary copy whose files all carry the
+  # archive's fixed date, so cargo's mtime fingerprints would call an earlier
+  # build of acrl's own crates fresh: its own target directory, acrl's crates
+  # forgotten in it (the registry's dependencies stay, and are immutable).
+  local sdist_target="$target_dir/python-sdist"
+  rm -rf "$sdist_target"/release/.fingerprint/acrl-* "$sdist_target"/release/build/acrl-*
+  CARGO_TARGET_DIR="$sdist_target" suite_against target/pyenv-sdist "$sdist" || status=1
   return $status
 }
 python_status=0

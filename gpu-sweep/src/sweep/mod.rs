@@ -49,8 +49,10 @@ use configs::SweepConfig;
 pub use cpu_backend::CpuBackend;
 use spec::SweepSpec;
 
-/// The built-in spec (`specs/default.toml`), run by `acrl sweep` without SPEC.
-pub const DEFAULT_SPEC: &str = include_str!("../../../specs/default.toml");
+/// The built-in spec (`gpu-sweep/specs/default.toml`, linked from
+/// `specs/default.toml`), run by `acrl sweep` without SPEC. Inside the crate,
+/// so that a source package (the Python sdist) builds from itself alone.
+pub const DEFAULT_SPEC: &str = include_str!("../../specs/default.toml");
 
 /// The name the built-in spec goes by in messages.
 pub const DEFAULT_SPEC_NAME: &str = "default.toml";
