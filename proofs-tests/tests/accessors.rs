@@ -166,6 +166,83 @@ fn fast_agent_reports_the_references_divergence() {
     }
 }
 
+/// `restore` puts back everything that decides the next steps: an agent
+/// restored from another's weights, traces and divergence, mid-run, then
+/// fed the same transitions, ends with the same bits as the one that ran
+/// through; restoring a diverged agent keeps it stopped. Restoring only
+/// the weights (or weights and traces) does not, so each part matters.
+#[test]
+fn restore_continues_exactly_as_the_saved_agent() {
+    let run = transitions(20, 80);
+    for algorithm in [Algorithm::AC, Algorithm::ACS, Algorithm::INAC] {
+        let mut through = Agent::new(config(algorithm, 20)).unwrap();
+        feed(&mut through, &run[..40]);
+        let (w, e, d) = (
+            through.weights().clone(),
+            through.traces().clone(),
+            through.diverged(),
+        );
+        assert!(
+            e.e_v.iter().any(|&x| x != 0.0),
+            "{algorithm:?}: live traces to restore"
+        );
+        let mut restored = Agent::new(config(algorithm, 20)).unwrap();
+        restored.restore(w.clone(), e.clone(), d);
+        let mut weights_only = Agent::new(config(algorithm, 20)).unwrap();
+        weights_only.set_weights(w);
+        feed(&mut through, &run[40..]);
+        feed(&mut restored, &run[40..]);
+        feed(&mut weights_only, &run[40..]);
+        assert_eq!(
+            restored.weights().fingerprint(),
+            through.weights().fingerprint(),
+            "{algorithm:?}"
+        );
+        assert_eq!(restored.traces(), through.traces(), "{algorithm:?}");
+        assert_ne!(
+            weights_only.weights().fingerprint(),
+            through.weights().fingerprint(),
+            "{algorithm:?}: the traces matter"
+        );
+    }
+    let mut cfg = config(Algorithm::ACS, 12);
+    (cfg.alpha_v, cfg.alpha_u) = (40.0, 40.0);
+    let mut stopped = Agent::new(cfg).unwrap();
+    for (x, a, r, xn) in transitions(12, 400) {
+        stopped.update(&Transition {
+            x: &x,
+            a,
+            r: r * 100.0,
+            x_next: Some(&xn),
+        });
+    }
+    let cause = stopped.diverged().expect("the run diverges");
+    let mut restored = Agent::new(cfg).unwrap();
+    restored.restore(
+        stopped.weights().clone(),
+        stopped.traces().clone(),
+        Some(cause),
+    );
+    assert_eq!(restored.diverged(), Some(cause));
+    let before = restored.weights().fingerprint();
+    feed(&mut restored, &transitions(12, 5));
+    assert_eq!(
+        restored.weights().fingerprint(),
+        before,
+        "a diverged agent stays stopped"
+    );
+}
+
+/// `restore` refuses traces of the wrong length, as `set_weights` does weights.
+#[test]
+#[should_panic(expected = "trace vector length")]
+fn restore_refuses_traces_of_another_length() {
+    let mut agent = Agent::new(config(Algorithm::AC, 4)).unwrap();
+    let mut traces = agent.traces().clone();
+    traces.e_sigma.push(0.0);
+    agent.restore(agent.weights().clone(), traces, None);
+}
+
 fn group(inputs: Vec<usize>, resolution: u32, n_tilings: u32) -> TilingGroup {
     TilingGroup {
         inputs,

@@ -2,7 +2,8 @@
 //! the readable definition of the paper's update, in f32 or f64.
 
 use acrl_reference::agent::{
-    Agent as RefAgent, AgentConfig, DivergenceRule, StepReport, Transition,
+    Agent as RefAgent, AgentConfig, DivergenceCause, DivergenceRule, StepReport, Traces,
+    Transition, Weights,
 };
 use acrl_reference::rng::{DrawKey, Stream, gaussian};
 use acrl_reference::{Algorithm, PolicyParams, Real, Setting, SigmaScaling};
@@ -12,6 +13,7 @@ use pyo3::types::{PyDict, PyList, PyMapping, PyTuple};
 use crate::convert::{describe, finite, indices, numpy};
 use crate::{guard, value_err};
 
+#[derive(Clone)]
 enum Inner {
     F32(RefAgent<f32>),
     F64(RefAgent<f64>),
@@ -37,9 +39,18 @@ macro_rules! with_agent {
 /// to `alpha_v`. `precision="f32"` uses the deterministic f32 path that the
 /// CLI's default `--precision f32` runs.
 ///
-/// Features are lists (or NumPy arrays) of active indices in `0..n_features`.
+/// Features are lists (or NumPy arrays) of active indices in `0..n_features`,
+/// of any integer type, each at most once.
 /// `weights` and `traces` return copies (NumPy arrays), never views.
+///
+/// `state_dict()` is everything that decides the agent's next steps (its
+/// configuration, weights, traces, r̄ and divergence) as NumPy arrays in
+/// the agent's precision and plain values; `load_state_dict(d)` puts such a
+/// state back into an agent of the same configuration, and
+/// `Agent.from_state_dict(d)` makes a new one. `copy.deepcopy` and `pickle`
+/// give copies that continue bit for bit as the original would.
 #[pyclass(module = "acrl._acrl")]
+#[derive(Clone)]
 pub struct Agent {
     inner: Inner,
     n: usize,
@@ -239,6 +250,154 @@ impl Agent {
         })
     }
 
+    /// An independent copy (nothing is shared).
+    fn __copy__(&self) -> Self {
+        self.clone()
+    }
+
+    /// An independent copy that continues bit for bit as this one would.
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.clone()
+    }
+
+    /// Pickle support: `(Agent.from_state_dict, (self.state_dict(),))`.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyDict>,))> {
+        let state = slf.borrow().state_dict(slf.py())?;
+        Ok((slf.get_type().getattr("from_state_dict")?, (state,)))
+    }
+
+    fn __repr__(&self) -> String {
+        with_agent!(&self.inner, a => {
+            let c = a.config();
+            format!(
+                "Agent({:?}, alpha_v={}, alpha_u={}, alpha_r={}, alpha_w={}, lambda_={}, gamma={}, \
+                 setting={:?}, sigma_scaling={:?}, n_features={}, precision={:?}{})",
+                c.algorithm.name(),
+                c.alpha_v.to_f64(),
+                c.alpha_u.to_f64(),
+                c.alpha_r.to_f64(),
+                c.alpha_w.to_f64(),
+                c.lambda.to_f64(),
+                c.gamma.to_f64(),
+                c.setting.name(),
+                c.sigma_scaling.name(),
+                c.n_features,
+                self.precision(),
+                a.diverged().map_or(String::new(), |d| format!("; diverged: {}", d.name())),
+            )
+        })
+    }
+
+    /// The agent's whole state: `format` (`"acrl.Agent/1"`), `config` (the
+    /// keyword arguments that make an agent of this configuration, as
+    /// applied), `weights` (`v`, `u_mu`, `u_sigma`, `w_mu`, `w_sigma`: NumPy
+    /// arrays in the agent's precision), `r_bar`, `traces` (`e_v`, `e_mu`,
+    /// `e_sigma`) and `diverged` (`None` or the cause). Copies, never views.
+    fn state_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("format", STATE_FORMAT)?;
+        d.set_item("config", self.constructor_kwargs(py)?)?;
+        let weights = self.weights(py)?;
+        let r_bar = weights
+            .get_item("r_bar")?
+            .ok_or_else(|| value_err("r_bar"))?;
+        weights.del_item("r_bar")?;
+        d.set_item("weights", weights)?;
+        d.set_item("r_bar", r_bar)?;
+        d.set_item("traces", self.traces(py)?)?;
+        d.set_item("diverged", self.diverged())?;
+        Ok(d)
+    }
+
+    /// A new agent from a [`state_dict`](Agent::state_dict): its
+    /// configuration, weights, traces, r̄ and divergence.
+    #[staticmethod]
+    fn from_state_dict(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let state = state_mapping(state)?;
+        let config = state
+            .get_item("config")
+            .map_err(|_| value_err("state_dict: `config` missing"))?;
+        let config = config
+            .cast::<PyDict>()
+            .map_err(|_| value_err("state_dict: `config` is not a dict"))?;
+        let algorithm: String = config
+            .get_item("algorithm")?
+            .ok_or_else(|| value_err("state_dict: `config.algorithm` missing"))?
+            .extract()?;
+        let kwargs = config.copy()?;
+        kwargs.del_item("algorithm")?;
+        let class = state.py().get_type::<Agent>();
+        let agent = class.call((algorithm,), Some(&kwargs)).map_err(|e| {
+            value_err(format!(
+                "state_dict: its `config` makes no agent: {}",
+                e.value(state.py())
+            ))
+        })?;
+        let mut agent: Agent = agent.cast::<Agent>()?.borrow().clone();
+        agent.put_state(&state)?;
+        Ok(agent)
+    }
+
+    /// Puts back a [`state_dict`](Agent::state_dict) of an agent with this
+    /// configuration (a different configuration is refused, naming the
+    /// keys that differ: make a new agent with `Agent.from_state_dict`).
+    fn load_state_dict(&mut self, state: &Bound<'_, PyAny>) -> PyResult<()> {
+        let state = state_mapping(state)?;
+        let py = state.py();
+        let theirs = state
+            .get_item("config")
+            .map_err(|_| value_err("state_dict: `config` missing"))?;
+        let theirs = theirs
+            .cast::<PyDict>()
+            .map_err(|_| value_err("state_dict: `config` is not a dict"))?;
+        let mine = self.constructor_kwargs(py)?;
+        let mut differ = Vec::new();
+        for (k, v) in mine.iter() {
+            let other = theirs.get_item(&k)?;
+            if other.as_ref().is_none_or(|o| !o.eq(&v).unwrap_or(false)) {
+                differ.push(format!(
+                    "{}: {} here, {} in the state",
+                    k,
+                    v.repr()?,
+                    other.map_or_else(
+                        || Ok("missing".to_owned()),
+                        |o| o.repr().map(|r| r.to_string())
+                    )?
+                ));
+            }
+        }
+        for (k, _) in theirs.iter() {
+            if mine.get_item(&k)?.is_none() {
+                differ.push(format!("{k}: unknown key in the state"));
+            }
+        }
+        if !differ.is_empty() {
+            return Err(value_err(format!(
+                "load_state_dict: the state is of another configuration ({}); \
+                 Agent.from_state_dict makes an agent of its own",
+                differ.join("; ")
+            )));
+        }
+        self.put_state(&state)
+    }
+
+    /// Saves [`state_dict`](Agent::state_dict) to `path`, a NumPy `.npz`
+    /// archive (`numpy.savez`, which adds `.npz` to a path without it; no
+    /// pickled objects inside). Returns the path written.
+    fn save<'py>(&self, py: Python<'py>, path: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        py.import("acrl._state")?
+            .call_method1("save", (self.state_dict(py)?, path))
+    }
+
+    /// The agent saved at `path` by [`save`](Agent::save).
+    #[staticmethod]
+    fn load(py: Python<'_>, path: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let state = py.import("acrl._state")?.call_method1("load", (path,))?;
+        Self::from_state_dict(&state)
+    }
+
     /// Length of x(s).
     #[getter]
     fn n_features(&self) -> usize {
@@ -399,6 +558,181 @@ impl Agent {
     #[getter]
     fn diverged(&self) -> Option<&'static str> {
         with_agent!(&self.inner, a => a.diverged().map(|c| c.name()))
+    }
+}
+
+/// The format of [`Agent::state_dict`]'s state (its `format` entry).
+const STATE_FORMAT: &str = "acrl.Agent/1";
+
+/// Every divergence cause, to read one back by name.
+const CAUSES: [DivergenceCause; 6] = [
+    DivergenceCause::Delta,
+    DivergenceCause::Value,
+    DivergenceCause::Mean,
+    DivergenceCause::LogSigma,
+    DivergenceCause::Compatible,
+    DivergenceCause::NaturalGradient,
+];
+
+/// `state` as a mapping of the right format (a dict, or NumPy's `NpzFile`
+/// read back by `acrl.Agent.load`, which the Python layer turns into a dict).
+fn state_mapping<'py>(state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyMapping>> {
+    let m = state
+        .cast::<PyMapping>()
+        .map_err(|_| {
+            value_err(format!(
+                "state_dict: expected a dict, got {}",
+                describe(state)
+            ))
+        })?
+        .clone();
+    let format: Option<String> = m.get_item("format").ok().and_then(|f| f.extract().ok());
+    if format.as_deref() != Some(STATE_FORMAT) {
+        return Err(value_err(format!(
+            "state_dict: `format` is {format:?}, expected {STATE_FORMAT:?} (a state from \
+             Agent.state_dict)"
+        )));
+    }
+    Ok(m)
+}
+
+/// The NumPy array (or sequence) at `state[group][name]`, as `n` values of
+/// `R`, each exactly representable (a float64 array of an f32 agent must
+/// hold f32 values).
+fn vector<R: Real>(
+    state: &Bound<'_, PyMapping>,
+    group: &str,
+    name: &str,
+    n: usize,
+) -> PyResult<Vec<R>> {
+    let g = state
+        .get_item(group)
+        .map_err(|_| value_err(format!("state_dict: `{group}` missing")))?;
+    let v = g
+        .get_item(name)
+        .map_err(|_| value_err(format!("state_dict: `{group}.{name}` missing")))?;
+    let values = floats_any(&v, &format!("state_dict: {group}.{name}"))?;
+    if values.len() != n {
+        return Err(value_err(format!(
+            "state_dict: {group}.{name} has {} entries, the agent {n} features",
+            values.len()
+        )));
+    }
+    values
+        .into_iter()
+        .enumerate()
+        .map(|(i, x)| {
+            let r = R::from_f64(x);
+            if r.to_f64().to_bits() == x.to_bits() || x.is_nan() {
+                Ok(r)
+            } else {
+                Err(value_err(format!(
+                    "state_dict: {group}.{name}[{i}] = {x} is not an {} value",
+                    R::NAME
+                )))
+            }
+        })
+        .collect()
+}
+
+/// `obj` (a NumPy array, a sequence) as floats, non-finite values allowed
+/// (a diverged agent's weights may hold them).
+fn floats_any(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+    let list = if obj.hasattr("tolist")? {
+        obj.call_method0("tolist")?
+    } else {
+        obj.clone()
+    };
+    list.extract::<Vec<f64>>().map_err(|_| {
+        value_err(format!(
+            "{what}: expected a sequence of numbers, got {}",
+            describe(obj)
+        ))
+    })
+}
+
+fn restore<R: Real>(a: &mut RefAgent<R>, state: &Bound<'_, PyMapping>) -> PyResult<()> {
+    let n = a.config().n_features;
+    let w = |name: &str| vector::<R>(state, "weights", name, n);
+    let r_bar = state
+        .get_item("r_bar")
+        .map_err(|_| value_err("state_dict: `r_bar` missing"))?;
+    let r_bar = floats_any(
+        &pyo3::types::PyList::new(state.py(), [r_bar])?.into_any(),
+        "state_dict: r_bar",
+    )?[0];
+    let weights = Weights {
+        v: w("v")?,
+        u_mu: w("u_mu")?,
+        u_sigma: w("u_sigma")?,
+        w_mu: w("w_mu")?,
+        w_sigma: w("w_sigma")?,
+        r_bar: R::from_f64(r_bar),
+    };
+    let e = |name: &str| vector::<R>(state, "traces", name, n);
+    let traces = Traces {
+        e_v: e("e_v")?,
+        e_mu: e("e_mu")?,
+        e_sigma: e("e_sigma")?,
+    };
+    let diverged = state
+        .get_item("diverged")
+        .map_err(|_| value_err("state_dict: `diverged` missing"))?;
+    let diverged = if diverged.is_none() {
+        None
+    } else {
+        let name: String = diverged
+            .extract()
+            .map_err(|_| value_err("state_dict: `diverged` is not a name"))?;
+        Some(
+            CAUSES
+                .into_iter()
+                .find(|c| c.name() == name)
+                .ok_or_else(|| {
+                    let names = CAUSES.map(|c| format!("{:?}", c.name())).join(", ");
+                    value_err(format!(
+                        "state_dict: diverged: expected None or one of {names}, got {name:?}"
+                    ))
+                })?,
+        )
+    };
+    a.restore(weights, traces, diverged);
+    Ok(())
+}
+
+impl Agent {
+    /// The keyword arguments that make an agent of this configuration.
+    fn constructor_kwargs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        with_agent!(&self.inner, a => {
+            let c = a.config();
+            d.set_item("algorithm", c.algorithm.name())?;
+            d.set_item("alpha_v", c.alpha_v.to_f64())?;
+            d.set_item("alpha_u", c.alpha_u.to_f64())?;
+            d.set_item("alpha_r", c.alpha_r.to_f64())?;
+            d.set_item("alpha_w", c.alpha_w.to_f64())?;
+            d.set_item("lambda_", c.lambda.to_f64())?;
+            d.set_item("gamma", c.gamma.to_f64())?;
+            d.set_item("setting", c.setting.name())?;
+            d.set_item("n_features", c.n_features)?;
+            d.set_item("sigma_scaling", c.sigma_scaling.name())?;
+            d.set_item("precision", self.precision())?;
+            d.set_item("mean_offset", c.policy.mean_offset.to_f64())?;
+            d.set_item("sigma_scale", c.policy.sigma_scale.to_f64())?;
+            d.set_item("sigma_epsilon", c.policy.sigma_epsilon.to_f64())?;
+            d.set_item("sigma_min", c.policy.sigma_min.to_f64())?;
+            d.set_item("trace_threshold", c.trace_threshold.to_f64())?;
+        });
+        Ok(d)
+    }
+
+    /// Puts `state`'s weights, traces and divergence into this agent.
+    fn put_state(&mut self, state: &Bound<'_, PyMapping>) -> PyResult<()> {
+        // Everything is read and checked before anything changes.
+        let mut copy = self.inner.clone();
+        guard(|| with_agent!(&mut copy, a => restore(a, state)))?;
+        self.inner = copy;
+        Ok(())
     }
 }
 

@@ -90,22 +90,37 @@ fn sequence<'py>(
     })
 }
 
-/// `obj` (a sequence of integers, a NumPy integer array) as feature indices,
-/// each checked to be in `0..n`; `what` names it in errors.
+/// `obj` (a sequence of integers of any type with `__index__`: Python's,
+/// NumPy's; a NumPy integer array) as feature indices, each checked to be in
+/// `0..n` and to appear once (the features are binary: an index given twice
+/// would count twice); `what` names it in errors. Every function taking
+/// feature lists checks them here, as the trace reader checks a trace's.
 pub fn indices(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<Vec<u32>> {
     let mut out = Vec::new();
+    let mut seen = std::collections::HashMap::new();
     for (k, item) in sequence(obj, what, "feature indices")?.enumerate() {
         let item = item?;
-        if item.is_instance_of::<PyBool>() || !item.is_instance_of::<PyInt>() {
+        let boolean = item.is_instance_of::<PyBool>() || type_name(&item) == "bool_";
+        let index = if boolean || item.is_instance_of::<PyFloat>() {
+            None
+        } else {
+            item.call_method0("__index__").ok()
+        };
+        let Some(index) = index else {
             return Err(value_err(format!(
                 "{what}[{k}]: expected an integer feature index, got {}",
                 describe(&item)
             )));
-        }
-        let i: i128 = item.extract()?;
+        };
+        let i: i128 = index.extract()?;
         if i < 0 || i >= n as i128 {
             return Err(value_err(format!(
                 "{what}[{k}]: feature index {i} is outside 0..{n} (the agent has {n} features)"
+            )));
+        }
+        if let Some(first) = seen.insert(i as u32, k) {
+            return Err(value_err(format!(
+                "{what}[{k}]: feature index {i} repeats {what}[{first}] (active features are a set)"
             )));
         }
         out.push(i as u32);

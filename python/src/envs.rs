@@ -7,11 +7,13 @@ use acrl_envs::{Environment, MountainCar, Pendulum, StepContext, TimeLimit};
 use acrl_gpu_sweep::experiment::{EpisodicPendulum, RobotTask};
 use acrl_reference::{Real, TileCoder};
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyTuple};
 
 use crate::convert::{finite, floats, numpy};
 use crate::{guard, value_err};
 
 /// The environments, by type (the robot's contact can be switched).
+#[derive(Clone)]
 enum Task<R> {
     Pendulum(Pendulum<R>),
     Episodic(EpisodicPendulum<R>),
@@ -39,6 +41,7 @@ impl<R: Real> Task<R> {
 }
 
 /// An environment and its tile coder in one precision.
+#[derive(Clone)]
 struct Core<R> {
     task: Task<R>,
     tiles: TileCoder<R>,
@@ -56,10 +59,38 @@ impl<R: Real> Core<R> {
     }
 }
 
+#[derive(Clone)]
 enum Inner {
     F32(Core<f32>),
     F64(Core<f64>),
 }
+
+/// The constructor's arguments, as given (checked), kept for pickling.
+#[derive(Clone)]
+struct Args {
+    task: String,
+    precision: String,
+    episode_steps: Option<i64>,
+    max_steps: i64,
+    time_limit: String,
+    cycle_ms: i64,
+    contact: String,
+}
+
+/// What changed the environment since its last reset (or construction):
+/// replayed, in order, by an unpickled copy, which so reaches the same bits
+/// by the same code (the environments' states hold more than their
+/// observations: step counters, the robot's drive and encoder phase).
+#[derive(Clone)]
+enum Event {
+    Step(f64),
+    Observation(Vec<f64>),
+    Contact(String),
+    Key(u32, u32, u64),
+}
+
+/// The format of a pickled `Env`'s state (its first entry).
+const PICKLE_FORMAT: &str = "acrl.Env/1";
 
 /// Runs `$body` with `$c` bound to the [`Core`] of either precision.
 macro_rules! with_core {
@@ -85,13 +116,25 @@ macro_rules! with_core {
 ///   state (`"terminate"`).
 /// - robot: control cycle `cycle_ms` (1..=1000 ms), starting `contact`
 ///   (`"ground"` or `"suspended"`); episodes cut at 20 s of simulated time.
+///
+/// `copy.copy`, `copy.deepcopy` and `pickle` give an independent copy that
+/// continues bit for bit as the original would, its generator key
+/// included: a pickle holds the constructor's arguments, the key at the last
+/// reset and every step, `set_observation`, `set_contact` and `set_key` since,
+/// which unpickling replays (the continuing pendulum, never reset, replays
+/// every step it took).
 #[pyclass(module = "acrl._acrl")]
+#[derive(Clone)]
 pub struct Env {
     inner: Inner,
     task: &'static str,
     seed: u32,
     run: u32,
     t: u64,
+    args: Args,
+    /// The key when the log starts, and whether it starts with a reset.
+    base: (u32, u32, u64, bool),
+    log: Vec<Event>,
 }
 
 fn contact(name: &str) -> PyResult<Contact> {
@@ -158,6 +201,15 @@ impl Env {
         cycle_ms: i64,
         contact: &str,
     ) -> PyResult<Self> {
+        let args = Args {
+            task: task.to_owned(),
+            precision: precision.to_owned(),
+            episode_steps,
+            max_steps,
+            time_limit: time_limit.to_owned(),
+            cycle_ms,
+            contact: contact.to_owned(),
+        };
         guard(|| {
             let episode_steps = match episode_steps {
                 None => None,
@@ -220,8 +272,111 @@ impl Env {
                 seed: 0,
                 run: 0,
                 t: 0,
+                args,
+                base: (0, 0, 0, false),
+                log: Vec::new(),
             })
         })
+    }
+
+    /// An independent copy (the same as `copy.deepcopy`: nothing is shared).
+    fn __copy__(&self) -> Self {
+        self.clone()
+    }
+
+    /// An independent copy that continues bit for bit as this one would.
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.clone()
+    }
+
+    /// Pickle support: `(Env._from_state, (state,))`; see the class's
+    /// documentation.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyTuple>,))> {
+        let py = slf.py();
+        let me = slf.borrow();
+        let a = &me.args;
+        let args = PyDict::new(py);
+        args.set_item("task", &a.task)?;
+        args.set_item("precision", &a.precision)?;
+        args.set_item("episode_steps", a.episode_steps)?;
+        args.set_item("max_steps", a.max_steps)?;
+        args.set_item("time_limit", &a.time_limit)?;
+        args.set_item("cycle_ms", a.cycle_ms)?;
+        args.set_item("contact", &a.contact)?;
+        let log = PyList::empty(py);
+        for e in &me.log {
+            match e {
+                Event::Step(x) => log.append(("step", *x))?,
+                Event::Observation(o) => log.append(("observation", o.clone()))?,
+                Event::Contact(c) => log.append(("contact", c.clone()))?,
+                Event::Key(s, r, t) => log.append(("key", (*s, *r, *t)))?,
+            }
+        }
+        let state = PyTuple::new(
+            py,
+            [
+                PICKLE_FORMAT.into_pyobject(py)?.into_any(),
+                args.into_any(),
+                me.base.into_pyobject(py)?.into_any(),
+                log.into_any(),
+            ],
+        )?;
+        Ok((slf.get_type().getattr("_from_state")?, (state,)))
+    }
+
+    /// The environment a pickle's state describes (see `__reduce__`).
+    #[staticmethod]
+    fn _from_state(py: Python<'_>, state: &Bound<'_, PyTuple>) -> PyResult<Self> {
+        let bad = |what: &str| value_err(format!("Env state: {what} (not a pickle of acrl.Env?)"));
+        if state.len() != 4
+            || state.get_item(0)?.extract::<String>().ok().as_deref() != Some(PICKLE_FORMAT)
+        {
+            return Err(bad(&format!(
+                "expected a state of format {PICKLE_FORMAT:?}"
+            )));
+        }
+        let args = state.get_item(1)?;
+        let args = args
+            .cast::<PyDict>()
+            .map_err(|_| bad("arguments are not a dict"))?;
+        let get = |k: &str| -> PyResult<Bound<'_, PyAny>> {
+            args.get_item(k)?
+                .ok_or_else(|| bad(&format!("argument `{k}` missing")))
+        };
+        let mut env = Env::new(
+            &get("task")?.extract::<String>()?,
+            &get("precision")?.extract::<String>()?,
+            get("episode_steps")?.extract()?,
+            get("max_steps")?.extract()?,
+            &get("time_limit")?.extract::<String>()?,
+            get("cycle_ms")?.extract()?,
+            &get("contact")?.extract::<String>()?,
+        )?;
+        let (seed, run, t, reset): (u32, u32, u64, bool) = state.get_item(2)?.extract()?;
+        env.set_key(seed, run, t);
+        if reset {
+            env.reset();
+        }
+        for item in state.get_item(3)?.try_iter()? {
+            let item = item?;
+            let (kind, value): (String, Bound<'_, PyAny>) = item.extract()?;
+            match kind.as_str() {
+                "step" => {
+                    env.step(&value)?;
+                }
+                "observation" => env.set_observation(&value)?,
+                "contact" => env.set_contact(&value.extract::<String>()?)?,
+                "key" => {
+                    let (s, r, t): (u32, u32, u64) = value.extract()?;
+                    env.set_key(s, r, t);
+                }
+                other => return Err(bad(&format!("unknown event {other:?}"))),
+            }
+        }
+        let _ = py;
+        Ok(env)
     }
 
     /// The task's name (`"pendulum"`, `"mountain-car"`, `"robot"`).
@@ -263,6 +418,18 @@ impl Env {
         with_core!(&self.inner, c => c.task.env().setting().name())
     }
 
+    /// The step at which every episode is cut (truncated, or terminated
+    /// with `time_limit="terminate"`), or `None` for the continuing pendulum.
+    #[getter]
+    fn max_episode_steps(&self) -> Option<u64> {
+        with_core!(&self.inner, c => match &c.task {
+            Task::Pendulum(_) => None,
+            Task::Episodic(_) => self.args.episode_steps.map(|n| n as u64),
+            Task::Car(_) => Some(self.args.max_steps as u64),
+            Task::Robot(r) => Some(r.config().max_episode_steps),
+        })
+    }
+
     /// Length of the feature vector x(s).
     #[getter]
     fn n_features(&self) -> usize {
@@ -282,6 +449,7 @@ impl Env {
         self.seed = seed;
         self.run = run;
         self.t = t;
+        self.log.push(Event::Key(seed, run, t));
     }
 
     /// The step counter of the generator's key (steps since `set_key`).
@@ -292,6 +460,8 @@ impl Env {
 
     /// Starts a new episode from the start state; returns the observation.
     fn reset(&mut self) -> Vec<f64> {
+        self.base = (self.seed, self.run, self.t, true);
+        self.log.clear();
         with_core!(&mut self.inner, c => {
             c.task.env_mut().reset();
             c.tiles.active_into(c.task.env().observation(), &mut c.x);
@@ -350,6 +520,7 @@ impl Env {
             (c.observation(), o.reward.to_f64(), o.terminal, o.truncated)
         });
         self.t += 1;
+        self.log.push(Event::Step(a));
         Ok(out)
     }
 
@@ -364,8 +535,10 @@ impl Env {
             }
             c.task.env_mut().set_observation(&o).map_err(value_err)?;
             c.tiles.active_into(c.task.env().observation(), &mut c.x);
-            Ok(())
-        })
+            Ok::<_, PyErr>(())
+        })?;
+        self.log.push(Event::Observation(obs));
+        Ok(())
     }
 
     /// The robot only: puts it `"ground"` or `"suspended"` (the transition
@@ -381,6 +554,8 @@ impl Env {
                 "set_contact: applies to the robot only, not the {}",
                 self.task
             ))),
-        })
+        })?;
+        self.log.push(Event::Contact(contact.to_owned()));
+        Ok(())
     }
 }

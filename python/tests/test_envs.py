@@ -215,3 +215,92 @@ def test_the_rest_of_the_env_api():
     assert free != ground
     with pytest.raises(ValueError, match="contact: expected"):
         robot.unwrapped.set_contact("air")
+
+
+@pytest.mark.parametrize("env_id,steps", [
+    ("acrl/Pendulum-v0", 1000), ("acrl/MountainCar-v0", 5000), ("acrl/Robot-v0", 2000),
+])
+def test_the_spec_names_the_episode_cut_and_no_time_limit_is_added(env_id, steps):
+    env = gym.make(env_id)
+    assert env.spec.max_episode_steps == steps
+    assert "TimeLimit" not in str(env)
+    kwargs = {"Pendulum": {"episode_steps": 30}, "MountainCar": {"max_steps": 30},
+              "Robot": {"cycle_ms": 100}}[env_id.split("/")[1].split("-")[0]]
+    env = gym.make(env_id, **kwargs)
+    cut = env.spec.max_episode_steps
+    env.reset(seed=0)
+    for t in range(1, cut + 1):
+        _, _, term, trunc, _ = env.step(np.zeros(1))
+        if term or trunc:
+            break
+    assert (t, trunc) == (cut, True)
+
+
+def test_seeds_outside_32_bits_and_reset_options_are_refused():
+    env = gym.make("acrl/Robot-v0")
+    for bad in (2**32, 2**32 + 5, -1):
+        with pytest.raises(ValueError, match=r"seed: must be in 0..2\*\*32 \(0 to 4294967295\), got"):
+            env.reset(seed=bad)
+    with pytest.raises(TypeError, match="seed: expected an integer"):
+        env.reset(seed=1.5)
+    a, _ = env.reset(seed=2**32 - 1)
+    b, _ = env.reset(seed=np.uint32(2**32 - 1))
+    assert a.tobytes() == b.tobytes()
+    with pytest.raises(ValueError, match=r"options: robot takes no reset options, got \['x'\]"):
+        env.reset(options={"x": 1})
+    env.reset(options={})  # nothing asked, nothing refused
+
+
+def test_rgb_array_frames_draw_the_state():
+    env = gym.make("acrl/Pendulum-v0", render_mode="rgb_array")
+    assert env.metadata["render_fps"] == 30
+    env.reset(seed=0)
+    core = env.unwrapped.core
+
+    def rod(theta):
+        core.set_observation([theta, 0.0])
+        frame = env.render()
+        assert frame.shape == (500, 500, 3) and frame.dtype == np.uint8
+        ys, xs = np.nonzero(np.all(frame == (204, 77, 77), axis=-1))
+        return xs.mean() - 250, 250 - ys.mean()  # the rod's centre, y up
+
+    up, down, right = rod(0.0), rod(math.pi - 1e-9), rod(math.pi / 2)
+    assert up[1] > 50 and abs(up[0]) < 2
+    assert down[1] < -50 and abs(down[0]) < 2
+    assert right[0] > 50 and abs(right[1]) < 2
+
+    car = gym.make("acrl/MountainCar-v0", render_mode="rgb_array")
+    car.reset(seed=0)
+
+    def car_x(p):
+        car.unwrapped.core.set_observation([p, 0.0])
+        frame = car.render()
+        assert frame.shape == (400, 600, 3)
+        ys, xs = np.nonzero(np.all(frame == 0, axis=-1)[:, :590])  # the car, not the flag
+        return xs.mean()
+
+    # The car is drawn where its position maps to across the 600 pixels.
+    for p in (-1.1, -0.5, 0.3):
+        assert abs(car_x(p) - (p + 1.2) / 1.8 * 600) < 3
+    plain = gym.make("acrl/Pendulum-v0")
+    plain.reset(seed=0)
+    assert plain.render() is None
+    # ("human" through gym.make is Gymnasium's HumanRendering over rgb_array.)
+    with pytest.raises(ValueError, match="render_mode: 'ansi' is not offered"):
+        gym.make("acrl/Pendulum-v0", render_mode="ansi")
+    with pytest.raises(ValueError, match="render_mode: 'rgb_array' is not offered .none for the robot"):
+        gym.make("acrl/Robot-v0", render_mode="rgb_array")
+
+
+def test_feature_lists_take_any_integer_type_and_refuse_repeats():
+    agent = acrl.Agent("AC", alpha_v=0.1, alpha_u=0.01, n_features=10)
+    ref = agent.policy([0, 1, 2])
+    assert agent.policy(list(np.arange(3))) == ref
+    assert agent.policy(np.arange(3, dtype=np.int32)) == ref
+    assert agent.policy(np.arange(3, dtype=np.uint64)) == ref
+    with pytest.raises(ValueError, match=r"x\[1\]: feature index 3 repeats x\[0\]"):
+        agent.policy([3, 3])
+    with pytest.raises(ValueError, match=r"x\[0\]: expected an integer feature index, got True"):
+        agent.policy([True])
+    with pytest.raises(ValueError, match=r"x\[0\]: expected an integer feature index, got 1.0"):
+        agent.value(np.array([1.0]))

@@ -427,6 +427,27 @@ impl<R: Real> Agent<R> {
         self.weights = weights;
     }
 
+    /// Puts back a saved state, as [`Agent::weights`], [`Agent::traces`] and
+    /// [`Agent::diverged`] returned it (of an agent with this configuration):
+    /// the agent then continues exactly as the one saved would have (the
+    /// Python package's pickles and `load_state_dict`).
+    ///
+    /// # Panics
+    /// When a vector's length is not the configuration's `n_features`.
+    pub fn restore(
+        &mut self,
+        weights: Weights<R>,
+        traces: Traces<R>,
+        diverged: Option<DivergenceCause>,
+    ) {
+        for e in [&traces.e_v, &traces.e_mu, &traces.e_sigma] {
+            assert_eq!(e.len(), self.cfg.n_features, "trace vector length");
+        }
+        self.set_weights(weights);
+        self.traces = traces;
+        self.diverged = diverged;
+    }
+
     /// The traces.
     pub fn traces(&self) -> &Traces<R> {
         &self.traces

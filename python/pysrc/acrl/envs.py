@@ -53,12 +53,41 @@ as the reference does.
     Features: five groups of ten 10×10×10 tilings plus the constant, 50,001
     features, 51 active.
 
+Rendering: ``render_mode="rgb_array"`` (the pendulum and mountain car):
+:meth:`AcrlEnv.render` returns an RGB frame, a ``(H, W, 3)`` uint8 array
+(Gymnasium's sizes, 500×500 and 600×400), drawn with NumPy (no pygame);
+``metadata["render_fps"]`` is Gymnasium's (30 for both).
+
+``env.spec.max_episode_steps`` is each episode's cut (the pendulum's
+``episode_steps``, mountain car's ``max_steps``, the robot's 20 s in
+cycles); the environments cut their own episodes, so Gymnasium adds no
+``TimeLimit``.
+
+Copies: ``copy.deepcopy`` and ``pickle`` of an environment (wrapped or not)
+continue bit for bit as the original would, its random stream included.
+
 Version history: v0, the first (acrl 0.1).
 """
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from typing import Any, Optional
+
+SEED_LIMIT = 2**32
+"""Seeds are the generator's first 32-bit key word: 0 ≤ seed < 2**32."""
+
+
+def check_seed(seed: Any, what: str = "seed") -> int:
+    """``seed`` as an int in ``0..2**32``; anything else raises ``ValueError``
+    (``TypeError`` for a non-integer) naming ``what`` and the range."""
+    if isinstance(seed, bool) or not hasattr(type(seed), "__index__"):
+        raise TypeError(f"{what}: expected an integer, got {seed!r} ({type(seed).__name__})")
+    value = int(seed.__index__())
+    if not 0 <= value < SEED_LIMIT:
+        raise ValueError(f"{what}: must be in 0..2**32 (0 to {SEED_LIMIT - 1}), got {value}")
+    return value
 
 import gymnasium as gym
 import numpy as np
@@ -93,7 +122,7 @@ class AcrlEnv(gym.Env):
     as its measured speed and current may pass the ranges the coder clamps to).
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
 
     def __init__(self, task: str = "pendulum", precision: str = "f64", *, features: bool = False,
                  episode_steps: Optional[int] = None, max_steps: int = 5000,
@@ -105,6 +134,10 @@ class AcrlEnv(gym.Env):
                                       cycle_ms=cycle_ms, contact=contact)
         if episode_steps is not None:
             kwargs["episode_steps"] = episode_steps
+        if render_mode is not None and (render_mode not in self.metadata["render_modes"]
+                                        or task == "robot"):
+            offered = "none for the robot" if task == "robot" else "'rgb_array'"
+            raise ValueError(f"render_mode: {render_mode!r} is not offered ({offered})")
         self._env = _acrl.Env(task, precision, **kwargs)
         self.task = task
         self.precision = precision
@@ -121,6 +154,25 @@ class AcrlEnv(gym.Env):
         alo, ahi = self._env.action_range()
         self.action_space = spaces.Box(np.array([alo], self._dtype), np.array([ahi], self._dtype),
                                        dtype=self._dtype)
+
+    @property
+    def spec(self) -> Optional[gym.envs.registration.EnvSpec]:
+        """Gymnasium's spec (set by ``gym.make``), its ``max_episode_steps``
+        the environment's own cut."""
+        return self._spec
+
+    @spec.setter
+    def spec(self, value: Optional[gym.envs.registration.EnvSpec]) -> None:
+        if value is not None and value.max_episode_steps is None:
+            value = dataclasses.replace(value, max_episode_steps=self.max_episode_steps)
+        self._spec = value
+
+    _spec: Optional[gym.envs.registration.EnvSpec] = None
+
+    @property
+    def max_episode_steps(self) -> Optional[int]:
+        """The step at which each episode is cut."""
+        return self._env.max_episode_steps
 
     @property
     def n_features(self) -> int:
@@ -147,13 +199,29 @@ class AcrlEnv(gym.Env):
         return info
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
-        """Starts an episode from the task's start state. With ``seed``, the
-        generator's key is reset to (seed, run, step 0)."""
+        """Starts an episode from the task's start state. With ``seed`` (in
+        ``0..2**32``), the generator's key is reset to (seed, run, step 0).
+        The tasks take no ``options``: any given are refused."""
+        if options:
+            raise ValueError(f"options: {self.task} takes no reset options, got "
+                             f"{sorted(options)!r} (the start state is the paper's)")
+        if seed is not None:
+            seed = check_seed(seed)
         super().reset(seed=seed)
         if seed is not None:
-            self._env.set_key(int(seed) & 0xFFFFFFFF, self._run, 0)
+            self._env.set_key(seed, self._run, 0)
         obs = self._env.reset()
         return self._obs(obs), self._info()
+
+    def render(self) -> Optional[np.ndarray]:
+        """The current state as an RGB frame (``render_mode="rgb_array"``),
+        or ``None`` without a render mode."""
+        if self.render_mode is None:
+            return None
+        obs = self._env.observation()
+        if self.task == "pendulum":
+            return _pendulum_frame(obs[0])
+        return _mountain_car_frame(obs[0])
 
     def step(self, action):
         """Applies ``action`` (unclipped); returns (obs, reward, terminated,
@@ -164,6 +232,58 @@ class AcrlEnv(gym.Env):
     def set_contact(self, contact: str) -> None:
         """The robot only: ``"ground"`` or ``"suspended"`` from the next step on."""
         self._env.set_contact(contact)
+
+
+def _canvas(width: int, height: int):
+    """A white frame and its pixel centres' coordinates."""
+    frame = np.full((height, width, 3), 255, dtype=np.uint8)
+    ys, xs = np.mgrid[0:height, 0:width].astype(np.float64) + 0.5
+    return frame, xs, ys
+
+
+def _segment(xs, ys, x0, y0, x1, y1, width):
+    """The pixels within ``width / 2`` of the segment (x0, y0)–(x1, y1)."""
+    dx, dy = x1 - x0, y1 - y0
+    length2 = dx * dx + dy * dy
+    t = np.clip(((xs - x0) * dx + (ys - y0) * dy) / length2, 0.0, 1.0) if length2 else 0.0
+    return (xs - (x0 + t * dx)) ** 2 + (ys - (y0 + t * dy)) ** 2 <= (width / 2) ** 2
+
+
+def _pendulum_frame(theta: float) -> np.ndarray:
+    """Gymnasium's 500×500 pendulum picture: θ = 0 upright, the rod's tip
+    at (sin θ, cos θ) from the pivot (x right, y up), as the task's angle."""
+    frame, xs, ys = _canvas(500, 500)
+    cx = cy = 250.0
+    tip_x, tip_y = cx + 200.0 * math.sin(theta), cy - 200.0 * math.cos(theta)
+    frame[_segment(xs, ys, cx, cy, tip_x, tip_y, 40.0)] = (204, 77, 77)
+    frame[(xs - cx) ** 2 + (ys - cy) ** 2 <= 6.0**2] = (0, 0, 0)
+    return frame
+
+
+def _mountain_car_frame(position: float) -> np.ndarray:
+    """Gymnasium's 600×400 mountain car picture: the hill y = sin(3p), the
+    goal flag at p = 0.6 (this task's goal), the car at ``position``, tilted
+    with the slope."""
+    lo, hi = -1.2, 0.6
+    width, height = 600, 400
+    scale = width / (hi - lo)
+    frame, xs, ys = _canvas(width, height)
+
+    def screen_y(p):
+        return height - (np.sin(3 * p) * 0.45 + 0.55) * scale
+
+    p = lo + xs[0] / scale
+    hill = ys >= screen_y(p)[None, :]
+    frame[hill] = (220, 220, 220)
+    fx = (0.6 - lo) * scale - 1
+    frame[_segment(xs, ys, fx, screen_y(0.6), fx, screen_y(0.6) - 50, 3)] = (0, 0, 0)
+    car_x, car_y = (position - lo) * scale, screen_y(position)
+    slope = math.atan(3 * 0.45 * math.cos(3 * position))
+    ux, uy = math.cos(slope), -math.sin(slope)
+    body = _segment(xs, ys, car_x - 20 * ux, car_y - 20 * uy - 12, car_x + 20 * ux,
+                    car_y + 20 * uy - 12, 20.0)
+    frame[body] = (0, 0, 0)
+    return frame
 
 
 def make_env(env_id: str, **kwargs) -> AcrlEnv:
