@@ -12,7 +12,7 @@ use crate::convert::{finite, floats, numpy};
 use crate::{guard, value_err};
 
 /// The environments, by type (the robot's contact can be switched).
-enum Task<R> {
+pub(crate) enum Task<R> {
     Pendulum(Pendulum<R>),
     Episodic(EpisodicPendulum<R>),
     Car(MountainCar<R>),
@@ -20,7 +20,7 @@ enum Task<R> {
 }
 
 impl<R: Real> Task<R> {
-    fn env(&self) -> &dyn Environment<R> {
+    pub(crate) fn env(&self) -> &dyn Environment<R> {
         match self {
             Self::Pendulum(e) => e,
             Self::Episodic(e) => e,
@@ -28,7 +28,7 @@ impl<R: Real> Task<R> {
             Self::Robot(e) => e.as_ref(),
         }
     }
-    fn env_mut(&mut self) -> &mut dyn Environment<R> {
+    pub(crate) fn env_mut(&mut self) -> &mut dyn Environment<R> {
         match self {
             Self::Pendulum(e) => e,
             Self::Episodic(e) => e,
@@ -39,10 +39,10 @@ impl<R: Real> Task<R> {
 }
 
 /// An environment and its tile coder in one precision.
-struct Core<R> {
-    task: Task<R>,
-    tiles: TileCoder<R>,
-    x: Vec<u32>,
+pub(crate) struct Core<R> {
+    pub(crate) task: Task<R>,
+    pub(crate) tiles: TileCoder<R>,
+    pub(crate) x: Vec<u32>,
 }
 
 impl<R: Real> Core<R> {
@@ -56,7 +56,8 @@ impl<R: Real> Core<R> {
     }
 }
 
-enum Inner {
+/// A [`Core`] in f32 or f64.
+pub(crate) enum Inner {
     F32(Core<f32>),
     F64(Core<f64>),
 }
@@ -87,14 +88,14 @@ macro_rules! with_core {
 ///   (`"ground"` or `"suspended"`); episodes cut at 20 s of simulated time.
 #[pyclass(module = "acrl._acrl")]
 pub struct Env {
-    inner: Inner,
+    pub(crate) inner: Inner,
     task: &'static str,
     seed: u32,
     run: u32,
     t: u64,
 }
 
-fn contact(name: &str) -> PyResult<Contact> {
+pub(crate) fn contact(name: &str) -> PyResult<Contact> {
     match name {
         "ground" => Ok(Contact::Ground),
         "suspended" => Ok(Contact::Suspended),
@@ -149,7 +150,7 @@ impl Env {
     /// See the class's documentation.
     #[new]
     #[pyo3(signature = (task, precision = "f64", *, episode_steps = None, max_steps = 5000, time_limit = "truncate", cycle_ms = 10, contact = "ground"))]
-    fn new(
+    pub(crate) fn new(
         task: &str,
         precision: &str,
         episode_steps: Option<i64>,

@@ -4,6 +4,7 @@
 //!
 //! - [`envs`]: the paper's pendulum and mountain car and the robot, with
 //!   their tile coders (`acrl._acrl.Env`);
+//! - [`vector`]: N of them stepped in one call (`acrl._acrl.VecEnv`);
 //! - [`agent`]: the reference agent (`acrl._acrl.Agent`);
 //! - [`trace`]: `TraceWriter` and `crosscheck`;
 //! - [`conformance`]: the conformance driver on a Python agent;
@@ -28,6 +29,7 @@ pub mod convert;
 pub mod envs;
 pub mod results;
 pub mod trace;
+pub mod vector;
 
 use acrl_gpu_sweep::cli_error::CliError;
 use pyo3::create_exception;
@@ -87,6 +89,7 @@ fn _acrl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SpecError", py.get_type::<SpecError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<envs::Env>()?;
+    m.add_class::<vector::VecEnv>()?;
     m.add_class::<agent::Agent>()?;
     m.add_class::<trace::TraceWriter>()?;
     m.add_function(wrap_pyfunction!(trace::crosscheck, m)?)?;

@@ -183,6 +183,8 @@ def register_all() -> None:
         gym.register(
             id=env_id,
             entry_point="acrl.envs:AcrlEnv",
+            # gym.make_vec: N instances stepped in Rust (acrl.vector).
+            vector_entry_point="acrl.vector:AcrlVectorEnv",
             kwargs={"task": task, "precision": precision},
             # The environments cut their own episodes (truncated=True).
             max_episode_steps=None,
