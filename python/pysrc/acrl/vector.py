@@ -154,6 +154,8 @@ class AcrlVectorEnv(VectorEnv):
             super().reset(seed=int(seed))
         else:
             try:
+                if isinstance(seed, (str, bytes)):
+                    raise TypeError
                 seeds = list(seed)
             except TypeError:
                 raise ValueError(f"seed: expected None, an integer or a list of {n}, "
