@@ -1,5 +1,5 @@
 //! `acrl._acrl.VecEnv`: N instances of one of the paper's tasks (each the
-//! [`Env`]'s own [`Core`], built by the same code), stepped in one call with
+//! [`Env`]'s own core, built by the same code), stepped in one call with
 //! Python's GIL released, with Gymnasium 1.x's next-step autoreset. The
 //! Gymnasium class `acrl.vector.AcrlVectorEnv` drives it and turns its
 //! byte buffers into NumPy arrays.
@@ -371,13 +371,13 @@ impl VecEnv {
                 seeds.len()
             )));
         }
-        if let Some(m) = &mask {
-            if m.len() != n {
-                return Err(value_err(format!(
-                    "reset_mask: {} entries, but there are {n} environments",
-                    m.len()
-                )));
-            }
+        if let Some(m) = &mask
+            && m.len() != n
+        {
+            return Err(value_err(format!(
+                "reset_mask: {} entries, but there are {n} environments",
+                m.len()
+            )));
         }
         guard(|| {
             self.clear();
