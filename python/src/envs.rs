@@ -14,7 +14,7 @@ use crate::{guard, value_err};
 
 /// The environments, by type (the robot's contact can be switched).
 #[derive(Clone)]
-enum Task<R> {
+pub(crate) enum Task<R> {
     Pendulum(Pendulum<R>),
     Episodic(EpisodicPendulum<R>),
     Car(MountainCar<R>),
@@ -22,7 +22,7 @@ enum Task<R> {
 }
 
 impl<R: Real> Task<R> {
-    fn env(&self) -> &dyn Environment<R> {
+    pub(crate) fn env(&self) -> &dyn Environment<R> {
         match self {
             Self::Pendulum(e) => e,
             Self::Episodic(e) => e,
@@ -30,7 +30,7 @@ impl<R: Real> Task<R> {
             Self::Robot(e) => e.as_ref(),
         }
     }
-    fn env_mut(&mut self) -> &mut dyn Environment<R> {
+    pub(crate) fn env_mut(&mut self) -> &mut dyn Environment<R> {
         match self {
             Self::Pendulum(e) => e,
             Self::Episodic(e) => e,
@@ -42,10 +42,10 @@ impl<R: Real> Task<R> {
 
 /// An environment and its tile coder in one precision.
 #[derive(Clone)]
-struct Core<R> {
-    task: Task<R>,
-    tiles: TileCoder<R>,
-    x: Vec<u32>,
+pub(crate) struct Core<R> {
+    pub(crate) task: Task<R>,
+    pub(crate) tiles: TileCoder<R>,
+    pub(crate) x: Vec<u32>,
 }
 
 impl<R: Real> Core<R> {
@@ -59,8 +59,9 @@ impl<R: Real> Core<R> {
     }
 }
 
+/// A [`Core`] in f32 or f64.
 #[derive(Clone)]
-enum Inner {
+pub(crate) enum Inner {
     F32(Core<f32>),
     F64(Core<f64>),
 }
@@ -126,7 +127,7 @@ macro_rules! with_core {
 #[pyclass(module = "acrl._acrl")]
 #[derive(Clone)]
 pub struct Env {
-    inner: Inner,
+    pub(crate) inner: Inner,
     task: &'static str,
     seed: u32,
     run: u32,
@@ -137,7 +138,7 @@ pub struct Env {
     log: Vec<Event>,
 }
 
-fn contact(name: &str) -> PyResult<Contact> {
+pub(crate) fn contact(name: &str) -> PyResult<Contact> {
     match name {
         "ground" => Ok(Contact::Ground),
         "suspended" => Ok(Contact::Suspended),
@@ -192,7 +193,7 @@ impl Env {
     /// See the class's documentation.
     #[new]
     #[pyo3(signature = (task, precision = "f64", *, episode_steps = None, max_steps = 5000, time_limit = "truncate", cycle_ms = 10, contact = "ground"))]
-    fn new(
+    pub(crate) fn new(
         task: &str,
         precision: &str,
         episode_steps: Option<i64>,

@@ -45,6 +45,7 @@ from .crosscheck import (
 from .results import Sweep, read_sweep
 from . import envs
 from .envs import AcrlEnv, make_env
+from .vector import AcrlVectorEnv
 
 Transition = namedtuple("Transition", ["x", "a", "r", "x_next"])
 Transition.__doc__ = """One transition for :meth:`Agent.update`: active features ``x`` of s,
@@ -55,6 +56,7 @@ Env = _acrl.Env
 
 __all__ = [
     "AcrlEnv",
+    "AcrlVectorEnv",
     "Agent",
     "ConformanceResult",
     "CrosscheckResult",
