@@ -499,34 +499,16 @@ fn run_learner<R: Real>(
                     env.set_contact(Contact::Ground);
                 }
             };
-            Ok(run_loop(
-                spec, agent, &mut env, &tiles, switch, false, progress,
-            ))
+            run_loop(spec, agent, &mut env, &tiles, switch, false, progress)
         }
         Task::Pendulum if options.pendulum_episode_steps.is_some() => {
             let n = options.pendulum_episode_steps.unwrap_or(1);
             let mut env = EpisodicPendulum::<R>::new(n);
-            Ok(run_loop(
-                spec,
-                agent,
-                &mut env,
-                &tiles,
-                |_, _| {},
-                true,
-                progress,
-            ))
+            run_loop(spec, agent, &mut env, &tiles, |_, _| {}, true, progress)
         }
         task => {
             let mut env = task.environment::<R>();
-            Ok(run_loop(
-                spec,
-                agent,
-                &mut *env,
-                &tiles,
-                |_, _| {},
-                false,
-                progress,
-            ))
+            run_loop(spec, agent, &mut *env, &tiles, |_, _| {}, false, progress)
         }
     }
 }
@@ -535,6 +517,7 @@ fn run_learner<R: Real>(
 /// before the environment is reset for episode n (after n episodes ended).
 /// Traces are cleared at each episode's start in the starting-state setting,
 /// and in any setting when `clear_traces` is set (the episodic pendulum).
+/// A stop requested through [`crate::interrupt`] ends it with that error.
 fn run_loop<R: Real, E: Environment<R> + ?Sized>(
     spec: &RunSpec<R>,
     mut agent: impl Learner<R>,
@@ -543,7 +526,7 @@ fn run_loop<R: Real, E: Environment<R> + ?Sized>(
     mut between: impl FnMut(&mut E, u64),
     clear_traces: bool,
     progress: &mut dyn FnMut(u64),
-) -> RunResult {
+) -> Result<RunResult, ConfigError> {
     let clear_at_start = spec.agent.setting == Setting::StartingState || clear_traces;
     let bin = spec.recording.bin_steps.max(1);
 
@@ -615,6 +598,9 @@ fn run_loop<R: Real, E: Environment<R> + ?Sized>(
             std::mem::swap(&mut x, &mut x_next);
         }
         if t.is_multiple_of(4096) {
+            if crate::interrupt::requested() {
+                return Err(crate::interrupt::error());
+            }
             progress(t);
         }
     }
@@ -631,7 +617,7 @@ fn run_loop<R: Real, E: Environment<R> + ?Sized>(
         sums[4].to_f64(),
         w.r_bar.to_f64(),
     ];
-    out
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -10,7 +10,7 @@ use acrl_reference::{Algorithm, PolicyParams, Real, Setting, SigmaScaling};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyMapping, PyTuple};
 
-use crate::convert::{describe, finite, indices, numpy};
+use crate::convert::{describe, finite, indices, key_word, numpy};
 use crate::{guard, value_err};
 
 #[derive(Clone)]
@@ -460,7 +460,18 @@ impl Agent {
     /// the policy at `x`: a = z·σ + μ with z the reference's Gaussian draw
     /// (Threefry-2x32-20, Box–Muller on detmath), unclipped.
     #[pyo3(signature = (x, *, seed, run, t))]
-    fn sample(&self, x: &Bound<'_, PyAny>, seed: u32, run: u32, t: u32) -> PyResult<f64> {
+    fn sample(
+        &self,
+        x: &Bound<'_, PyAny>,
+        seed: &Bound<'_, PyAny>,
+        run: &Bound<'_, PyAny>,
+        t: &Bound<'_, PyAny>,
+    ) -> PyResult<f64> {
+        let (seed, run, t) = (
+            key_word(seed, "seed")?,
+            key_word(run, "run")?,
+            key_word(t, "t")?,
+        );
         let x = indices(x, self.n, "x")?;
         let key = DrawKey::new(seed, run, t, Stream::Action);
         Ok(with_agent!(&self.inner, a => a.policy(&x).sample(gaussian(key)).to_f64()))
@@ -740,7 +751,17 @@ impl Agent {
 /// `run`) on the action stream, in `precision`: the action is z·σ + μ.
 #[pyfunction]
 #[pyo3(signature = (seed, run, t, precision = "f64"))]
-pub fn action_noise(seed: u32, run: u32, t: u32, precision: &str) -> PyResult<f64> {
+pub fn action_noise(
+    seed: &Bound<'_, PyAny>,
+    run: &Bound<'_, PyAny>,
+    t: &Bound<'_, PyAny>,
+    precision: &str,
+) -> PyResult<f64> {
+    let (seed, run, t) = (
+        key_word(seed, "seed")?,
+        key_word(run, "run")?,
+        key_word(t, "t")?,
+    );
     let key = DrawKey::new(seed, run, t, Stream::Action);
     match precision {
         "f32" => Ok(gaussian::<f32>(key).to_f64()),

@@ -197,3 +197,27 @@ pub fn numpy<'py, T: for<'a> IntoPyObject<'a> + Copy>(
     let list = PyList::new(py, values.iter().copied())?;
     np.call_method1("array", (list, dtype))
 }
+
+/// `obj` (an integer of any type with `__index__`) as one 32-bit key word
+/// of the random-number generator (a seed, a run number, a step), checked
+/// to be in `0..2**32`; `what` names it in errors.
+pub fn key_word(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<u32> {
+    let index = if obj.is_instance_of::<PyBool>() || obj.is_instance_of::<PyFloat>() {
+        None
+    } else {
+        obj.call_method0("__index__").ok()
+    };
+    let Some(index) = index else {
+        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "{what}: expected an integer, got {}",
+            describe(obj)
+        )));
+    };
+    let i: i128 = index.extract()?;
+    u32::try_from(i).map_err(|_| {
+        value_err(format!(
+            "{what}: must be in 0..2**32 (0 to {}), got {i}",
+            u32::MAX
+        ))
+    })
+}

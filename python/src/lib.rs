@@ -27,6 +27,7 @@ pub mod agent;
 pub mod conformance;
 pub mod convert;
 pub mod envs;
+pub mod interrupt;
 pub mod results;
 pub mod trace;
 pub mod vector;
@@ -36,14 +37,16 @@ use pyo3::create_exception;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 
+// Module `acrl` (where the package exports them), so that tracebacks and
+// reprs say `acrl.TraceFormatError`, not `_acrl.TraceFormatError`.
 create_exception!(
-    _acrl,
+    acrl,
     TraceFormatError,
     PyValueError,
     "A malformed acrl-trace file or line: the message is `FILE:LINE: reason`, as `acrl crosscheck` prints it."
 );
 create_exception!(
-    _acrl,
+    acrl,
     SpecError,
     PyValueError,
     "A sweep spec, flag or results directory the `acrl` command would refuse with exit status 2, with its message."

@@ -41,15 +41,17 @@ impl<'py> Table<'py> {
         list.append(v)
     }
 
-    /// The configuration's columns (factors; `None` on an unused axis).
+    /// The configuration's columns (factors; NaN on an axis the algorithm
+    /// does not use, so that every column is float64).
     fn config(&self, c: &ConfigRow) -> PyResult<()> {
+        let unused = |x: Option<f64>| x.unwrap_or(f64::NAN);
         self.push("config", c.id)?;
         self.push("algorithm", c.algorithm.name())?;
         self.push("tau", c.tau)?;
-        self.push("alpha_v", c.alpha_v)?;
+        self.push("alpha_v", unused(c.alpha_v))?;
         self.push("alpha_u", c.alpha_u)?;
-        self.push("alpha_r", c.alpha_r)?;
-        self.push("alpha_w", c.alpha_w)?;
+        self.push("alpha_r", unused(c.alpha_r))?;
+        self.push("alpha_w", unused(c.alpha_w))?;
         Ok(())
     }
 
@@ -87,11 +89,20 @@ fn with_config(extra: &[&'static str]) -> Vec<&'static str> {
 /// Every row carries its configuration's columns. `dir` may also hold
 /// compact results (`acrl compact`): the report's reruns then give the
 /// curves of each algorithm's best configuration only. Errors are the
-/// report's.
+/// report's. `quiet` silences the report's notes on stderr.
 #[pyfunction]
-pub fn sweep_tables<'py>(py: Python<'py>, dir: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+#[pyo3(signature = (dir, quiet = false))]
+pub fn sweep_tables<'py>(
+    py: Python<'py>,
+    dir: PathBuf,
+    quiet: bool,
+) -> PyResult<Bound<'py, PyDict>> {
     let report = py
-        .detach(|| std::panic::catch_unwind(|| report::load(&dir, None, false)))
+        .detach(|| {
+            std::panic::catch_unwind(|| {
+                acrl_gpu_sweep::notes::quiet_if(quiet, || report::load(&dir, None, false))
+            })
+        })
         .map_err(|_| {
             pyo3::exceptions::PyRuntimeError::new_err(
                 "internal error in acrl's report (please report it)",
@@ -191,15 +202,19 @@ pub fn sweep_tables<'py>(py: Python<'py>, dir: PathBuf) -> PyResult<Bound<'py, P
 /// spec when `spec` is None; `out` defaults as the command's does, to
 /// `sweeps/<spec file stem>`); returns the results directory. Resumes
 /// like the command. Spec errors raise `SpecError` with the command's
-/// message, I/O errors `OSError`.
+/// message, I/O errors `OSError`. `progress=True` shows the command's
+/// progress bar; `quiet=True` silences its notes (`resuming: …`). Ctrl-C
+/// stops it within a fraction of a second (`KeyboardInterrupt`): the
+/// instances that finished are kept, and the same call resumes.
 #[pyfunction]
-#[pyo3(signature = (spec = None, out = None, *, threads = None, progress = false))]
+#[pyo3(signature = (spec = None, out = None, *, threads = None, progress = false, quiet = false))]
 pub fn sweep(
     py: Python<'_>,
     spec: Option<PathBuf>,
     out: Option<PathBuf>,
     threads: Option<usize>,
     progress: bool,
+    quiet: bool,
 ) -> PyResult<PathBuf> {
     let source = SpecSource::read(spec.as_deref()).map_err(cli_err)?;
     let out = out.unwrap_or_else(|| PathBuf::from("sweeps").join(&source.stem));
@@ -215,13 +230,10 @@ pub fn sweep(
         pilot_seconds: 20.0,
         pilot_instances: None,
     };
-    py.detach(|| std::panic::catch_unwind(|| acrl_gpu_sweep::sweep::command::main(&args)))
-        .map_err(|_| {
-            pyo3::exceptions::PyRuntimeError::new_err(
-                "internal error in acrl's sweep (please report it)",
-            )
-        })?
-        .map_err(cli_err)?;
+    acrl_gpu_sweep::notes::quiet_if(quiet, || {
+        crate::interrupt::interruptible(py, || acrl_gpu_sweep::sweep::command::main(&args))
+    })?
+    .map_err(cli_err)?;
     Ok(out)
 }
 
@@ -261,14 +273,50 @@ struct RunCli {
     args: RunArgs,
 }
 
-/// One learning run as `acrl run` makes it (the same flags, given as
-/// keywords: `alpha_v=0.1` is `--alpha-v 0.1`, step sizes as factors; a
-/// `True` flag such as `rlpark=True` is given, `False` or `None` omitted),
-/// without writing files. Returns the run's result: `steps`, `episodes`
-/// (each `steps`, `total_reward`, `reached_terminal`), `reward_bins`,
-/// `diverged` (`None` or `{step, cause}`), `fingerprint` and the final
-/// weight sums, with the configuration as applied. Bad flags raise
-/// `SpecError` with the command's message (`--alpha-v: …`).
+/// The step sizes `acrl.run` takes as applied (the command takes factors).
+const STEP_SIZES: [&str; 4] = ["alpha_v", "alpha_u", "alpha_r", "alpha_w"];
+
+/// The Python keyword of an `acrl run` flag (`--bin` is the spec's
+/// `bin_steps`; the others are the flag's name with `_` for `-`).
+fn keyword(flag: &str) -> String {
+    match flag {
+        "bin" => "bin_steps".into(),
+        f => f.replace('-', "_"),
+    }
+}
+
+/// `message` with every `--flag` of `acrl run` written as its Python keyword.
+fn keywords_in(message: &str) -> String {
+    let mut out = String::with_capacity(message.len());
+    let mut rest = message;
+    while let Some(at) = rest.find("--") {
+        out.push_str(&rest[..at]);
+        let after = &rest[at + 2..];
+        let len = after
+            .find(|c: char| !(c.is_ascii_alphanumeric() || c == '-'))
+            .unwrap_or(after.len());
+        if len == 0 {
+            out.push_str("--");
+        } else {
+            out.push_str(&keyword(&after[..len]));
+        }
+        rest = &after[len..];
+    }
+    out.push_str(rest);
+    out
+}
+
+/// One learning run as `acrl run` makes it (its flags given as keywords:
+/// `steps=200_000` is `--steps 200000`; `bin_steps` is `--bin`; a `True`
+/// flag such as `rlpark=True` is given, `False` or `None` omitted), without
+/// writing files. **Step sizes are as applied**, as everywhere in Python:
+/// `alpha_v=0.1 / 11` applies α_v = 0.1/11 (the command's `--alpha-v 0.1`);
+/// unset, the command's defaults (factors / 11) apply. Returns the run's
+/// result: `steps`, `episodes` (each `steps`, `total_reward`,
+/// `reached_terminal`), `reward_bins`, `diverged` (`None` or `{step,
+/// cause}`), `fingerprint` and the final weight sums, with the configuration
+/// as applied. Bad keywords raise `SpecError` naming the keyword (`alpha_v:
+/// …`). Ctrl-C stops the run within 4,096 steps (`KeyboardInterrupt`).
 #[pyfunction]
 #[pyo3(signature = (**flags))]
 pub fn run<'py>(
@@ -276,18 +324,46 @@ pub fn run<'py>(
     flags: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mut argv = vec!["acrl run".to_owned()];
+    let mut applied: [Option<f64>; 4] = [None; 4];
     if let Some(flags) = flags {
         for (k, v) in flags.iter() {
             let k: String = k.extract()?;
-            if k == "out" || k == "no_progress" {
-                return Err(value_err(format!(
-                    "{k}: acrl.run writes no files and shows no progress bar"
-                )));
+            match k.as_str() {
+                "out" | "no_progress" => {
+                    return Err(value_err(format!(
+                        "{k}: acrl.run writes no files and shows no progress bar"
+                    )));
+                }
+                "bin" => {
+                    return Err(SpecError::new_err(
+                        "bin: the keyword is bin_steps (the spec's name; the command's --bin)",
+                    ));
+                }
+                _ => {}
             }
-            let flag = format!("--{}", k.replace('_', "-"));
             if v.is_none() {
                 continue;
             }
+            if let Some(i) = STEP_SIZES.iter().position(|&n| n == k) {
+                let x: f64 = v
+                    .extract()
+                    .ok()
+                    .filter(|_| !v.is_instance_of::<PyBool>())
+                    .ok_or_else(|| {
+                        SpecError::new_err(format!("{k}: expected a number, got {}", describe(&v)))
+                    })?;
+                if !(x.is_finite() && x >= 0.0) {
+                    return Err(SpecError::new_err(format!(
+                        "{k}: must be finite and ≥ 0, got {x}"
+                    )));
+                }
+                applied[i] = Some(x);
+                continue;
+            }
+            let flag = match k.as_str() {
+                "bin_steps" => "--bin".to_owned(),
+                _ => format!("--{}", k.replace('_', "-")),
+            };
             if v.is_instance_of::<PyBool>() {
                 if v.extract::<bool>()? {
                     argv.push(flag);
@@ -311,16 +387,44 @@ pub fn run<'py>(
         }
     }
     argv.push("--no-progress".into());
-    let cli = RunCli::try_parse_from(&argv).map_err(|e| {
-        let text = e.to_string();
-        let first = text
-            .lines()
-            .next()
-            .unwrap_or("")
-            .trim_start_matches("error: ");
-        SpecError::new_err(first.to_owned())
-    })?;
-    let plan = cli.args.plan().map_err(cli_err)?;
+    let plan_of = |argv: &[String]| {
+        let cli = RunCli::try_parse_from(argv).map_err(|e| {
+            let text = e.to_string();
+            let first = text
+                .lines()
+                .next()
+                .unwrap_or("")
+                .trim_start_matches("error: ");
+            SpecError::new_err(keywords_in(first))
+        })?;
+        cli.args
+            .plan()
+            .map_err(|e| SpecError::new_err(keywords_in(&e.to_string())))
+    };
+    // The command checks the step sizes given (as factors: α × the task's
+    // active features), and then they apply exactly as given.
+    let divisor = plan_of(&argv)?.active_features as f64;
+    for (name, given) in STEP_SIZES.iter().zip(applied) {
+        if let Some(x) = given {
+            argv.push(format!("--{}", name.replace('_', "-")));
+            argv.push(format!("{:?}", x * divisor));
+        }
+    }
+    let mut plan = plan_of(&argv)?;
+    let alpha_w = applied[3].or(applied[0]);
+    for (slot, given) in [
+        (&mut plan.alpha_v, applied[0]),
+        (&mut plan.alpha_u, applied[1]),
+        (&mut plan.alpha_r, applied[2]),
+        (&mut plan.alpha_w, alpha_w),
+    ] {
+        if let Some(x) = given {
+            *slot = acrl_gpu_sweep::run_args::StepSize {
+                factor: x * divisor,
+                applied: x,
+            };
+        }
+    }
     let d = PyDict::new(py);
     match plan.precision {
         Precision::F32 => execute::<f32>(py, &plan, &d)?,
@@ -334,7 +438,9 @@ fn execute<'py, R: Real>(
     plan: &acrl_gpu_sweep::run_args::RunPlan,
     d: &Bound<'py, PyDict>,
 ) -> PyResult<()> {
-    let agent = plan.agent_config::<R>().map_err(cli_err)?;
+    let agent = plan
+        .agent_config::<R>()
+        .map_err(|e| SpecError::new_err(keywords_in(&e.to_string())))?;
     let spec = experiment::RunSpec {
         task: plan.task,
         agent,
@@ -345,18 +451,10 @@ fn execute<'py, R: Real>(
     };
     let options = plan.options();
     let implementation = plan.implementation.into();
-    let result = py
-        .detach(|| {
-            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                experiment::run_with_options(&spec, implementation, &options, &mut |_| {})
-            }))
-        })
-        .map_err(|_| {
-            pyo3::exceptions::PyRuntimeError::new_err(
-                "internal error in acrl's run (please report it)",
-            )
-        })?
-        .map_err(|e| SpecError::new_err(e.to_string()))?;
+    let result = crate::interrupt::interruptible(py, || {
+        experiment::run_with_options(&spec, implementation, &options, &mut |_| {})
+    })?
+    .map_err(|e| SpecError::new_err(e.to_string()))?;
     d.set_item("task", plan.task.name())?;
     d.set_item("algorithm", plan.algorithm.name())?;
     d.set_item("precision", plan.precision.name())?;

@@ -314,6 +314,12 @@ pub fn crosscheck(
             ..Envelope::default()
         },
     };
+    if path.is_dir() {
+        return Err(pyo3::exceptions::PyIsADirectoryError::new_err(format!(
+            "{}: is a directory, not an acrl-trace file",
+            path.display()
+        )));
+    }
     let result = py.detach(|| std::panic::catch_unwind(|| check_path(&path, &opts)));
     let report = match result {
         Ok(Ok(r)) => r,

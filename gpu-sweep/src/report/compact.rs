@@ -351,7 +351,7 @@ pub fn main(args: &CompactArgs) -> Result<(), CliError> {
     }
     if !unfinished.is_empty() {
         let names: Vec<String> = unfinished.iter().map(|p| p.display().to_string()).collect();
-        eprintln!(
+        crate::note!(
             "acrl compact: skipped {} unfinished shard(s) (no summary.json): {}",
             unfinished.len(),
             names.join(", ")

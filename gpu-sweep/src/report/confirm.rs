@@ -407,7 +407,7 @@ pub fn run(report: &Report, plan: &RunPlan) -> Result<BTreeMap<usize, Vec<RunSco
     if !todo.is_empty() {
         let already = needed - todo.len() as u64;
         if already > 0 {
-            eprintln!("confirmation: resuming, {already} of {needed} runs already done");
+            crate::note!("confirmation: resuming, {already} of {needed} runs already done");
         }
         let mut progress = Progress::new(needed, already, plan.progress);
         let mut backend = match plan.threads {

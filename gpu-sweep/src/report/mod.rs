@@ -335,7 +335,7 @@ pub fn analyse_scored(results: SweepResults, scoring: Scoring, runs: Vec<Vec<Run
 pub fn load(dir: &Path, threads: Option<usize>, progress: bool) -> Result<Report, CliError> {
     if compact::is_compact(dir) {
         let mut c = compact::read(dir)?;
-        eprintln!(
+        crate::note!(
             "acrl report: compact results ({} shards); rerunning the best configurations for \
              their learning curves",
             c.shards()

@@ -408,7 +408,7 @@ pub fn load(
         read.push(read_source(d, d.display().to_string())?);
     }
     let mut joined = join(read)?;
-    eprintln!(
+    crate::note!(
         "acrl report: {} configurations pooled from {} results; rerunning the best \
          configurations of compact results for their learning curves",
         joined.pool.configs.len(),

@@ -130,7 +130,7 @@ pub fn main(args: &SweepArgs) -> Result<(), CliError> {
         } else {
             ""
         };
-        eprintln!("resuming: {resumed} of {expected} instances already done{torn}");
+        crate::note!("resuming: {resumed} of {expected} instances already done{torn}");
     }
 
     let label = shard.map_or(String::new(), |s| s.dir_name());
@@ -185,14 +185,14 @@ pub fn main(args: &SweepArgs) -> Result<(), CliError> {
     }
 
     let gap = if backend.guarantee() == Guarantee::Measured && spec.precision == Precision::F32 {
-        eprintln!(
+        crate::note!(
             "note: {backend_name} cannot promise results equal to the CPU backend's bit for bit ({}); measuring the gap on a sample",
             backend
                 .why_measured()
                 .unwrap_or_else(|| "no reason given".into())
         );
         let gap = super::gap::measure(&spec, &configs, &done, &todo)?;
-        eprintln!("note: {gap}");
+        crate::note!("note: {gap}");
         Some(gap)
     } else {
         None
@@ -266,7 +266,7 @@ fn made_by(path: &Path, ran: u64) -> Vec<serde_json::Value> {
                     *by.entry(commit).or_default() += n;
                 }
             }
-            None => eprintln!(
+            None => crate::note!(
                 "note: `{}` records no commits of earlier runs (written by an older acrl, or \
                  damaged): their instances are left unrecorded",
                 path.display()

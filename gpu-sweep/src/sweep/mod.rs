@@ -175,7 +175,7 @@ pub fn make_backend(
                         "this acrl was built without the wgpu backend (cargo feature \"wgpu\")",
                     ));
                 }
-                eprintln!(
+                crate::note!(
                     "note: this acrl was built without the wgpu backend: using the CPU backend"
                 );
                 return cpu();
@@ -188,11 +188,11 @@ pub fn make_backend(
                          only the CPU backend runs",
                     ));
                 }
-                eprintln!("note: precision f64 runs on the CPU backend only");
+                crate::note!("note: precision f64 runs on the CPU backend only");
                 return cpu();
             }
             if adapter.is_none() && !hardware_adapter() {
-                eprintln!(
+                crate::note!(
                     "note: no hardware Vulkan adapter (a software one such as lavapipe is slower than the CPU backend; `--backend wgpu --adapter fallback` uses it anyway): using the CPU backend"
                 );
                 return cpu();
@@ -202,7 +202,7 @@ pub fn make_backend(
                 // An adapter asked for by name is never swapped for the CPU.
                 Err(e) if adapter.is_some() => Err(CliError::flag(wgpu_flag(adapter), e)),
                 Err(e) => {
-                    eprintln!("note: no usable Vulkan adapter ({e}): using the CPU backend");
+                    crate::note!("note: no usable Vulkan adapter ({e}): using the CPU backend");
                     cpu()
                 }
             }

@@ -34,7 +34,7 @@ class Sweep:
     meta: dict = field(default_factory=dict)
 
 
-def read_sweep(dir: "os.PathLike[str] | str") -> Sweep:
+def read_sweep(dir: "os.PathLike[str] | str", *, quiet: bool = False) -> Sweep:
     """Reads the finished sweep in ``dir`` (``acrl sweep``'s results directory)
     and returns a :class:`Sweep` of pandas DataFrames holding the numbers
     ``acrl report`` computes: each run's score with the divergence rule's
@@ -47,12 +47,13 @@ def read_sweep(dir: "os.PathLike[str] | str") -> Sweep:
 
     Errors are the report's (a directory that is not a finished sweep, a
     damaged file): :class:`acrl.SpecError` or ``OSError``, with its message.
+    ``quiet=True`` silences the report's notes on stderr.
     """
     import pandas as pd
 
     from . import _acrl
 
-    t = _acrl.sweep_tables(os.fspath(dir))
+    t = _acrl.sweep_tables(os.fspath(dir), quiet)
     frame = lambda cols: pd.DataFrame(cols)  # noqa: E731
     return Sweep(
         configs=frame(t["configs"]),
