@@ -20,17 +20,22 @@ Needs `pip install ./python` (see the README's "From Python").
 
 import argparse
 import sys
+from typing import Dict, List, Optional, Tuple
 
 import gymnasium as gym
 import numpy as np
+from numpy.typing import NDArray
 
 import acrl
+
+#: Active feature indices (``info["features"]``).
+Features = NDArray[np.int64]
 
 
 class NumpyAC:
     """AC with eligibility traces, a Gaussian policy over binary features."""
 
-    def __init__(self, n, lam, alpha_v, alpha_u, alpha_r):
+    def __init__(self, n: int, lam: float, alpha_v: float, alpha_u: float, alpha_r: float) -> None:
         self.n, self.lam = n, lam
         self.alpha_v, self.alpha_u, self.alpha_r = alpha_v, alpha_u, alpha_r
         self.v = np.zeros(n)
@@ -41,13 +46,14 @@ class NumpyAC:
         self.e_sigma = np.zeros(n)
         self.r_bar = 0.0
 
-    def policy(self, x):
-        return self.u_mu[x].sum(), np.exp(self.u_sigma[x].sum())
+    def policy(self, x: Features) -> Tuple[float, float]:
+        return float(self.u_mu[x].sum()), float(np.exp(self.u_sigma[x].sum()))
 
-    def update(self, x, a, r, x_next, alpha_v):
+    def update(self, x: Features, a: float, r: float, x_next: Features,
+               alpha_v: float) -> Dict[str, float]:
         mu, sigma = self.policy(x)
-        v_s = self.v[x].sum()
-        v_next = self.v[x_next].sum()
+        v_s = float(self.v[x].sum())
+        v_next = float(self.v[x_next].sum())
         delta = r - self.r_bar + v_next - v_s  # gamma = 1
         self.r_bar += self.alpha_r * delta
         self.e_v *= self.lam
@@ -62,7 +68,7 @@ class NumpyAC:
         return dict(v=v_s, mu=mu, sigma=sigma, delta=delta)
 
 
-def main(argv=None):
+def main(argv: Optional[List[str]] = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--steps", type=int, default=500)
     p.add_argument("--seed", type=int, default=1)
@@ -72,7 +78,9 @@ def main(argv=None):
     args = p.parse_args(argv)
 
     env = gym.make("acrl/Pendulum-v0", features=True)
-    n, k = env.unwrapped.n_features, env.unwrapped.n_active
+    core = env.unwrapped
+    assert isinstance(core, acrl.AcrlEnv)
+    n, k = core.n_features, core.n_active
     lam, alpha_v, alpha_u, alpha_r = 0.75, 0.1 / k, 0.005 / k, 0.001 / k
     agent = NumpyAC(n, lam, alpha_v, alpha_u, alpha_r)
     rng = np.random.default_rng(args.seed)
@@ -89,7 +97,7 @@ def main(argv=None):
             _, r, terminated, truncated, info = env.step(np.array([a]))
             x_next = info["features"]
             bug = args.plant_bug_at is not None and t >= args.plant_bug_at
-            report = agent.update(x, a, r, x_next, alpha_v * 2 if bug else alpha_v)
+            report = agent.update(x, a, float(r), x_next, alpha_v * 2 if bug else alpha_v)
             trace.step(episode_start=episode_start, x=x, a=a, r=r, x_next=x_next,
                        truncated=truncated, r_bar=agent.r_bar, sum_v=agent.v.sum(),
                        sum_u_mu=agent.u_mu.sum(), sum_u_sigma=agent.u_sigma.sum(), **report)
@@ -108,9 +116,15 @@ def main(argv=None):
             f"{name} {err:.1e}" for name, err in result.max_errors.items()))
     else:
         f = result.first_failure
-        names = [fr.name for fr in result.fields if fr.first_failure is not None and fr.first_failure.line == f.line]
+        if f is None:
+            # No field left its tolerance: the replay stopped.
+            print(f"the replay stopped: {result.stopped}")
+            return result.status
+        names = [fr.name for fr in result.fields
+                 if fr.first_failure is not None and fr.first_failure.line == f.line]
         print(f"first departure at step {f.t} (line {f.line}): {', '.join(names)}")
-        print(f"  inputs there: a = {f.inputs['a']}, r = {f.inputs['r']}")
+        if f.inputs is not None:
+            print(f"  inputs there: a = {f.inputs['a']}, r = {f.inputs['r']}")
     return result.status
 
 

@@ -5,9 +5,10 @@ from __future__ import annotations
 import json
 import os
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Any, Callable, Dict, List, Optional
 
 from . import _acrl
+from .types import ConformanceAgent, ConformanceConfig, PathLike
 
 
 @dataclass(frozen=True)
@@ -23,8 +24,8 @@ class Failure:
 
     t: int
     line: int
-    rows: list
-    inputs: Optional[dict]
+    rows: List[Dict[str, Any]]
+    inputs: Optional[Dict[str, Any]]
 
 
 @dataclass(frozen=True)
@@ -66,13 +67,13 @@ class CrosscheckResult:
     atol: Optional[float]
     rule: str
     steps: int
-    fields: list
-    warnings: list
-    notes: list
+    fields: List[FieldResult]
+    warnings: List[Dict[str, Any]]
+    notes: List[str]
     stopped: Optional[str]
     holds: bool
     status: int
-    raw: dict = field(repr=False)
+    raw: Dict[str, Any] = field(repr=False)
 
     def field(self, name: str) -> FieldResult:
         """The field called ``name`` (``"delta"``, ``"obs_next[1]"``, …)."""
@@ -88,18 +89,18 @@ class CrosscheckResult:
         return min(fails, key=lambda x: x.line) if fails else None
 
     @property
-    def max_errors(self) -> dict:
+    def max_errors(self) -> Dict[str, float]:
         """``{field: max_abs}`` over the fields that were compared."""
         return {f.name: f.max_abs for f in self.fields if f.compared}
 
 
-def _failure(d: Optional[dict]) -> Optional[Failure]:
+def _failure(d: Optional[Dict[str, Any]]) -> Optional[Failure]:
     if d is None:
         return None
     return Failure(t=d["t"], line=d["line"], rows=d["rows"], inputs=d.get("inputs"))
 
 
-def crosscheck(path: "os.PathLike[str] | str", *, fixed: bool = False,
+def crosscheck(path: PathLike, *, fixed: bool = False,
                rtol: Optional[float] = None, atol: Optional[float] = None,
                replays: int = 8, envelope_seed: int = 1) -> CrosscheckResult:
     """Replays the acrl-trace at ``path`` through the reference (in the trace's
@@ -116,7 +117,7 @@ def crosscheck(path: "os.PathLike[str] | str", *, fixed: bool = False,
     Raises :class:`acrl.TraceFormatError` for a malformed trace (the command's
     ``FILE:LINE: reason``), ``OSError`` for one that cannot be read.
     """
-    raw: dict[str, Any] = json.loads(_acrl.crosscheck(
+    raw: Dict[str, Any] = json.loads(_acrl.crosscheck(
         os.fspath(path), fixed=fixed, rtol=rtol, atol=atol, replays=replays,
         envelope_seed=envelope_seed))
     fields = [
@@ -165,7 +166,7 @@ class Departure:
     steps: int
     config: str
     first_step: Optional[int]
-    fields: list
+    fields: List[str]
     non_finite_step: Optional[int]
     trace: Optional[str]
     report: str
@@ -178,7 +179,7 @@ class ConformanceResult:
 
     cases: int
     steps: int
-    departures: list
+    departures: List[Departure]
 
     @property
     def holds(self) -> bool:
@@ -186,8 +187,9 @@ class ConformanceResult:
         return not self.departures
 
 
-def conformance(factory: Any, *, cases: int = 50, steps: int = 60, seed: int = 0,
-                out: "Optional[os.PathLike[str] | str]" = None,
+def conformance(factory: Callable[[ConformanceConfig], ConformanceAgent], *, cases: int = 50,
+                steps: int = 60, seed: int = 0,
+                out: Optional[PathLike] = None,
                 producer: str = "a Python agent (acrl.conformance)") -> ConformanceResult:
     """Drives your agent through generated cases and judges every step against
     the reference (the envelope of ``acrl crosscheck``).

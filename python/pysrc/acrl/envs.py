@@ -73,7 +73,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any, Optional
+from typing import Any, Dict, Optional, Sequence, Tuple
 
 SEED_LIMIT = 2**32
 """Seeds are the generator's first 32-bit key word: 0 ≤ seed < 2**32."""
@@ -92,11 +92,16 @@ def check_seed(seed: Any, what: str = "seed") -> int:
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from numpy.typing import NDArray
 
 from . import _acrl
+from .types import Contact, Precision, Scalar, Task, TimeLimit
+
+#: A float array of the environment's precision (float32 or float64).
+_Array = NDArray[np.floating[Any]]
 
 #: The registered ids and the task and precision each makes.
-IDS = {
+IDS: Dict[str, Tuple[Task, Precision]] = {
     "acrl/Pendulum-v0": ("pendulum", "f64"),
     "acrl/Pendulum-f32-v0": ("pendulum", "f32"),
     "acrl/MountainCar-v0": ("mountain-car", "f64"),
@@ -106,7 +111,7 @@ IDS = {
 }
 
 
-class AcrlEnv(gym.Env):
+class AcrlEnv(gym.Env[_Array, _Array]):
     """One of acrl's tasks with Gymnasium's API.
 
     ``task``: ``"pendulum"``, ``"mountain-car"`` or ``"robot"``; ``precision``:
@@ -122,12 +127,13 @@ class AcrlEnv(gym.Env):
     as its measured speed and current may pass the ranges the coder clamps to).
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
+    metadata: Dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 30}
 
-    def __init__(self, task: str = "pendulum", precision: str = "f64", *, features: bool = False,
-                 episode_steps: Optional[int] = None, max_steps: int = 5000,
-                 time_limit: str = "truncate", cycle_ms: int = 10, contact: str = "ground",
-                 run: int = 0, render_mode: Optional[str] = None):
+    def __init__(self, task: Task = "pendulum", precision: Precision = "f64", *,
+                 features: bool = False, episode_steps: Optional[int] = None,
+                 max_steps: int = 5000, time_limit: TimeLimit = "truncate", cycle_ms: int = 10,
+                 contact: Contact = "ground", run: int = 0,
+                 render_mode: Optional[str] = None) -> None:
         if task == "pendulum" and episode_steps is None:
             episode_steps = 1000
         kwargs: dict[str, Any] = dict(max_steps=max_steps, time_limit=time_limit,
@@ -145,6 +151,8 @@ class AcrlEnv(gym.Env):
         self.render_mode = render_mode
         self._run = int(run)
         self._dtype = np.float32 if precision == "f32" else np.float64
+        lo: Sequence[float]
+        hi: Sequence[float]
         lo, hi = zip(*self._env.observation_ranges())
         if task == "robot":
             lo = [-np.inf] * len(lo)
@@ -189,16 +197,17 @@ class AcrlEnv(gym.Env):
         """The wrapped :class:`acrl.Env`."""
         return self._env
 
-    def _obs(self, obs) -> np.ndarray:
+    def _obs(self, obs: Any) -> _Array:
         return np.array(obs, dtype=self._dtype)
 
-    def _info(self) -> dict:
+    def _info(self) -> Dict[str, Any]:
         info: dict[str, Any] = {"t": self._env.t}
         if self.features:
             info["features"] = self._env.features()
         return info
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+    def reset(self, *, seed: Optional[int] = None,
+              options: Optional[Dict[str, Any]] = None) -> Tuple[_Array, Dict[str, Any]]:
         """Starts an episode from the task's start state. With ``seed`` (in
         ``0..2**32``), the generator's key is reset to (seed, run, step 0).
         The tasks take no ``options``: any given are refused."""
@@ -213,7 +222,7 @@ class AcrlEnv(gym.Env):
         obs = self._env.reset()
         return self._obs(obs), self._info()
 
-    def render(self) -> Optional[np.ndarray]:
+    def render(self) -> Optional[NDArray[np.uint8]]:
         """The current state as an RGB frame (``render_mode="rgb_array"``),
         or ``None`` without a render mode."""
         if self.render_mode is None:
@@ -223,25 +232,27 @@ class AcrlEnv(gym.Env):
             return _pendulum_frame(obs[0])
         return _mountain_car_frame(obs[0])
 
-    def step(self, action):
+    def step(self, action: Scalar) -> Tuple[_Array, float, bool, bool, Dict[str, Any]]:
         """Applies ``action`` (unclipped); returns (obs, reward, terminated,
         truncated, info)."""
         obs, reward, terminated, truncated = self._env.step(action)
         return self._obs(obs), float(reward), bool(terminated), bool(truncated), self._info()
 
-    def set_contact(self, contact: str) -> None:
+    def set_contact(self, contact: Contact) -> None:
         """The robot only: ``"ground"`` or ``"suspended"`` from the next step on."""
         self._env.set_contact(contact)
 
 
-def _canvas(width: int, height: int):
+def _canvas(width: int, height: int) -> Tuple[NDArray[np.uint8], NDArray[np.float64],
+                                              NDArray[np.float64]]:
     """A white frame and its pixel centres' coordinates."""
     frame = np.full((height, width, 3), 255, dtype=np.uint8)
     ys, xs = np.mgrid[0:height, 0:width].astype(np.float64) + 0.5
     return frame, xs, ys
 
 
-def _segment(xs, ys, x0, y0, x1, y1, width):
+def _segment(xs: NDArray[np.float64], ys: NDArray[np.float64], x0: float, y0: float, x1: float,
+             y1: float, width: float) -> NDArray[np.bool_]:
     """The pixels within ``width / 2`` of the segment (x0, y0)–(x1, y1)."""
     dx, dy = x1 - x0, y1 - y0
     length2 = dx * dx + dy * dy
@@ -249,7 +260,7 @@ def _segment(xs, ys, x0, y0, x1, y1, width):
     return (xs - (x0 + t * dx)) ** 2 + (ys - (y0 + t * dy)) ** 2 <= (width / 2) ** 2
 
 
-def _pendulum_frame(theta: float) -> np.ndarray:
+def _pendulum_frame(theta: float) -> NDArray[np.uint8]:
     """Gymnasium's 500×500 pendulum picture: θ = 0 upright, the rod's tip
     at (sin θ, cos θ) from the pivot (x right, y up), as the task's angle."""
     frame, xs, ys = _canvas(500, 500)
@@ -260,7 +271,7 @@ def _pendulum_frame(theta: float) -> np.ndarray:
     return frame
 
 
-def _mountain_car_frame(position: float) -> np.ndarray:
+def _mountain_car_frame(position: float) -> NDArray[np.uint8]:
     """Gymnasium's 600×400 mountain car picture: the hill y = sin(3p), the
     goal flag at p = 0.6 (this task's goal), the car at ``position``, tilted
     with the slope."""
@@ -269,7 +280,7 @@ def _mountain_car_frame(position: float) -> np.ndarray:
     scale = width / (hi - lo)
     frame, xs, ys = _canvas(width, height)
 
-    def screen_y(p):
+    def screen_y(p: Any) -> Any:
         return height - (np.sin(3 * p) * 0.45 + 0.55) * scale
 
     p = lo + xs[0] / scale
@@ -286,7 +297,7 @@ def _mountain_car_frame(position: float) -> np.ndarray:
     return frame
 
 
-def make_env(env_id: str, **kwargs) -> AcrlEnv:
+def make_env(env_id: str, **kwargs: Any) -> AcrlEnv:
     """The environment registered as ``env_id`` (without Gymnasium's wrappers)."""
     if env_id not in IDS:
         raise ValueError(f"unknown id {env_id!r} (known: {', '.join(IDS)})")

@@ -4,6 +4,12 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Dict
+
+from .types import PathLike
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 @dataclass(frozen=True)
@@ -27,14 +33,14 @@ class Sweep:
       points per run, the worst value, the spec's text.
     """
 
-    configs: "object"
-    runs: "object"
-    curves: "object"
-    best: "object"
-    meta: dict = field(default_factory=dict)
+    configs: pd.DataFrame
+    runs: pd.DataFrame
+    curves: pd.DataFrame
+    best: pd.DataFrame
+    meta: Dict[str, Any] = field(default_factory=dict)
 
 
-def read_sweep(dir: "os.PathLike[str] | str") -> Sweep:
+def read_sweep(dir: PathLike) -> Sweep:
     """Reads the finished sweep in ``dir`` (``acrl sweep``'s results directory)
     and returns a :class:`Sweep` of pandas DataFrames holding the numbers
     ``acrl report`` computes: each run's score with the divergence rule's
@@ -53,11 +59,10 @@ def read_sweep(dir: "os.PathLike[str] | str") -> Sweep:
     from . import _acrl
 
     t = _acrl.sweep_tables(os.fspath(dir))
-    frame = lambda cols: pd.DataFrame(cols)  # noqa: E731
     return Sweep(
-        configs=frame(t["configs"]),
-        runs=frame(t["runs"]),
-        curves=frame(t["curves"]),
-        best=frame(t["best"]),
+        configs=pd.DataFrame(t["configs"]),
+        runs=pd.DataFrame(t["runs"]),
+        curves=pd.DataFrame(t["curves"]),
+        best=pd.DataFrame(t["best"]),
         meta=dict(t["meta"]),
     )

@@ -31,46 +31,55 @@ The arguments are :class:`acrl.envs.AcrlEnv`'s, the same for every instance
 from __future__ import annotations
 
 import numbers
-from typing import Any, Optional
+from typing import TYPE_CHECKING, Any, Dict, List, Optional, Sequence, Tuple, Union, cast
 
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
+from numpy.typing import NDArray
 
 from . import _acrl
 from .envs import AcrlEnv
+from .types import Contact, Precision, Task, TimeLimit
+
+if TYPE_CHECKING:
+    from typing_extensions import TypeGuard
+
+#: Observations: float32 or float64, the precision's.
+_Array = NDArray[np.floating[Any]]
 
 #: The seeds the generator's first key word can hold: ``0..2**32``.
 SEED_LIMIT = 2**32
 
 
-def _is_int(x) -> bool:
+def _is_int(x: object) -> TypeGuard[numbers.Integral]:
     return isinstance(x, numbers.Integral) and not isinstance(x, (bool, np.bool_))
 
 
-def _seed(s, what: str) -> Optional[int]:
+def _seed(s: object, what: str) -> Optional[int]:
     """`s` as a key seed (None stays None), or a ValueError naming `what`."""
     if s is None:
         return None
     if not _is_int(s):
         raise ValueError(f"{what}: expected an integer or None, got {s!r} ({type(s).__name__})")
-    s = int(s)
-    if not 0 <= s < SEED_LIMIT:
-        raise ValueError(f"{what}: must be in 0..2**32 (0 to {SEED_LIMIT - 1}), got {s}")
-    return s
+    value = int(s)
+    if not 0 <= value < SEED_LIMIT:
+        raise ValueError(f"{what}: must be in 0..2**32 (0 to {SEED_LIMIT - 1}), got {value}")
+    return value
 
 
-class AcrlVectorEnv(VectorEnv):
+class AcrlVectorEnv(VectorEnv[_Array, NDArray[Any], NDArray[Any]]):
     """``num_envs`` instances of one of acrl's tasks as one Gymnasium
     ``VectorEnv`` (see the module's documentation); the other arguments are
     :class:`acrl.envs.AcrlEnv`'s."""
 
-    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+    metadata: Dict[str, Any] = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
-    def __init__(self, num_envs: int = 1, task: str = "pendulum", precision: str = "f64", *,
-                 features: bool = False, episode_steps: Optional[int] = None,
-                 max_steps: int = 5000, time_limit: str = "truncate", cycle_ms: int = 10,
-                 contact: str = "ground", run: int = 0, render_mode: Optional[str] = None):
+    def __init__(self, num_envs: int = 1, task: Task = "pendulum", precision: Precision = "f64",
+                 *, features: bool = False, episode_steps: Optional[int] = None,
+                 max_steps: int = 5000, time_limit: TimeLimit = "truncate", cycle_ms: int = 10,
+                 contact: Contact = "ground", run: int = 0,
+                 render_mode: Optional[str] = None) -> None:
         if not _is_int(num_envs) or num_envs < 1:
             raise ValueError(f"num_envs: must be an integer of at least 1, got {num_envs!r}")
         if render_mode is not None:
@@ -81,7 +90,7 @@ class AcrlVectorEnv(VectorEnv):
         # instances' (and its constructor checks the arguments first).
         single = AcrlEnv(task, precision, features=features, episode_steps=episode_steps,
                          max_steps=max_steps, time_limit=time_limit, cycle_ms=cycle_ms,
-                         contact=contact, run=run)
+                         contact=contact, run=int(run))
         # AcrlEnv's default pendulum episode.
         if task == "pendulum" and episode_steps is None:
             episode_steps = 1000
@@ -119,34 +128,36 @@ class AcrlVectorEnv(VectorEnv):
         """The wrapped :class:`acrl._acrl.VecEnv`."""
         return self._core
 
-    def _obs(self, buf) -> np.ndarray:
+    def _obs(self, buf: bytearray) -> _Array:
         return np.frombuffer(buf, dtype=self._dtype).reshape(self.num_envs, self._obs_dim)
 
-    def _info(self, t, features, mask: Optional[np.ndarray] = None) -> dict[str, Any]:
+    def _info(self, t: bytearray, features: Optional[bytearray],
+              mask: Optional[NDArray[np.bool_]] = None) -> Dict[str, Any]:
         """The infos from the core's buffers; with a reset's ``mask``, the
         other instances' entries are zero and unmasked, as Gymnasium's."""
-        t = np.frombuffer(t, dtype=np.int64)
+        steps = np.frombuffer(t, dtype=np.int64)
         x = None
         if features is not None:
             x = np.frombuffer(features, dtype=np.int64).reshape(self.num_envs, self._n_active)
         if mask is None:
             mask = np.ones(self.num_envs, dtype=np.bool_)
         else:
-            t = np.where(mask, t, 0)
+            steps = np.where(mask, steps, 0)
             x = None if x is None else np.where(mask[:, None], x, 0)
-        info: dict[str, Any] = {"t": t, "_t": mask}
+        info: Dict[str, Any] = {"t": steps, "_t": mask}
         if x is not None:
             info["features"] = x
             info["_features"] = mask.copy()
         return info
 
-    def reset(self, *, seed: int | list[int | None] | None = None,
-              options: Optional[dict[str, Any]] = None):
+    def reset(self, *, seed: Union[int, Sequence[Optional[int]], None] = None,
+              options: Optional[Dict[str, Any]] = None) -> Tuple[_Array, Dict[str, Any]]:
         """Resets every instance (or those ``options["reset_mask"]`` selects);
         returns (observations, infos). ``seed``: ``None`` (keep each key), an
         integer s (instance i keyed with s + i) or a list of N integers or
         ``None``."""
         n = self.num_envs
+        seeds: List[Optional[int]]
         if seed is None:
             seeds = [None] * n
         elif _is_int(seed):
@@ -156,7 +167,8 @@ class AcrlVectorEnv(VectorEnv):
             try:
                 if isinstance(seed, (str, bytes)):
                     raise TypeError
-                seeds = list(seed)
+                # Not an integer: a sequence, or refused here.
+                seeds = list(cast(Sequence[Optional[int]], seed))
             except TypeError:
                 raise ValueError(f"seed: expected None, an integer or a list of {n}, "
                                  f"got {seed!r} ({type(seed).__name__})") from None
@@ -181,7 +193,8 @@ class AcrlVectorEnv(VectorEnv):
         obs, t, features = self._core.reset(seeds, None if mask is None else mask.tolist())
         return self._obs(obs), self._info(t, features, mask)
 
-    def step(self, actions):
+    def step(self, actions: Any) -> Tuple[_Array, NDArray[np.float64], NDArray[np.bool_],
+                                           NDArray[np.bool_], Dict[str, Any]]:
         """Steps every instance (an instance whose episode ended last step is
         reset instead); returns (observations, rewards, terminations,
         truncations, infos)."""
@@ -198,7 +211,7 @@ class AcrlVectorEnv(VectorEnv):
                 np.frombuffer(term, dtype=np.bool_), np.frombuffer(trunc, dtype=np.bool_),
                 self._info(t, features))
 
-    def set_contact(self, contact: str) -> None:
+    def set_contact(self, contact: Contact) -> None:
         """The robot only: every instance ``"ground"`` or ``"suspended"`` from
         its next step on."""
         self._core.set_contact(contact)
