@@ -93,13 +93,14 @@ def _conforms(value: Any, hint: Any, where: str) -> None:
         assert value is None, f"{where}: {value!r} is not None"
         return
     if origin is typing.Union:
+        why = []
         for option in args:
             try:
                 _conforms(value, option, where)
                 return
-            except AssertionError:
-                continue
-        raise AssertionError(f"{where}: {value!r} is none of {hint}")
+            except AssertionError as e:
+                why.append(str(e))
+        raise AssertionError(f"{where}: {value!r} is none of {hint} ({'; '.join(why)})")
     if origin is typing.Literal:
         assert value in args, f"{where}: {value!r} is not one of {args}"
         return

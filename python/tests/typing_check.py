@@ -132,15 +132,21 @@ def conformance() -> acrl.ConformanceResult:
     return acrl.conformance(ZeroAgent, cases=2, steps=5)
 
 
-def runs_and_sweeps(directory: Path) -> Tuple[RunResult, SpecSummary, SweepTables, acrl.Sweep]:
-    """``acrl.run``, ``acrl.load_spec``, ``acrl.sweep`` and ``acrl.read_sweep``."""
-    result = acrl.run(steps=1000, bin=500, algorithm="AC", alpha_v=0.1, rlpark=False)
+def runs_and_sweeps(directory: Path) -> Tuple[RunResult, RunResult, SpecSummary, SweepTables,
+                                               acrl.Sweep]:
+    """``acrl.run`` (in episodes, and diverging), ``acrl.load_spec``, ``acrl.sweep``
+    and ``acrl.read_sweep``."""
+    result = acrl.run(steps=1000, bin=500, episode_steps=500, algorithm="AC", alpha_v=0.1,
+                      rlpark=False)
+    assert len(result["episodes"]) == 2
+    diverging = acrl.run(steps=2000, bin=500, algorithm="AC", alpha_v=1000, alpha_u=1000)
+    assert diverging["diverged"] is not None
     spec = directory / "tiny.toml"
     spec.write_text(SPEC)
     summary = acrl.load_spec(spec)
     out: Path = acrl.sweep(spec, directory / "out", threads=1)
     tables = acrl._acrl.sweep_tables(out)
-    return result, summary, tables, acrl.read_sweep(out)
+    return result, diverging, summary, tables, acrl.read_sweep(out)
 
 
 def errors() -> List[str]:
