@@ -19,7 +19,10 @@
 # auditwheel, in target/pyenv, never the system Python), each is installed
 # into a fresh virtual environment with its test extras from PyPI, and pytest
 # runs python/tests against each install and the `acrl` binary the cargo
-# tests built. Both parts always run; the script fails if either does.
+# tests built; against the wheel's install, stubtest checks the typed stubs
+# (python/pysrc/acrl/_acrl.pyi) and mypy --strict the examples that use acrl,
+# python/tests/typing_check.py and the package. Both parts always run; the
+# script fails if either does.
 # ACRL_ONLY_PYTHON=1 runs the Python part alone (after a change to python/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -104,8 +107,37 @@ cargo_seconds=$((SECONDS - started))
 target_dir="$(cargo metadata --no-deps --format-version 1 \
   | "$ACRL_PYTHON" -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')"
 
+# The typed stubs against the install in venv $1: stubtest compares
+# acrl/_acrl.pyi (and the pure-Python modules' annotations) with the built
+# module, every argument name, default and kind; then mypy --strict checks the
+# examples that import acrl, a typed use of the whole API
+# (python/tests/typing_check.py) and the installed package itself. Either
+# failing fails the script, with mypy's messages above ours.
+typing_checks() {
+  local venv="$1" status=0 examples
+  examples=$(grep -l -E '^(import acrl|from acrl)' examples/*.py) || examples=""
+  echo "scripts/test.sh: stubtest and mypy --strict against $(basename "$venv")" >&2
+  # From python/, where no `acrl` directory shadows the installed package.
+  (cd python && "$venv/bin/python" -m mypy.stubtest acrl --allowlist stubtest-allowlist.txt) || {
+    echo "scripts/test.sh: stubtest: python/pysrc/acrl/_acrl.pyi (or an annotation) disagrees with the" \
+      "built module: fix the stub, or the Rust signature (allowlist only what stubtest cannot see," \
+      "python/stubtest-allowlist.txt)" >&2
+    status=1
+  }
+  # shellcheck disable=SC2086 # one path per word
+  "$venv/bin/python" -m mypy --strict --cache-dir "$venv/mypy-cache" $examples \
+    python/tests/typing_check.py -p acrl || {
+    echo "scripts/test.sh: mypy --strict: type errors in the examples, python/tests/typing_check.py" \
+      "or the installed acrl (above)" >&2
+    status=1
+  }
+  return $status
+}
+
 # A fresh venv at $1 with the package installed from $2 (a wheel or an sdist)
-# and its test extras; then pytest against that install.
+# and its test and typing extras; then pytest against that install (mypy
+# required: ACRL_REQUIRE_MYPY=1), and with a third argument `typing`,
+# typing_checks.
 suite_against() {
   local venv="$PWD/$1" artifact="$2" status=0
   rm -rf "$venv"
@@ -115,13 +147,16 @@ suite_against() {
   "$venv/bin/python" -c 'import acrl, sys; sys.exit(0 if acrl.__file__.startswith(sys.prefix) else
     f"acrl imported from {acrl.__file__}, not from the venv")' || return 1
   echo "scripts/test.sh: pytest against $(basename "$artifact")" >&2
-  (cd python && ACRL_BIN="$target_dir/release/acrl" "$venv/bin/python" -m pytest -q -p no:cacheprovider tests) || status=$?
+  (cd python && ACRL_BIN="$target_dir/release/acrl" ACRL_REQUIRE_MYPY=1 "$venv/bin/python" -m pytest -q -p no:cacheprovider tests) || status=$?
   case $status in
     0) ;;
     1) echo "scripts/test.sh: pytest: some Python tests failed ($artifact)" >&2 ;;
     5) echo "scripts/test.sh: pytest collected no tests (python/tests missing?)" >&2 ;;
     *) echo "scripts/test.sh: pytest stopped with exit status $status (2: interrupted, 3: internal error, 4: usage error)" >&2 ;;
   esac
+  if [ "${3:-}" = typing ]; then
+    typing_checks "$venv" || status=1
+  fi
   return $status
 }
 
@@ -152,7 +187,8 @@ python_suite() {
     cargo build --release -p acrl-gpu-sweep --bin acrl || return 1
   fi
   local status=0
-  suite_against target/pyenv-wheel "$wheel" || status=1
+  # The stubs are checked once, against the wheel (the sdist's build is the same module).
+  suite_against target/pyenv-wheel "$wheel" typing || status=1
   # pip builds the sdist in a temporary copy whose files all carry the
   # archive's fixed date, so cargo's mtime fingerprints would call an earlier
   # build of acrl's own crates fresh: its own target directory, acrl's crates
