@@ -124,11 +124,16 @@ typing_checks() {
       "python/stubtest-allowlist.txt)" >&2
     status=1
   }
+  # Two runs (mypy takes files or a package, not both), one cache.
   # shellcheck disable=SC2086 # one path per word
   "$venv/bin/python" -m mypy --strict --cache-dir "$venv/mypy-cache" $examples \
-    python/tests/typing_check.py -p acrl || {
-    echo "scripts/test.sh: mypy --strict: type errors in the examples, python/tests/typing_check.py" \
-      "or the installed acrl (above)" >&2
+    python/tests/typing_check.py || {
+    echo "scripts/test.sh: mypy --strict: type errors in the examples or python/tests/typing_check.py" \
+      "(above)" >&2
+    status=1
+  }
+  "$venv/bin/python" -m mypy --strict --cache-dir "$venv/mypy-cache" -p acrl || {
+    echo "scripts/test.sh: mypy --strict: type errors in the installed acrl (above)" >&2
     status=1
   }
   return $status

@@ -83,6 +83,11 @@ def test_mypy_strict_finds_each_mistake_and_nothing_else(tmp_path: Path) -> None
 
 # ---------------------------------------------------------------- run time ----
 
+def _is_typeddict(hint: Any) -> bool:
+    """Whether ``hint`` is a TypedDict (``typing.is_typeddict``, Python 3.10+)."""
+    return isinstance(hint, type) and issubclass(hint, dict) and hasattr(hint, "__total__")
+
+
 def _conforms(value: Any, hint: Any, where: str) -> None:
     """Asserts that ``value`` is of type ``hint`` (the stubs' types: TypedDicts,
     Literals, unions, lists, tuples, dicts, NumPy arrays, dataclasses)."""
@@ -104,7 +109,7 @@ def _conforms(value: Any, hint: Any, where: str) -> None:
     if origin is typing.Literal:
         assert value in args, f"{where}: {value!r} is not one of {args}"
         return
-    if typing.is_typeddict(hint):
+    if _is_typeddict(hint):
         assert isinstance(value, dict), f"{where}: {type(value).__name__}, not a dict"
         hints = typing.get_type_hints(hint)
         keys = set(value)
