@@ -68,7 +68,8 @@ def test_mypy_strict_finds_each_mistake_and_nothing_else(tmp_path: Path) -> None
     p = subprocess.run([sys.executable, "-m", "mypy", "--strict", "--no-color-output",
                         "--no-error-summary", "--cache-dir", str(tmp_path / "cache"), *files],
                        cwd=tmp_path, capture_output=True, text=True)
-    assert p.returncode in (0, 1), f"mypy stopped (exit status {p.returncode}):\n{p.stdout}{p.stderr}"
+    assert p.returncode in (0, 1), \
+        f"mypy stopped (exit status {p.returncode}):\n{p.stdout}{p.stderr}"
     errors: Dict[str, List[Tuple[int, str, str]]] = {}
     for m in re.finditer(r"^(\w+)\.py:(\d+): error: (.*)  \[([\w-]+)\]$", p.stdout, re.M):
         errors.setdefault(m[1], []).append((int(m[2]), m[4], m[3]))

@@ -20,11 +20,15 @@ import acrl
 from acrl.types import (
     AgentConfig,
     ConformanceConfig,
+    DivergenceCause,
+    Precision,
     RunResult,
+    Setting,
     SpecSummary,
     StateDict,
     StepReport,
     SweepTables,
+    Task,
     Traces,
     Weights,
 )
@@ -105,6 +109,41 @@ def native_env() -> Tuple[List[float], float, bool, bool]:
     return env.step(hi - lo)
 
 
+def agent_parts() -> Tuple[Tuple[float, float, float, float, float, float], Tuple[float, float],
+                          float, float, str, Optional[DivergenceCause], int, Precision]:
+    """Every other result of ``acrl.Agent``, after a diverging step."""
+    agent = acrl.Agent("AC", alpha_u=1e6, alpha_v=1e6, n_features=3, precision="f32")
+    for _ in range(3):
+        agent.update({"x": [0, 2], "a": 100.0, "r": 1e30, "x_next": [1]})
+    agent.begin_episode()
+    return (agent.sums(), agent.policy([0]), agent.value(np.array([1, 2])),
+            agent.sample([0], seed=1, run=2, t=3), agent.fingerprint(), agent.diverged,
+            agent.n_features, agent.precision)
+
+
+def env_parts() -> Tuple[Task, Precision, Setting, Optional[int], Optional[int], int, int, int,
+                         List[Tuple[float, float]], Tuple[float, float]]:
+    """``acrl.Env``'s getters and descriptions."""
+    env = acrl.Env("robot", cycle_ms=20, contact="suspended")
+    env.set_contact("ground")
+    env.step(np.array([1.0]))
+    return (env.task, env.precision, env.setting(), env.max_episode_steps,
+            acrl.Env("pendulum").max_episode_steps, env.n_features, env.n_active, env.t,
+            env.observation_ranges(), env.action_range())
+
+
+def raw_vector_env() -> Tuple[int, Task, Precision, bool, int, int, List[bool],
+                              Tuple[bytearray, bytearray, Optional[bytearray]],
+                              Tuple[bytearray, bytearray, bytearray, bytearray, bytearray,
+                                    Optional[bytearray]]]:
+    """``acrl._acrl.VecEnv``, the byte buffers AcrlVectorEnv reads."""
+    core = acrl._acrl.VecEnv(2, "mountain-car", features=False, time_limit="truncate")
+    reset = core.reset([1, None], mask=[True, True])
+    step = core.step(np.zeros(2).tobytes())
+    return (core.num_envs, core.task, core.precision, core.features, core.obs_dim,
+            core.n_active, core.autoreset(), reset, step)
+
+
 def vector_env() -> NDArray[np.floating[Any]]:
     """N pendulums stepped together."""
     envs = acrl.AcrlVectorEnv(4, "pendulum", "f32", features=True)
@@ -145,6 +184,7 @@ def runs_and_sweeps(directory: Path) -> Tuple[RunResult, RunResult, SpecSummary,
     spec.write_text(SPEC)
     summary = acrl.load_spec(spec)
     out: Path = acrl.sweep(spec, directory / "out", threads=1)
+    assert isinstance(out, Path)
     tables = acrl._acrl.sweep_tables(out)
     return result, diverging, summary, tables, acrl.read_sweep(out)
 
@@ -174,6 +214,9 @@ def everything(directory: Path) -> Mapping[str, object]:
     return {
         "agent_and_env": agent_and_env(),
         "native_env": native_env(),
+        "agent_parts": agent_parts(),
+        "env_parts": env_parts(),
+        "raw_vector_env": raw_vector_env(),
         "vector_env": vector_env(),
         "trace_and_crosscheck": trace_and_crosscheck(directory),
         "conformance": conformance(),
