@@ -2,6 +2,7 @@
 from a Python loop over acrl's environments; copies, reports, bad input."""
 
 import json
+import re
 import struct
 
 import numpy as np
@@ -91,11 +92,11 @@ def test_episodic_pendulum_runs_agree_between_the_cli_python_and_acrl_run(cli, t
     agent, _ = python_run("pendulum", "AC-S", applied_of(record), record["config"]["lambda"], "f32",
                           steps=12000, episode_steps=5000)
     assert_same_bits(agent, record["summary"])
-    r = acrl.run(steps=12000, episode_steps=5000, bin=1000)
+    r = acrl.run(steps=12000, episode_steps=5000, bin_steps=1000)
     assert r["fingerprint"] == record["summary"]["fingerprint"]
     assert [e["steps"] for e in r["episodes"]] == [5000, 5000]
     # Without the option: the paper's continuing pendulum, other bits.
-    assert acrl.run(steps=12000, bin=1000)["fingerprint"] != r["fingerprint"]
+    assert acrl.run(steps=12000, bin_steps=1000)["fingerprint"] != r["fingerprint"]
 
 
 def test_reports_weights_and_traces():
@@ -159,22 +160,62 @@ def test_bad_input_raises_value_errors_naming_what_is_wrong_and_never_panics():
 
 
 def test_acrl_run_takes_acrl_runs_flags_with_its_messages(cli, tmp_path):
+    # The command's message, its flags written as the Python keywords.
     for kwargs, args in [
-        (dict(alpha_v=-1), ["--alpha-v", "-1"]),
         (dict(task="mountain-car", episode_steps=10), ["--task", "mountain-car", "--episode-steps", "10"]),
-        (dict(algorithm="A", alpha_v=0.1), ["--algorithm", "A", "--alpha-v", "0.1"]),
-        (dict(steps=1000, bin=300), ["--steps", "1000", "--bin", "300"]),
+        (dict(algorithm="A", alpha_v=0.1 / 11), ["--algorithm", "A", "--alpha-v", "0.1"]),
+        (dict(steps=1000, bin_steps=300), ["--steps", "1000", "--bin", "300"]),
     ]:
         with pytest.raises(acrl.SpecError) as e:
             acrl.run(**kwargs)
         p = cli("run", *args, "--out", tmp_path / "never")
         assert p.returncode == 2
-        assert str(e.value) == cli_error(p)
+        python_names = {"--episode-steps": "episode_steps", "--alpha-v": "alpha_v", "--bin": "bin_steps",
+                        "--steps": "steps", "--task": "task", "--algorithm": "algorithm"}
+        want = re.sub(r"--[a-z-]+", lambda m: python_names.get(m.group(0), m.group(0)), cli_error(p))
+        assert str(e.value) == want and "--" not in str(e.value)
     assert not (tmp_path / "never").exists()
-    with pytest.raises(acrl.SpecError, match="unexpected argument '--colour'"):
+    with pytest.raises(acrl.SpecError, match=r"^alpha_v: must be finite and ≥ 0, got -1"):
+        acrl.run(alpha_v=-1)
+    with pytest.raises(acrl.SpecError, match=r"^bin: the keyword is bin_steps"):
+        acrl.run(bin=1000)
+    with pytest.raises(acrl.SpecError, match="unexpected argument 'colour'"):
         acrl.run(colour="red")
     with pytest.raises(ValueError, match="writes no files"):
         acrl.run(out="x")
+
+
+@pytest.mark.parametrize("precision", ["f32", "f64"])
+def test_acrl_run_takes_step_sizes_as_applied_as_agent_does(cli, tmp_path, precision):
+    """alpha_v=0.1/11 in Python is the command's --alpha-v 0.1: the same run, bit for bit."""
+    out = tmp_path / "run"
+    cli("run", "--steps", 20000, "--alpha-v", 0.1, "--alpha-u", 0.005, "--alpha-r", 0.001,
+        "--precision", precision, "--no-progress", "--out", out, check=True)
+    record = json.loads((out / "run.json").read_text())
+    r = acrl.run(steps=20000, alpha_v=0.1 / 11, alpha_u=0.005 / 11, alpha_r=0.001 / 11,
+                 precision=precision)
+    assert r["fingerprint"] == record["summary"]["fingerprint"]
+    rounded = (lambda x: float(np.float32(x))) if precision == "f32" else float
+    assert r["applied"]["alpha_v"] == rounded(0.1 / 11)
+    assert r["applied"]["alpha_w"] == r["applied"]["alpha_v"]  # α_w defaults to α_v, as applied
+    assert acrl.run(steps=20000, alpha_v=0.1, precision=precision)["applied"]["alpha_v"] == rounded(0.1)
+
+
+def test_key_words_outside_32_bits_are_refused_naming_the_argument():
+    agent = acrl.Agent("AC", alpha_v=0.1, alpha_u=0.01, n_features=10)
+    for bad, what in [(dict(seed=-1, run=0, t=0), "seed"), (dict(seed=0, run=2**32, t=0), "run"),
+                      (dict(seed=0, run=0, t=-5), "t")]:
+        with pytest.raises(ValueError, match=rf"^{what}: must be in 0..2\*\*32 \(0 to 4294967295\), got"):
+            agent.sample([1], **bad)
+        with pytest.raises(ValueError, match=rf"^{what}: must be in 0..2\*\*32"):
+            acrl.action_noise(bad["seed"], bad["run"], bad["t"])
+    assert agent.sample([1], seed=np.uint32(7), run=0, t=0) == agent.sample([1], seed=7, run=0, t=0)
+
+
+def test_exceptions_are_named_from_the_package(tmp_path):
+    assert acrl.TraceFormatError.__module__ == "acrl" and acrl.SpecError.__module__ == "acrl"
+    with pytest.raises(IsADirectoryError, match="is a directory, not an acrl-trace file"):
+        acrl.crosscheck(tmp_path)
 
 
 def test_value_and_divergence():

@@ -175,10 +175,10 @@ def runs_and_sweeps(directory: Path) -> Tuple[RunResult, RunResult, SpecSummary,
                                                acrl.Sweep]:
     """``acrl.run`` (in episodes, and diverging), ``acrl.load_spec``, ``acrl.sweep``
     and ``acrl.read_sweep``."""
-    result = acrl.run(steps=1000, bin=500, episode_steps=500, algorithm="AC", alpha_v=0.1,
+    result = acrl.run(steps=1000, bin_steps=500, episode_steps=500, algorithm="AC", alpha_v=0.1,
                       rlpark=False)
     assert len(result["episodes"]) == 2
-    diverging = acrl.run(steps=2000, bin=500, algorithm="AC", alpha_v=1000, alpha_u=1000)
+    diverging = acrl.run(steps=2000, bin_steps=500, algorithm="AC", alpha_v=1000, alpha_u=1000)
     assert diverging["diverged"] is not None
     spec = directory / "tiny.toml"
     spec.write_text(SPEC)
