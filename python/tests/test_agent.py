@@ -199,6 +199,10 @@ def test_acrl_run_takes_step_sizes_as_applied_as_agent_does(cli, tmp_path, preci
     assert r["applied"]["alpha_v"] == rounded(0.1 / 11)
     assert r["applied"]["alpha_w"] == r["applied"]["alpha_v"]  # α_w defaults to α_v, as applied
     assert acrl.run(steps=20000, alpha_v=0.1, precision=precision)["applied"]["alpha_v"] == rounded(0.1)
+    # Exactly as given, also where a factor × 11 / 11 would round elsewhere.
+    x = 0.04596034657377336
+    assert (x * 11) / 11 != x
+    assert acrl.run(steps=4096, alpha_v=x, precision="f64")["applied"]["alpha_v"] == x
 
 
 def test_key_words_outside_32_bits_are_refused_naming_the_argument():
