@@ -202,7 +202,7 @@ def test_acrl_run_takes_step_sizes_as_applied_as_agent_does(cli, tmp_path, preci
     # Exactly as given, also where a factor × 11 / 11 would round elsewhere.
     x = 0.04596034657377336
     assert (x * 11) / 11 != x
-    assert acrl.run(steps=4096, alpha_v=x, precision="f64")["applied"]["alpha_v"] == x
+    assert acrl.run(steps=4096, bin_steps=4096, alpha_v=x, precision="f64")["applied"]["alpha_v"] == x
 
 
 def test_key_words_outside_32_bits_are_refused_naming_the_argument():
