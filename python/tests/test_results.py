@@ -130,3 +130,24 @@ def test_load_spec_and_errors_carry_the_commands_messages(finished, tmp_path, cl
     assert str(e.value) == cli_error(cli("report", tmp_path))
     with pytest.raises(OSError, match="cannot read spec"):
         acrl.load_spec(tmp_path / "missing.toml")
+
+
+def test_read_findings_gives_the_reports_verdicts_and_intervals(repo, tmp_path):
+    # The committed full-grid reports; their verdicts are the ones
+    # docs/reproduction/README.md tabulates (pendulum: finding 2 inconclusive).
+    f = acrl.read_findings(repo / "docs" / "reproduction" / "full" / "pendulum")
+    assert list(f.verdicts["number"]) == [1, 2, 3, 4]
+    assert list(f.verdicts["verdict"]) == ["holds", "inconclusive", "holds", "holds"]
+    assert set(f.verdicts["source"]) == {"confirmation"} and set(f.verdicts["runs"]) == {30}
+    c = f.comparisons
+    assert (c["delta_lo"] <= c["delta"]).all() and (c["delta"] <= c["delta_hi"]).all()
+    assert (c["poi_lo"] <= c["poi"]).all() and (c["poi"] <= c["poi_hi"]).all()
+    first = c[(c["number"] == 1) & c["decides"]]
+    assert list(first["x"]) == ["AC"] and list(first["y"]) == ["A"] and (first["delta_lo"] > 0).all()
+    car = acrl.read_findings(repo / "docs" / "reproduction" / "full" / "mountain-car" / "findings.json")
+    assert car.verdicts.set_index("number")["verdict"][2] == "contradicted"
+    (tmp_path / "findings.json").write_text('{"confirmation": {"findings": [{"number": 1}]}}')
+    with pytest.raises(ValueError, match="not an acrl report's findings.json .missing 'decision'"):
+        acrl.read_findings(tmp_path)
+    with pytest.raises(OSError):
+        acrl.read_findings(tmp_path / "nowhere")

@@ -42,7 +42,7 @@ from .crosscheck import (
     conformance,
     crosscheck,
 )
-from .results import Sweep, read_sweep
+from .results import Findings, Sweep, read_findings, read_sweep
 from . import envs
 from .envs import AcrlEnv, make_env
 from .vector import AcrlVectorEnv
@@ -64,6 +64,7 @@ __all__ = [
     "Env",
     "Failure",
     "FieldResult",
+    "Findings",
     "SpecError",
     "Sweep",
     "TraceFormatError",
@@ -76,6 +77,7 @@ __all__ = [
     "envs",
     "load_spec",
     "make_env",
+    "read_findings",
     "read_sweep",
     "run",
     "sweep",

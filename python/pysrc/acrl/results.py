@@ -67,3 +67,75 @@ def read_sweep(dir: PathLike, *, quiet: bool = False) -> Sweep:
         best=pd.DataFrame(t["best"]),
         meta=dict(t["meta"]),
     )
+
+
+@dataclass(frozen=True)
+class Findings:
+    """The paper's findings as ``acrl report`` judged them (its
+    ``findings.json``), decided by the protocol of
+    ``docs/reproduction/protocol.md``.
+
+    - ``verdicts``: one row per finding: ``number``, ``claim``, ``verdict``
+      (``holds``, ``inconclusive``, ``contradicted``, …), ``summary``,
+      ``rule``, and the decision's ``level``, ``family``, ``runs`` and
+      ``seed``; from the confirmation runs where the report made them
+      (``source == "confirmation"``), else in sample.
+    - ``comparisons``: one row per comparison of each finding: ``number``,
+      ``claim``, ``x``, ``y`` (the algorithms, their ``x_config`` and
+      ``y_config``), ``decides``, ``result``, ``outcome``, the IQM
+      difference Δ and its interval (``delta``, ``delta_lo``, ``delta_hi``),
+      the probability of improvement (``poi``, ``poi_lo``, ``poi_hi``),
+      ``level``, ``margin``, and Welch's test of means (``welch_t``,
+      ``welch_df``, ``welch_p_greater``).
+    - ``raw``: ``findings.json`` itself.
+    """
+
+    verdicts: pd.DataFrame
+    comparisons: pd.DataFrame
+    raw: Dict[str, Any]
+
+
+def read_findings(report: PathLike) -> Findings:
+    """The findings of the report in ``report`` (``acrl report``'s output
+    directory, or its ``findings.json``) as :class:`Findings`. A missing or
+    malformed file raises ``OSError`` or ``ValueError`` naming it."""
+    import json
+
+    import pandas as pd
+
+    path = os.fspath(report)
+    if os.path.isdir(path):
+        path = os.path.join(path, "findings.json")
+    with open(path, encoding="utf-8") as f:
+        try:
+            raw = json.load(f)
+        except json.JSONDecodeError as e:
+            raise ValueError(f"{path}: not JSON ({e})") from None
+    try:
+        source = "confirmation" if raw.get("confirmation") else "in_sample"
+        findings = raw[source]["findings"]
+        verdicts, comparisons = [], []
+        for f in findings:
+            d = f["decision"]
+            verdicts.append({
+                "number": f["number"], "claim": f["claim"], "verdict": f["verdict"],
+                "summary": f["summary"], "rule": d["rule"], "level": d["level"],
+                "family": d["family"], "runs": d["runs"], "seed": d["seed"], "source": source,
+            })
+            for c in f["comparisons"]:
+                delta, poi = c["iqm_difference"], c["probability_of_improvement"]
+                welch = c.get("welch_means") or {}
+                comparisons.append({
+                    "number": f["number"], "claim": c["claim"], "x": c["x"], "y": c["y"],
+                    "x_config": c["x_config"], "y_config": c["y_config"], "decides": c["decides"],
+                    "result": c["result"], "outcome": c["outcome"],
+                    "delta": delta["point"], "delta_lo": delta["lo"], "delta_hi": delta["hi"],
+                    "poi": poi["point"], "poi_lo": poi["lo"], "poi_hi": poi["hi"],
+                    "level": c["level"],
+                    "margin": float("nan") if c["margin"] is None else c["margin"],
+                    "welch_t": welch.get("t", float("nan")), "welch_df": welch.get("df", float("nan")),
+                    "welch_p_greater": welch.get("p_greater", float("nan")),
+                })
+    except (KeyError, TypeError) as e:
+        raise ValueError(f"{path}: not an acrl report's findings.json (missing {e})") from None
+    return Findings(verdicts=pd.DataFrame(verdicts), comparisons=pd.DataFrame(comparisons), raw=raw)
