@@ -1,30 +1,36 @@
 #!/usr/bin/env python3
-"""Mutation testing of the reference's equation files, in one build.
+"""Mutation testing of the equation files and the verdict code, in one build.
 
 scripts/mutants.sh runs this. It copies the committed tree (HEAD) to
-target/mutants/tree, writes every mutant of the equation files into that copy
-behind a run-time switch (scripts/mutants: ACRL_MUTANT=ID turns mutant ID on;
-each function with mutants keeps its original body, which runs unless the
-active mutant is one of its own), builds the release test binaries of
-acrl-reference and acrl-proofs-tests once (a mutant that does not compile is
-marked unviable and the copy rebuilt without it), runs every test alone and
-unmutated (all must pass), recording its time and the functions it calls,
-then runs each mutant against the tests that call its function, fastest
-first, stopping at the first failure: caught (a test failed), timeout (a test
-ran 4x the time it takes with the same switched code and no mutant on, its
-function's probe: counted as caught, as cargo-mutants does), or missed (every
-such test passed, or none calls the function).
+target/mutants/tree and writes every mutant of each file set (SETS below:
+the reference's equation files, the environments, the report's statistics
+and the journal's admission, the cross-checker's comparison) into that copy
+behind a run-time switch (scripts/mutants: ACRL_MUTANT=ID turns mutant ID
+on; each function with mutants keeps its original body, which runs unless the
+active mutant is one of its own; each mutated crate gets its own copy of the
+switch). It builds the release test binaries the sets name once (a mutant
+that does not compile is marked unviable and the copy rebuilt without it),
+runs every test alone and unmutated (all must pass), recording its time and
+the functions it calls (child processes, such as the `acrl` binary the
+gpu-sweep tests spawn, inherit the switch and append to the same record),
+then runs each mutant against the tests of its own set that call its
+function, fastest first, stopping at the first failure: caught (a test
+failed), timeout (a test ran 4x the time it takes with the same switched code
+and no mutant on, its function's probe: counted as caught, as cargo-mutants
+does), or missed (every such test passed, or none calls the function).
 
-Prints caught / missed / unviable with the list of survivors and writes
-target/mutants/{outcomes,progress,baseline}.tsv. Python's standard library
-only.
+Prints caught / missed / unviable, overall and by set, with the list of
+survivors and writes target/mutants/{outcomes,progress,baseline}.tsv.
+Python's standard library only.
 """
 
 import argparse
 import concurrent.futures
+import fnmatch
 import json
 import os
 import re
+import signal
 import shutil
 import subprocess
 import sys
@@ -33,8 +39,36 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-FILES = ["agent.rs", "policy.rs", "forward.rs", "tiles.rs", "fast/mod.rs", "fast/compact.rs"]
-PACKAGES = ["acrl-reference", "acrl-proofs-tests"]
+
+# Each set: a crate's source directory, the files of it mutated, and the
+# test targets that guard them ("CRATE_DIR:TARGET" with shell wildcards;
+# "lib" is the crate's unit tests), optionally narrowed to tests whose names
+# start with one of `names`. Only these targets are built and run; a mutant
+# runs only its own set's tests. The reference set is the original one (every
+# test of acrl-reference and acrl-proofs-tests). The wgpu test targets are
+# left out: on lavapipe they take most of CI's time, and what they check of
+# the CPU code (bit-exact agreement with it) the CPU tests check too; see
+# docs/verification.md for how they stand in for the WGSL code.
+SETS = [
+    dict(name="reference", src="reference/src",
+         files=["agent.rs", "policy.rs", "forward.rs", "tiles.rs", "fast/mod.rs", "fast/compact.rs"],
+         targets=["reference:*", "proofs-tests:*"]),
+    dict(name="envs", src="envs/src",
+         files=["lib.rs", "mountain_car.rs", "pendulum.rs", "robot/mod.rs", "robot/motor.rs",
+                "robot/features.rs"],
+         targets=["envs:*", "proofs-tests:environments", "proofs-tests:rlpark_compat",
+                  "proofs-tests:robot", "proofs-tests:learning_loop", "crosscheck:robot_env"]),
+    dict(name="report", src="gpu-sweep/src",
+         files=["report/stats.rs", "report/bootstrap.rs", "report/select.rs", "report/findings.rs",
+                "report/score.rs", "report/compact.rs", "sweep/admit.rs"],
+         targets=["gpu-sweep:lib", "gpu-sweep:report_*", "gpu-sweep:sweep_integrity",
+                  "gpu-sweep:sweep_resume", "gpu-sweep:sweep_mutations", "gpu-sweep:sweep_shards",
+                  "gpu-sweep:committed_results"],
+         names={"gpu-sweep:lib": ["report::", "sweep::"]}),
+    dict(name="crosscheck", src="crosscheck/src",
+         files=["compare.rs", "envelope.rs"],
+         targets=["crosscheck:*"]),
+]
 
 
 def log(msg):
@@ -42,60 +76,106 @@ def log(msg):
 
 
 def copy_tree(tree, pristine):
-    """The committed tree (HEAD, not the working tree) into `tree`, and its
-    reference/src again into `pristine`."""
+    """The committed tree (HEAD, not the working tree) into `tree`, and each
+    set's source directory again under `pristine`."""
     for d in (tree, pristine):
         if d.exists():
             shutil.rmtree(d)
     tree.mkdir(parents=True)
     archive = subprocess.run(["git", "archive", "HEAD"], cwd=ROOT, check=True, capture_output=True).stdout
     subprocess.run(["tar", "-x", "-C", str(tree)], input=archive, check=True)
-    shutil.copytree(tree / "reference" / "src", pristine)
+    for st in SETS:
+        shutil.copytree(tree / st["src"], pristine / st["src"])
 
 
-def write_schemata(tool, tree, pristine, skip):
-    src = tree / "reference" / "src"
-    shutil.rmtree(src)
-    shutil.copytree(pristine, src)
-    cmd = [str(tool), str(src)]
-    if skip:
-        cmd += ["--skip", ",".join(str(i) for i in sorted(skip))]
-    out = subprocess.run(cmd + FILES, check=True, capture_output=True, text=True).stdout
-    mutants = []
-    for line in out.splitlines():
-        mid, where, function, what, start, end, site_start, site_end, probe = line.split("\t")
-        mutants.append(
-            dict(id=int(mid), where=where, function=function, what=what,
-                 file=where.rsplit(":", 1)[0], code=(int(start), int(end)),
-                 site=(int(site_start), int(site_end)), probe=int(probe))
-        )
+def write_schemata(tool, tree, pristine, skip, sets):
+    """Every set's mutants written into the copy, numbered across the sets in
+    their order (so the reference's ids are the ones they always were)."""
+    mutants, first = [], 0
+    for st in SETS:
+        src = tree / st["src"]
+        shutil.rmtree(src)
+        shutil.copytree(pristine / st["src"], src)
+        if st["name"] not in sets:
+            continue
+        cmd = [str(tool), str(src), "--first", str(first)]
+        if skip:
+            cmd += ["--skip", ",".join(str(i) for i in sorted(skip))]
+        out = subprocess.run(cmd + st["files"], check=True, capture_output=True, text=True).stdout
+        for line in out.splitlines():
+            if line.startswith("#next\t"):
+                first = int(line.split("\t")[1])
+                continue
+            mid, where, function, what, start, end, site_start, site_end, probe = line.split("\t")
+            file = st["src"] + "/" + where.rsplit(":", 1)[0]
+            mutants.append(
+                dict(id=int(mid), set=st["name"], where=st["src"] + "/" + where, function=function,
+                     what=what, file=file, code=(int(start), int(end)),
+                     site=(int(site_start), int(site_end)), probe=int(probe))
+            )
     return mutants
 
 
-def build(tree, target):
-    """Builds the test binaries; returns (binaries, errors as (file, byte))."""
-    cmd = ["cargo", "test", "--release", "--no-run", "--message-format=json"]
-    for p in PACKAGES:
-        cmd += ["-p", p]
+def metadata(tree):
+    """Each workspace crate's directory (relative to the tree) -> (package,
+    its test targets' names)."""
+    out = subprocess.run(["cargo", "metadata", "--no-deps", "--format-version", "1"], cwd=tree,
+                         check=True, capture_output=True, text=True).stdout
+    crates = {}
+    for p in json.loads(out)["packages"]:
+        d = str(Path(p["manifest_path"]).parent.relative_to(tree))
+        tests = [t["name"] for t in p["targets"] if "test" in t["kind"]]
+        has_lib = any(k in ("lib", "rlib") for t in p["targets"] for k in t["kind"])
+        crates[d] = (p["name"], tests, has_lib)
+    return crates
+
+
+def selected(pattern, crates):
+    """The (crate dir, target) pairs a set's pattern names ("lib": unit tests)."""
+    d, target = pattern.split(":", 1)
+    name, tests, has_lib = crates[d]
+    all_targets = (["lib"] if has_lib else []) + tests
+    return [(d, t) for t in all_targets if fnmatch.fnmatchcase(t, target)]
+
+
+def build(tree, target, crates, wanted):
+    """Builds the wanted test targets, one cargo call per crate; returns
+    ({(crate dir, target): binary}, or None on a failure, and the errors as
+    (file, byte, message))."""
     env = dict(os.environ, CARGO_TARGET_DIR=str(target), CARGO_TERM_COLOR="never")
-    proc = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True)
-    binaries, errors = [], []
-    for line in proc.stdout.splitlines():
-        try:
-            msg = json.loads(line)
-        except json.JSONDecodeError:
-            continue
-        if msg.get("reason") == "compiler-artifact" and msg.get("profile", {}).get("test"):
-            if msg.get("executable"):
-                binaries.append(msg["executable"])
-        if msg.get("reason") == "compiler-message" and msg["message"]["level"] == "error":
-            for span in msg["message"]["spans"]:
-                if span.get("is_primary"):
-                    errors.append((span["file_name"], span["byte_start"], msg["message"]["message"]))
-    if proc.returncode != 0 and not errors:
-        log(proc.stderr[-4000:])
-        sys.exit("scripts/mutants.py: the build failed without a compile error to blame")
-    return (binaries if proc.returncode == 0 else None), errors
+    binaries, errors, failed = {}, [], False
+    by_crate = {}
+    for d, t in sorted(wanted):
+        by_crate.setdefault(d, []).append(t)
+    for d, targets in by_crate.items():
+        cmd = ["cargo", "test", "--release", "--no-run", "--message-format=json",
+               "-p", crates[d][0]]
+        for t in targets:
+            cmd += ["--lib"] if t == "lib" else ["--test", t]
+        proc = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True)
+        mine = []
+        for line in proc.stdout.splitlines():
+            try:
+                msg = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            if msg.get("reason") == "compiler-artifact" and msg.get("profile", {}).get("test"):
+                if msg.get("executable") and Path(msg["manifest_path"]).parent == tree / d:
+                    kind = msg["target"]["kind"]
+                    name = "lib" if any(k in ("lib", "rlib") for k in kind) else msg["target"]["name"]
+                    binaries[(d, name)] = msg["executable"]
+            if msg.get("reason") == "compiler-message" and msg["message"]["level"] == "error":
+                for span in msg["message"]["spans"]:
+                    if span.get("is_primary"):
+                        mine.append((span["file_name"], span["byte_start"], msg["message"]["message"]))
+        if proc.returncode != 0:
+            failed = True
+            if not mine:
+                log(proc.stderr[-4000:])
+                sys.exit(f"scripts/mutants.py: the build of {d} failed without a compile error to blame")
+            errors += mine
+            break  # the rest are rebuilt once the culprits are out
+    return (None if failed else binaries), errors
 
 
 def blame(mutants, errors):
@@ -103,8 +183,7 @@ def blame(mutants, errors):
     code a site's mutants share (its operands' binding), all of them."""
     guilty = set()
     for file, byte, message in errors:
-        rel = file.split("reference/src/", 1)[-1]
-        mine = [m for m in mutants if m["file"] == rel]
+        mine = [m for m in mutants if file.endswith(m["file"])]
         holders = [m for m in mine if m["code"][0] <= byte < m["code"][1]]
         if holders:
             guilty.add(min(holders, key=lambda m: m["code"][1] - m["code"][0])["id"])
@@ -130,21 +209,37 @@ def list_tests(binary, tree):
 def run_test(test, mutant, timeout, tree, coverage=None):
     """Runs one test (binary, name) with ACRL_MUTANT=mutant: passed, failed
     or timeout, and the seconds it took. Proptest neither shrinks a failure
-    (the first one decides) nor saves it in the copy."""
+    (the first one decides) nor saves it in the copy. The test runs in a
+    process group of its own, killed whole on a timeout (with the `acrl`
+    processes it spawned, which would otherwise hold its pipes open)."""
     binary, name = test
     env = dict(os.environ, ACRL_MUTANT=str(mutant), RUST_BACKTRACE="0",
                PROPTEST_MAX_SHRINK_ITERS="0", PROPTEST_DISABLE_FAILURE_PERSISTENCE="1")
     if coverage is not None:
         env["ACRL_MUTANT_COVERAGE"] = str(coverage)
     start = time.monotonic()
+    proc = subprocess.Popen(
+        [binary, "--exact", name, "--test-threads", "1", "-q"],
+        cwd=tree, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     try:
-        proc = subprocess.run(
-            [binary, "--exact", name, "--test-threads", "1", "-q"],
-            cwd=tree, env=env, capture_output=True, timeout=timeout,
-        )
-        return ("passed" if proc.returncode == 0 else "failed"), time.monotonic() - start
+        code = proc.wait(timeout=timeout)
+        return ("passed" if code == 0 else "failed"), time.monotonic() - start
     except subprocess.TimeoutExpired:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        proc.wait()
         return "timeout", time.monotonic() - start
+    finally:
+        # A test that passed may leave children of its own behind; none may
+        # outlive it into the next mutant's run.
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
 
 
 def test_label(test):
@@ -157,7 +252,14 @@ def main():
     ap.add_argument("--jobs", type=int, default=2, help="mutants run at once (default 2)")
     ap.add_argument("--only", help="comma-separated mutant ids to run (default: all)")
     ap.add_argument("--list", action="store_true", help="list the mutants and stop")
+    ap.add_argument("--sets", help="comma-separated set names to mutate (default: all: "
+                    + ", ".join(st["name"] for st in SETS) + ")")
     args = ap.parse_args()
+    names = [st["name"] for st in SETS]
+    sets = names if not args.sets else args.sets.split(",")
+    for n in sets:
+        if n not in names:
+            sys.exit(f"scripts/mutants.py: --sets: no set named {n!r} (the sets: {', '.join(names)})")
 
     work = Path(os.environ.get("ACRL_MUTANTS_DIR", ROOT / "target" / "mutants"))
     tree, target = work / "tree", work / "target"
@@ -170,16 +272,24 @@ def main():
     started = time.monotonic()
     pristine = work / "pristine-src"
     copy_tree(tree, pristine)
+    crates = metadata(tree)
+    # Each set's test targets, and every target any chosen set needs.
+    set_targets = {st["name"]: {x for p in st["targets"] for x in selected(p, crates)} for st in SETS}
+    for st in SETS:
+        for p in st["targets"]:
+            if not selected(p, crates):
+                sys.exit(f"scripts/mutants.py: set {st['name']}: no test target matches {p!r}")
+    wanted = set().union(*(set_targets[n] for n in sets))
     skip = set()
     unviable = []
-    for attempt in range(8):
-        mutants = write_schemata(tool, tree, pristine, skip)
+    for attempt in range(16):
+        mutants = write_schemata(tool, tree, pristine, skip, sets)
         if args.list:
             for m in mutants:
                 print(f"{m['id']}\t{m['where']}\t{m['function']}\t{m['what']}")
             return
         log(f"build {attempt + 1}: {len(mutants)} mutants")
-        binaries, errors = build(tree, target)
+        binaries, errors = build(tree, target, crates, wanted)
         if binaries is not None:
             break
         guilty = blame(mutants, errors)
@@ -187,13 +297,28 @@ def main():
         skip |= guilty
         log(f"  {len(guilty)} mutants do not compile: rebuilding without them")
     else:
-        sys.exit("scripts/mutants.py: still not compiling after 8 builds")
+        sys.exit("scripts/mutants.py: still not compiling after 16 builds")
     build_s = time.monotonic() - started
 
     # Unmutated, one test at a time, recording which functions each test
     # reaches: every test passes; its time sets its timeout, its reach which
     # mutants it runs for.
-    tests = [t for b in sorted(set(binaries)) for t in list_tests(b, tree)]
+    missing = sorted(wanted - set(binaries))
+    if missing:
+        sys.exit(f"scripts/mutants.py: the build made no binary for {missing}")
+
+    def name_ok(st, key, name):
+        prefixes = st.get("names", {}).get(f"{key[0]}:{key[1]}")
+        return prefixes is None or any(name.startswith(p) for p in prefixes)
+
+    # Which sets each test guards.
+    guards = {}
+    for key in sorted(wanted):
+        for t in list_tests(binaries[key], tree):
+            for st in SETS:
+                if st["name"] in sets and key in set_targets[st["name"]] and name_ok(st, key, t[1]):
+                    guards.setdefault(t, set()).add(st["name"])
+    tests = list(guards)
     baseline, reaches = {}, {}
     cov_dir = work / "coverage"
     shutil.rmtree(cov_dir, ignore_errors=True)
@@ -215,7 +340,7 @@ def main():
         f.write("test\tseconds\tfunctions_reached\n")
         for t in order:
             f.write(f"{test_label(t)}\t{baseline[t]:.2f}\t{len(reaches[t])}\n")
-    log(f"unmutated: {len(order)} tests in {len(set(binaries))} binaries pass in "
+    log(f"unmutated: {len(order)} tests in {len(wanted)} binaries pass in "
         f"{sum(baseline.values()):.0f} s")
 
     todo = mutants
@@ -242,7 +367,7 @@ def main():
         return secs
 
     def judge(m):
-        runs = [t for t in order if m["id"] in reaches[t]]
+        runs = [t for t in order if m["id"] in reaches[t] and m["set"] in guards[t]]
         if not runs:
             return m, "missed", "(no test reaches it)"
         for t in runs:
@@ -261,7 +386,7 @@ def main():
     with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
         for k, (m, outcome, by) in enumerate(pool.map(judge, todo), 1):
             results.append((m, outcome, by))
-            progress.write(f"{m['id']}\t{m['where']}\t{m['function']}\t{m['what']}\t{outcome}\t{by}\n")
+            progress.write(f"{m['id']}\t{m['set']}\t{m['where']}\t{m['function']}\t{m['what']}\t{outcome}\t{by}\n")
             progress.flush()
             if outcome == "missed":
                 log(f"[{k}/{len(todo)}] MISSED {m['id']} {m['where']} {m['function']}: {m['what']} {by}")
@@ -269,11 +394,11 @@ def main():
                 log(f"[{k}/{len(todo)}] {time.monotonic() - started:.0f} s")
 
     with open(work / "outcomes.tsv", "w") as f:
-        f.write("id\twhere\tfunction\tmutation\toutcome\tcaught_by\n")
+        f.write("id\tset\twhere\tfunction\tmutation\toutcome\tcaught_by\n")
         for m, outcome, by in results:
-            f.write(f"{m['id']}\t{m['where']}\t{m['function']}\t{m['what']}\t{outcome}\t{by}\n")
+            f.write(f"{m['id']}\t{m['set']}\t{m['where']}\t{m['function']}\t{m['what']}\t{outcome}\t{by}\n")
         for m in unviable:
-            f.write(f"{m['id']}\t{m['where']}\t{m['function']}\t{m['what']}\tunviable\t\n")
+            f.write(f"{m['id']}\t{m['set']}\t{m['where']}\t{m['function']}\t{m['what']}\tunviable\t\n")
     caught = sum(o in ("failed", "timeout") for _, o, _ in results)
     timeouts = sum(o == "timeout" for _, o, _ in results)
     missed = [m for m, o, _ in results if o == "missed"]
@@ -281,10 +406,16 @@ def main():
     print(f"mutants: {viable + len(unviable)} ({len(unviable)} unviable); "
           f"caught {caught} (of which {timeouts} by timeout), missed {len(missed)}: "
           f"{100 * caught / max(viable, 1):.1f} % of viable mutants caught")
+    for n in sets:
+        mine = [(m, o) for m, o, _ in results if m["set"] == n]
+        c = sum(o in ("failed", "timeout") for _, o in mine)
+        u = sum(m["set"] == n for m in unviable)
+        print(f"  {n}: {len(mine) + u} mutants ({u} unviable); caught {c} of {len(mine)} viable: "
+              f"{100 * c / max(len(mine), 1):.1f} %")
     print(f"time: {time.monotonic() - started:.0f} s (build {build_s:.0f} s)")
     for m, o, by in results:
         if o == "missed":
-            print(f"missed\t{m['id']}\t{m['where']}\t{m['function']}\t{m['what']}\t{by}")
+            print(f"missed\t{m['id']}\t{m['set']}\t{m['where']}\t{m['function']}\t{m['what']}\t{by}")
 
 
 if __name__ == "__main__":

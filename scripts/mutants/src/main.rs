@@ -3,13 +3,18 @@
 //! one build serves them all (`ACRL_MUTANT=ID` turns mutant ID on; 0 or unset:
 //! none).
 //!
-//! Usage: `acrl-mutants SRC_DIR [--skip ID,...] FILE...` rewrites each FILE
-//! (relative to SRC_DIR, the crate's `src/`) in place, adds `mutant.rs` and
-//! its `mod` line to `lib.rs`, and prints one line per mutant:
+//! Usage: `acrl-mutants SRC_DIR [--skip ID,...] [--first N] FILE...` rewrites
+//! each FILE (relative to SRC_DIR, a crate's `src/`) in place, adds
+//! `mutant.rs` and its `mod` line to the crate's `lib.rs`, and prints one
+//! line per mutant:
 //! `ID<TAB>FILE:LINE<TAB>FUNCTION<TAB>WHAT<TAB>START<TAB>END<TAB>SITE_START<TAB>SITE_END`:
 //! START..END is the byte range of the mutant's code in the rewritten FILE
 //! and SITE_START..SITE_END its site's (so a compile error there marks the
 //! mutant, or every mutant of the site, unviable: rerun with `--skip`).
+//! Ids start after N (`--first`, default 0), and a last line `#next<TAB>M`
+//! gives the last id taken, so that several crates, each rewritten by its own
+//! call with the previous call's M, number their mutants apart (each crate
+//! gets its own copy of the switch, all reading the same `ACRL_MUTANT`).
 //!
 //! The mutations are cargo-mutants' kinds, on the code of functions outside
 //! tests and const contexts: a binary operator replaced (`+` → `-`, `*`; `<`
@@ -616,11 +621,16 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let src_dir = args
         .next()
-        .expect("usage: acrl-mutants SRC_DIR [--skip IDS] FILE...");
+        .expect("usage: acrl-mutants SRC_DIR [--skip IDS] [--first N] FILE...");
     let src_dir = Path::new(&src_dir);
     let mut skip = BTreeSet::new();
     let mut files = Vec::new();
+    let mut next_id = 0;
     while let Some(a) = args.next() {
+        if a == "--first" {
+            next_id = args.next().and_then(|n| n.parse().ok()).expect("--first N");
+            continue;
+        }
         if a == "--skip" {
             let list = args.next().expect("--skip IDS");
             skip.extend(
@@ -632,7 +642,6 @@ fn main() {
             files.push(a);
         }
     }
-    let mut next_id = 0;
     let mut table = String::new();
     for file in &files {
         let path = src_dir.join(file);
@@ -696,4 +705,5 @@ fn main() {
         std::fs::write(&lib, text).unwrap();
     }
     print!("{table}");
+    println!("#next\t{next_id}");
 }
