@@ -106,12 +106,14 @@ def write_schemata(tool, tree, pristine, skip, sets):
             if line.startswith("#next\t"):
                 first = int(line.split("\t")[1])
                 continue
-            mid, where, function, what, start, end, site_start, site_end, probe = line.split("\t")
+            (mid, where, function, what, start, end, site_start, site_end, probe,
+             copy_start, copy_end) = line.split("\t")
             file = st["src"] + "/" + where.rsplit(":", 1)[0]
             mutants.append(
                 dict(id=int(mid), set=st["name"], where=st["src"] + "/" + where, function=function,
                      what=what, file=file, code=(int(start), int(end)),
-                     site=(int(site_start), int(site_end)), probe=int(probe))
+                     site=(int(site_start), int(site_end)), probe=int(probe),
+                     copy=(int(copy_start), int(copy_end)))
             )
     return mutants
 
@@ -180,7 +182,9 @@ def build(tree, target, crates, wanted):
 
 def blame(mutants, errors):
     """The innermost mutant whose code holds each error; for an error in the
-    code a site's mutants share (its operands' binding), all of them."""
+    code a site's mutants share (its operands' binding), all of them; for an
+    error elsewhere in a function's switched copy (a type the rewritten
+    operands no longer let rustc infer), all of the function's."""
     guilty = set()
     for file, byte, message in errors:
         mine = [m for m in mutants if file.endswith(m["file"])]
@@ -190,6 +194,10 @@ def blame(mutants, errors):
             continue
         sites = [m["site"] for m in mine if m["site"][0] <= byte < m["site"][1]]
         if not sites:
+            copies = {m["probe"] for m in mine if m["copy"][0] <= byte < m["copy"][1]}
+            if copies:
+                guilty |= {m["id"] for m in mine if m["probe"] in copies}
+                continue
             sys.exit(f"scripts/mutants.py: a compile error outside every mutant: {file} byte {byte}: {message}")
         inner = min(sites, key=lambda s: s[1] - s[0])
         guilty |= {m["id"] for m in mine if m["site"] == inner}

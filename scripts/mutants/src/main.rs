@@ -7,10 +7,14 @@
 //! each FILE (relative to SRC_DIR, a crate's `src/`) in place, adds
 //! `mutant.rs` and its `mod` line to the crate's `lib.rs`, and prints one
 //! line per mutant:
-//! `ID<TAB>FILE:LINE<TAB>FUNCTION<TAB>WHAT<TAB>START<TAB>END<TAB>SITE_START<TAB>SITE_END`:
+//! `ID<TAB>FILE:LINE<TAB>FUNCTION<TAB>WHAT<TAB>START<TAB>END<TAB>SITE_START<TAB>SITE_END<TAB>PROBE<TAB>COPY_START<TAB>COPY_END`:
 //! START..END is the byte range of the mutant's code in the rewritten FILE
-//! and SITE_START..SITE_END its site's (so a compile error there marks the
-//! mutant, or every mutant of the site, unviable: rerun with `--skip`).
+//! and SITE_START..SITE_END its site's, then its function's probe id and
+//! COPY_START..COPY_END, the range of that function's switched copy (so a
+//! compile error there marks the mutant, every mutant of the site, or, for
+//! an error elsewhere in the copy, such as a type the rewritten operands no
+//! longer let rustc infer, every mutant of the function unviable: rerun with
+//! `--skip`).
 //! Ids start after N (`--first`, default 0), and a last line `#next<TAB>M`
 //! gives the last id taken, so that several crates, each rewritten by its own
 //! call with the previous call's M, number their mutants apart (each crate
@@ -287,6 +291,8 @@ struct Renderer<'a> {
     wrappers: Vec<(usize, Range<usize>)>,
     /// The probe id of the function being rendered.
     probe: u32,
+    /// Each function's switched copy in the rewritten file, by probe id.
+    copies: Vec<(u32, Range<usize>)>,
 }
 
 impl Renderer<'_> {
@@ -316,7 +322,9 @@ impl Renderer<'_> {
                 out,
                 "{{ if crate::mutant::within({probe}, {last}) {{ return crate::mutant::cold(move || "
             );
+            let copy = out.len();
             self.place(&switched, out);
+            self.copies.push((probe, copy..out.len()));
             let _ = write!(out, "); }} {original} }}");
         }
         out.push_str(&self.src[at..]);
@@ -665,11 +673,19 @@ fn main() {
             mutants: Vec::new(),
             wrappers: Vec::new(),
             probe: 0,
+            copies: Vec::new(),
         };
         let mut out = String::new();
         r.file(&c.bodies, &mut out);
         next_id = r.next_id;
         let wrappers = r.wrappers;
+        let copies = r.copies;
+        let copy_of = |probe: u32| {
+            copies
+                .iter()
+                .find(|(p, _)| *p == probe)
+                .map_or(0..0, |(_, c)| c.clone())
+        };
         let mut mutants = r.mutants;
         mutants.sort_by_key(|(_, m)| m.id);
         // Each mutant's site's whole text, for errors in the shared parts.
@@ -683,7 +699,7 @@ fn main() {
             let s = &c.sites[site];
             let _ = writeln!(
                 table,
-                "{}\t{file}:{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
+                "{}\t{file}:{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
                 m.id,
                 s.line,
                 s.function,
@@ -692,7 +708,9 @@ fn main() {
                 m.code.end,
                 site_of(site).start,
                 site_of(site).end,
-                m.probe
+                m.probe,
+                copy_of(m.probe).start,
+                copy_of(m.probe).end
             );
         }
         std::fs::write(&path, out).unwrap();
