@@ -312,9 +312,11 @@ impl Renderer<'_> {
             let original = &self.src[body.clone()];
             let probe = self.take_id();
             self.probe = probe;
+            let recorded = self.mutants.len();
             let switched = self.operand(body);
             let last = self.next_id;
-            if last == probe {
+            // No sites, or every mutant skipped: the original alone.
+            if last == probe || self.mutants.len() == recorded {
                 out.push_str(original);
                 continue;
             }
