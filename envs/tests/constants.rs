@@ -5,7 +5,7 @@
 //! here, and every comparison in the dynamics tried exactly at its boundary.
 
 use acrl_envs::robot::{Contact, DriveParams};
-use acrl_envs::{MountainCar, Pendulum};
+use acrl_envs::{Environment, MountainCar, Pendulum, StepContext};
 
 fn robot_md() -> String {
     std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/robot.md"))
@@ -325,4 +325,46 @@ fn the_pendulums_wrap_and_clip_hold_exactly_at_their_boundaries() {
         Pendulum::<f64>::dynamics([1.0, 0.0], 2.0),
         Pendulum::<f64>::dynamics([1.0, 0.0], 7.0)
     );
+}
+
+/// The pendulum as the learning loop drives it, through
+/// [`Environment::step`] (its own call of the integration, with the sin θ
+/// the previous step kept): each step from the documented equations above,
+/// its reward cos θ′ by std's cosine, and the paper's re-initialisation to
+/// (π/2, 0) at every 1,000th step (counting from 0), whatever the action.
+#[test]
+fn the_pendulums_environment_step_follows_the_documented_equations() {
+    let ctx = StepContext {
+        seed: 0,
+        run: 0,
+        step: 0,
+    };
+    let mut env = Pendulum::<f64>::paper();
+    let (mut theta, mut omega) = (0.0, 0.0);
+    for t in 0..2_100u64 {
+        if t == 10 || t == 1_500 {
+            env.set_observation(&[-2.5, 7.0]).unwrap();
+            (theta, omega) = (-2.5, 7.0);
+        }
+        // Actions inside and beyond the ±2 clip, of both signs.
+        let u = ((t * 37) % 11) as f64 - 5.0;
+        let out = env.step(u, ctx);
+        (theta, omega) = if t % 1_000 == 0 {
+            (std::f64::consts::FRAC_PI_2, 0.0)
+        } else {
+            pendulum_step(theta, omega, u)
+        };
+        let [t1, w1] = env.state();
+        // A few ulps of the code's own sine per step, compounding; a doubled
+        // friction moves ω by 0.01·|ω| (up to 0.8) in one step.
+        assert!(
+            (t1 - theta).abs() < 1e-9 && (w1 - omega).abs() < 1e-7,
+            "step {t}: {t1},{w1} vs {theta},{omega}"
+        );
+        assert!((out.reward - theta.cos()).abs() < 1e-9, "step {t}: reward");
+        assert!(!out.terminal && !out.truncated, "step {t}: a continuing task");
+        // Resynchronised on the code's state, so that the tolerance holds per
+        // step rather than over a chaotic trajectory.
+        (theta, omega) = (t1, w1);
+    }
 }
