@@ -140,44 +140,67 @@ def selected(pattern, crates):
     return [(d, t) for t in all_targets if fnmatch.fnmatchcase(t, target)]
 
 
+def cargo_json(cmd, tree, target):
+    """Runs a cargo command with --message-format=json: (exit status, its
+    test executables as [(manifest dir, target name or "lib", path)], its
+    compile errors as [(file, byte, message)], stderr)."""
+    env = dict(os.environ, CARGO_TARGET_DIR=str(target), CARGO_TERM_COLOR="never")
+    proc = subprocess.run(cmd + ["--message-format=json"], cwd=tree, env=env,
+                          capture_output=True, text=True)
+    executables, errors = [], []
+    for line in proc.stdout.splitlines():
+        try:
+            msg = json.loads(line)
+        except json.JSONDecodeError:
+            continue
+        if msg.get("reason") == "compiler-artifact" and msg.get("profile", {}).get("test"):
+            if msg.get("executable"):
+                kind = msg["target"]["kind"]
+                name = "lib" if any(k in ("lib", "rlib") for k in kind) else msg["target"]["name"]
+                executables.append((Path(msg["manifest_path"]).parent, name, msg["executable"]))
+        if msg.get("reason") == "compiler-message" and msg["message"]["level"] == "error":
+            for span in msg["message"]["spans"]:
+                if span.get("is_primary"):
+                    errors.append((span["file_name"], span["byte_start"], msg["message"]["message"]))
+    return proc.returncode, executables, errors, proc.stderr
+
+
+def check(tree, target, crates, dirs):
+    """Type-checks the mutated crates' libraries (release profile, so with
+    the build's cfg), all of them as far as they go: the compile errors, far
+    sooner than a build finds them."""
+    cmd = ["cargo", "check", "--release", "--keep-going", "--lib"]
+    for d in dirs:
+        cmd += ["-p", crates[d][0]]
+    code, _, errors, stderr = cargo_json(cmd, tree, target)
+    if code != 0 and not errors:
+        log(stderr[-4000:])
+        sys.exit("scripts/mutants.py: the check failed without a compile error to blame")
+    return errors
+
+
 def build(tree, target, crates, wanted):
     """Builds the wanted test targets, one cargo call per crate; returns
     ({(crate dir, target): binary}, or None on a failure, and the errors as
     (file, byte, message))."""
-    env = dict(os.environ, CARGO_TARGET_DIR=str(target), CARGO_TERM_COLOR="never")
-    binaries, errors, failed = {}, [], False
+    binaries = {}
     by_crate = {}
     for d, t in sorted(wanted):
         by_crate.setdefault(d, []).append(t)
     for d, targets in by_crate.items():
-        cmd = ["cargo", "test", "--release", "--no-run", "--message-format=json",
-               "-p", crates[d][0]]
+        cmd = ["cargo", "test", "--release", "--no-run", "-p", crates[d][0]]
         for t in targets:
             cmd += ["--lib"] if t == "lib" else ["--test", t]
-        proc = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True)
-        mine = []
-        for line in proc.stdout.splitlines():
-            try:
-                msg = json.loads(line)
-            except json.JSONDecodeError:
-                continue
-            if msg.get("reason") == "compiler-artifact" and msg.get("profile", {}).get("test"):
-                if msg.get("executable") and Path(msg["manifest_path"]).parent == tree / d:
-                    kind = msg["target"]["kind"]
-                    name = "lib" if any(k in ("lib", "rlib") for k in kind) else msg["target"]["name"]
-                    binaries[(d, name)] = msg["executable"]
-            if msg.get("reason") == "compiler-message" and msg["message"]["level"] == "error":
-                for span in msg["message"]["spans"]:
-                    if span.get("is_primary"):
-                        mine.append((span["file_name"], span["byte_start"], msg["message"]["message"]))
-        if proc.returncode != 0:
-            failed = True
-            if not mine:
-                log(proc.stderr[-4000:])
+        code, executables, errors, stderr = cargo_json(cmd, tree, target)
+        for where, name, exe in executables:
+            if where == tree / d:
+                binaries[(d, name)] = exe
+        if code != 0:
+            if not errors:
+                log(stderr[-4000:])
                 sys.exit(f"scripts/mutants.py: the build of {d} failed without a compile error to blame")
-            errors += mine
-            break  # the rest are rebuilt once the culprits are out
-    return (None if failed else binaries), errors
+            return None, errors  # the rest are built once the culprits are out
+    return binaries, []
 
 
 def blame(mutants, errors):
@@ -290,22 +313,28 @@ def main():
     wanted = set().union(*(set_targets[n] for n in sets))
     skip = set()
     unviable = []
-    for attempt in range(16):
+    mutated = [st["src"].rsplit("/src", 1)[0] for st in SETS if st["name"] in sets]
+    for attempt in range(32):
         mutants = write_schemata(tool, tree, pristine, skip, sets)
         if args.list:
             for m in mutants:
                 print(f"{m['id']}\t{m['where']}\t{m['function']}\t{m['what']}")
             return
-        log(f"build {attempt + 1}: {len(mutants)} mutants")
-        binaries, errors = build(tree, target, crates, wanted)
-        if binaries is not None:
-            break
+        errors = check(tree, target, crates, mutated)
+        what = "check"
+        if not errors:
+            log(f"build: {len(mutants)} mutants")
+            binaries, errors = build(tree, target, crates, wanted)
+            what = "build"
+            if binaries is not None:
+                break
         guilty = blame(mutants, errors)
         unviable += [m for m in mutants if m["id"] in guilty]
         skip |= guilty
-        log(f"  {len(guilty)} mutants do not compile: rebuilding without them")
+        log(f"{what} {attempt + 1}: {len(guilty)} of {len(mutants)} mutants do not compile: "
+            "again without them")
     else:
-        sys.exit("scripts/mutants.py: still not compiling after 16 builds")
+        sys.exit("scripts/mutants.py: still not compiling after 32 tries")
     build_s = time.monotonic() - started
 
     # Unmutated, one test at a time, recording which functions each test
