@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# Mutation testing of the reference's equation files (reference/src: agent,
-# policy, forward, tiles, fast/) against the release test binaries of
-# acrl-reference and acrl-proofs-tests, every mutant compiled in one build
-# behind a run-time switch (scripts/mutants/, scripts/mutants.py), then the
-# exhaustive detmath tests. See docs/verification.md. Works on the committed tree (HEAD) in
-# target/mutants/. Flags go to scripts/mutants.py (--list, --only IDS, --jobs N).
+# Mutation testing of four file sets (the reference's equation files, the
+# environments, the report's statistics and the journal's admission, the
+# cross-checker's comparison: SETS in scripts/mutants.py), each against the
+# release tests that guard it, every mutant compiled in one build behind a
+# run-time switch (scripts/mutants/, scripts/mutants.py), then the exhaustive
+# detmath tests. See docs/verification.md. Works on the committed tree (HEAD)
+# in target/mutants/. Flags go to scripts/mutants.py (--list, --only IDS,
+# --sets NAMES, --jobs N).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 python3 scripts/mutants.py "$@"
