@@ -71,6 +71,17 @@ SETS = [
 ]
 
 
+def numpy_python():
+    """The interpreter the NumPy cross-check tests are to use (as
+    scripts/test.sh chooses it): $ACRL_PYTHON, python3 on PATH, then the
+    system's own, the first that imports numpy and jsonschema."""
+    for py in (os.environ.get("ACRL_PYTHON"), "python3", "/usr/bin/python3"):
+        if py and subprocess.run([py, "-c", "import numpy; from jsonschema import Draft202012Validator"],
+                                 capture_output=True).returncode == 0:
+            return py
+    return None
+
+
 def log(msg):
     print(msg, file=sys.stderr, flush=True)
 
@@ -301,6 +312,9 @@ def main():
     )
     tool = work / "tool" / "release" / "acrl-mutants"
     started = time.monotonic()
+    py = numpy_python()
+    if py:
+        os.environ["ACRL_PYTHON"] = py
     pristine = work / "pristine-src"
     copy_tree(tree, pristine)
     crates = metadata(tree)
