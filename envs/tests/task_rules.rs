@@ -1,0 +1,122 @@
+//! The tasks' rules as their module docs' tables state them, each
+//! expectation written from those tables (not from the code): the start
+//! states, the action ranges, what `reset` restores, the mountain car's
+//! goal and time limit in both of its modes, the robot's episode cut and its
+//! target-speed check. The mutation run of issue 36 found each unchecked.
+
+use acrl_envs::robot::{Contact, RobotConfig};
+use acrl_envs::{Environment, MountainCar, Pendulum, StepContext, TimeLimit};
+
+const CTX: StepContext = StepContext {
+    seed: 0,
+    run: 0,
+    step: 0,
+};
+
+#[test]
+fn start_states_and_action_ranges_are_the_documented_ones() {
+    // mountain_car.rs: start p = −0.5, v = 0; throttle clipped to [−1, 1].
+    assert_eq!(MountainCar::<f64>::start(), [-0.5, 0.0]);
+    assert_eq!(MountainCar::<f64>::paper().observation(), &[-0.5, 0.0]);
+    assert_eq!(MountainCar::<f64>::paper().action_range(), (-1.0, 1.0));
+    // pendulum.rs: start (π/2, 0); torque clipped to [−2, 2].
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    assert_eq!(Pendulum::<f64>::paper().observation(), &[half_pi, 0.0]);
+    assert_eq!(Pendulum::<f64>::paper().action_range(), (-2.0, 2.0));
+}
+
+#[test]
+fn reset_restores_the_start_state() {
+    let mut car = MountainCar::<f64>::new(3, TimeLimit::Truncate);
+    car.set_observation(&[0.1, 0.05]).unwrap();
+    car.step(1.0, CTX);
+    car.step(1.0, CTX);
+    car.reset();
+    assert_eq!(car.observation(), &[-0.5, 0.0]);
+    // The episode's step count restarts too: two steps after the reset are
+    // not yet the cut at 3 (two steps before it plus two after would be).
+    assert!(!car.step(0.0, CTX).truncated);
+    assert!(!car.step(0.0, CTX).truncated);
+    assert!(car.step(0.0, CTX).truncated);
+
+    let mut pendulum = Pendulum::<f64>::new(None);
+    pendulum.set_observation(&[-2.5, 7.0]).unwrap();
+    pendulum.step(1.0, CTX);
+    pendulum.reset();
+    assert_eq!(pendulum.observation(), &[std::f64::consts::FRAC_PI_2, 0.0]);
+}
+
+/// Steps a car at rest in the valley's bottom (it cannot reach the goal in a
+/// few steps) `n` times: (terminal, truncated) of each step.
+fn cut_steps(limit: TimeLimit, n: usize) -> Vec<(bool, bool)> {
+    let mut car = MountainCar::<f64>::new(3, limit);
+    (0..n)
+        .map(|_| {
+            let out = car.step(0.0, CTX);
+            assert_eq!(out.reward, -1.0, "−1 on every step");
+            (out.terminal, out.truncated)
+        })
+        .collect()
+}
+
+#[test]
+fn the_mountain_cars_time_limit_truncates_or_terminates_as_documented() {
+    // Truncate (RLPark's Runner): the third step is cut, not terminal.
+    assert_eq!(
+        cut_steps(TimeLimit::Truncate, 3),
+        [(false, false), (false, false), (false, true)]
+    );
+    // Terminate: the cut is treated as terminal, not as a truncation.
+    assert_eq!(
+        cut_steps(TimeLimit::Terminate, 3),
+        [(false, false), (false, false), (true, false)]
+    );
+}
+
+#[test]
+fn the_goal_is_terminal_and_never_a_cut() {
+    // A car one step from the goal, on the step the limit would cut: the goal
+    // wins (terminal), in both modes; the reward is still −1.
+    for limit in [TimeLimit::Truncate, TimeLimit::Terminate] {
+        let mut car = MountainCar::<f64>::new(1, limit);
+        car.set_observation(&[0.59, 0.07]).unwrap();
+        let out = car.step(1.0, CTX);
+        assert_eq!(car.observation()[0], 0.6, "clipped at the goal");
+        assert!(out.terminal && !out.truncated, "{limit:?}: {out:?}");
+        assert_eq!(out.reward, -1.0);
+    }
+    // Far from the goal, with a long limit: neither.
+    let mut car = MountainCar::<f64>::new(100, TimeLimit::Truncate);
+    let out = car.step(1.0, CTX);
+    assert!(!out.terminal && !out.truncated);
+}
+
+#[test]
+fn the_robots_episode_is_cut_after_twenty_simulated_seconds() {
+    // mod.rs: the default cut is 20 s of simulated time, ceil(20 s / cycle).
+    for (cycle_ms, steps) in [(10, 2_000), (30, 667), (100, 200), (1, 20_000)] {
+        let cfg = RobotConfig::new(cycle_ms, Contact::Suspended);
+        assert_eq!(cfg.max_episode_steps, steps, "{cycle_ms} ms");
+        assert_eq!(cfg.cycle_us, cycle_ms * 1000);
+    }
+}
+
+#[test]
+fn a_target_speed_must_be_finite_and_positive() {
+    let ok = RobotConfig::new(10, Contact::Suspended);
+    assert!(ok.validate().is_ok());
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let cfg = RobotConfig {
+            target_speed: bad,
+            ..ok
+        };
+        let err = cfg.validate().expect_err(&format!("target {bad}"));
+        assert!(err.0.contains("robot target speed"), "{bad}: {}", err.0);
+    }
+    // The smallest positive speed is allowed.
+    let tiny = RobotConfig {
+        target_speed: f64::MIN_POSITIVE,
+        ..ok
+    };
+    assert!(tiny.validate().is_ok());
+}
