@@ -120,3 +120,45 @@ fn a_target_speed_must_be_finite_and_positive() {
     };
     assert!(tiny.validate().is_ok());
 }
+
+/// The cycle log's sums by their definitions (docs: ∫V·i dt, ∫i² dt, the
+/// largest |i|), summed here over the fine steps of the public stepper, with
+/// V = command · V_s/100 and dt = the cycle over its fine steps.
+#[test]
+fn a_cycles_log_sums_its_fine_steps_by_definition() {
+    use acrl_envs::robot::Robot;
+    let cfg = RobotConfig::new(10, Contact::Suspended);
+    let mut robot = Robot::<f64>::new(cfg).unwrap();
+    let stepper = robot.stepper_for(Contact::Suspended);
+    let dt = cfg.cycle_seconds() / f64::from(cfg.substeps());
+    let mut state = robot.drive_state();
+    for command in [35.0, 35.0, -60.0, 10.0] {
+        let v = command * cfg.params.supply_voltage / 100.0;
+        let (mut energy, mut i2t, mut peak) = (0.0, 0.0, 0.0f64);
+        for _ in 0..cfg.substeps() {
+            state = stepper.step(state, v);
+            energy += v * state.current * dt;
+            i2t += state.current * state.current * dt;
+            peak = peak.max(state.current.abs());
+        }
+        let log = robot.advance(command);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1e-300);
+        assert!(
+            close(log.supply_energy, energy),
+            "{command}: energy {} vs {energy}",
+            log.supply_energy
+        );
+        assert!(
+            close(log.current_squared_time, i2t),
+            "{command}: ∫i² {} vs {i2t}",
+            log.current_squared_time
+        );
+        assert!(
+            close(log.peak_current, peak),
+            "{command}: peak {} vs {peak}",
+            log.peak_current
+        );
+        assert_eq!(robot.last_cycle(), log);
+        assert!(energy != 0.0 && i2t > 0.0);
+    }
+}
