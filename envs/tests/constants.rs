@@ -362,7 +362,10 @@ fn the_pendulums_environment_step_follows_the_documented_equations() {
             "step {t}: {t1},{w1} vs {theta},{omega}"
         );
         assert!((out.reward - theta.cos()).abs() < 1e-9, "step {t}: reward");
-        assert!(!out.terminal && !out.truncated, "step {t}: a continuing task");
+        assert!(
+            !out.terminal && !out.truncated,
+            "step {t}: a continuing task"
+        );
         // Resynchronised on the code's state, so that the tolerance holds per
         // step rather than over a chaotic trajectory.
         (theta, omega) = (t1, w1);
