@@ -162,3 +162,32 @@ fn a_cycles_log_sums_its_fine_steps_by_definition() {
         assert!(energy != 0.0 && i2t > 0.0);
     }
 }
+
+#[test]
+fn the_robots_episode_is_truncated_at_its_cut_and_its_action_range_is_documented() {
+    use acrl_envs::robot::Robot;
+    // A target no command reaches: only the cut can end the episode, after
+    // exactly max_episode_steps steps, truncated and not terminal.
+    let cfg = RobotConfig {
+        target_speed: 1e9,
+        max_episode_steps: 3,
+        ..RobotConfig::new(10, Contact::Suspended)
+    };
+    let mut robot = Robot::<f64>::new(cfg).unwrap();
+    assert_eq!(robot.action_range(), (-100.0, 100.0), "commands ±100");
+    let ends: Vec<(bool, bool)> = (0..3)
+        .map(|_| {
+            let out = robot.step_with_noise(20.0, 0.0);
+            (out.terminal, out.truncated)
+        })
+        .collect();
+    assert_eq!(ends, [(false, false), (false, false), (false, true)]);
+}
+
+#[test]
+fn the_no_load_speed_is_the_documented_one() {
+    // docs/robot.md: wheel no-load speed 33.3 rad/s, V_s/(k_e·G) = 12/(0.04·9).
+    let p = acrl_envs::robot::DriveParams::critterbot_like();
+    assert!((p.no_load_speed() - 12.0 / (0.04 * 9.0)).abs() < 1e-12);
+    assert_eq!(format!("{:.1}", p.no_load_speed()), "33.3");
+}
