@@ -191,3 +191,24 @@ fn the_no_load_speed_is_the_documented_one() {
     assert!((p.no_load_speed() - 12.0 / (0.04 * 9.0)).abs() < 1e-12);
     assert_eq!(format!("{:.1}", p.no_load_speed()), "33.3");
 }
+
+#[test]
+fn the_sensed_current_is_the_true_one_to_the_nearest_step() {
+    use acrl_envs::robot::Robot;
+    // With no noise (z = 0) the sensed current is the true current rounded to
+    // the nearest multiple of the sensor's step (std's round; a tie, an exact
+    // half step, does not occur on these states).
+    let cfg = RobotConfig::new(10, Contact::Suspended);
+    let step = cfg.params.current_step;
+    let mut robot = Robot::<f64>::new(cfg).unwrap();
+    for command in [35.0, 35.0, 80.0, -40.0, 5.0, 0.0] {
+        robot.step_with_noise(command, 0.0);
+        let i = robot.drive_state().current;
+        let want = (i / step).round() * step;
+        assert!(
+            (robot.measured_current() - want).abs() < 1e-12,
+            "{command}: sensed {} for a true {i} (step {step})",
+            robot.measured_current()
+        );
+    }
+}
