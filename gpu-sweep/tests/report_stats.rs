@@ -5,7 +5,9 @@
 
 use acrl_gpu_sweep::report::findings::{Claim, Outcome, Side, compare};
 use acrl_gpu_sweep::report::select::ConfigStats;
-use acrl_gpu_sweep::report::stats::{incomplete_beta, mean_se, t_cdf, welch_greater};
+use acrl_gpu_sweep::report::stats::{
+    incomplete_beta, ln_gamma, mean_se, t_cdf, variance, welch_greater,
+};
 
 #[test]
 fn t_cdf_with_one_degree_of_freedom_is_the_cauchy_cdf() {
@@ -299,4 +301,54 @@ fn the_all_and_any_rules_read_every_combination_as_the_protocol_words_them() {
     let mut context = with_outcome(C);
     context.decides = false;
     assert_eq!(Rule::All.apply(&[with_outcome(S), context]), Verdict::Holds);
+}
+
+/// The n − 1 variance and the standard error s/√n on samples worked by hand,
+/// two values (the smallest with a variance) included: the mutation run of
+/// issue 36 found `variance` and `mean_se` unchecked at n = 2 and in their
+/// sums (Welch's own test recomputes them itself).
+#[test]
+fn variance_and_standard_error_by_hand() {
+    assert_eq!(variance(&[]), 0.0);
+    assert_eq!(variance(&[5.0]), 0.0);
+    // (1 − 2)² + (3 − 2)² = 2, over n − 1 = 1.
+    assert_eq!(variance(&[1.0, 3.0]), 2.0);
+    // Mean 5; squared deviations 9+1+1+1+0+0+4+16 = 32, over 7.
+    let xs = [2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0];
+    assert!((variance(&xs) - 32.0 / 7.0).abs() < 1e-15);
+    // Shifted far from 0, so that a sum of (x + m)(x − m) is not (x − m)².
+    let ys: Vec<f64> = xs.iter().map(|x| x + 1000.0).collect();
+    assert!((variance(&ys) - 32.0 / 7.0).abs() < 1e-9);
+
+    let two = mean_se(&[1.0, 3.0]);
+    assert_eq!((two.mean, two.se, two.n), (2.0, 1.0, 2), "√(2/2) = 1");
+    let one = mean_se(&[4.0]);
+    assert_eq!((one.mean, one.se, one.n), (4.0, 0.0, 1));
+    let empty = mean_se(&[]);
+    assert_eq!((empty.mean, empty.se, empty.n), (0.0, 0.0, 0));
+    let eight = mean_se(&xs);
+    assert_eq!(eight.mean, 5.0);
+    assert!(
+        (eight.se - (4.0f64 / 7.0).sqrt()).abs() < 1e-15,
+        "√(32/7/8)"
+    );
+}
+
+/// ln Γ at known values, the reflection branch (x < 1/2) included: Γ(5) = 4!,
+/// Γ(1/2) = √π, and Γ(1/4), Γ(1/10) as an independent implementation gives
+/// them (`python3 -c "import math; print(math.gamma(0.25), math.gamma(0.1))"`:
+/// 3.6256099082219087 9.513507698668732).
+#[test]
+fn ln_gamma_at_known_values() {
+    let cases = [
+        (5.0, 24.0f64.ln()),
+        (0.5, std::f64::consts::PI.sqrt().ln()),
+        (1.0, 0.0),
+        (0.25, 3.625_609_908_221_908_7_f64.ln()),
+        (0.1, 9.513_507_698_668_732_f64.ln()),
+    ];
+    for (x, want) in cases {
+        let got = ln_gamma(x);
+        assert!((got - want).abs() < 1e-13, "ln Γ({x}) = {got}, want {want}");
+    }
 }
