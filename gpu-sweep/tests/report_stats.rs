@@ -6,7 +6,7 @@
 use acrl_gpu_sweep::report::findings::{Claim, Outcome, Side, compare};
 use acrl_gpu_sweep::report::select::ConfigStats;
 use acrl_gpu_sweep::report::stats::{
-    incomplete_beta, ln_gamma, mean_se, t_cdf, variance, welch_greater,
+    incomplete_beta, ln_gamma, mean_se, t_cdf, variance, welch_greater, wilson,
 };
 
 #[test]
@@ -350,5 +350,52 @@ fn ln_gamma_at_known_values() {
     for (x, want) in cases {
         let got = ln_gamma(x);
         assert!((got - want).abs() < 1e-13, "ln Γ({x}) = {got}, want {want}");
+    }
+}
+
+/// Wilson's interval as the roots of its defining quadratic, solved here:
+/// the p with (p̂ − p)² = z² p (1 − p) / n, i.e.
+/// (1 + z²/n) p² − (2p̂ + z²/n) p + p̂² = 0 (the code uses the closed form
+/// of centre and half-width instead). The mutation run of issue 36 found
+/// `wilson`, which the reports' divergence tables print, untested.
+#[test]
+fn wilson_interval_is_the_roots_of_its_quadratic() {
+    let z = 1.959_963_984_540_054_f64;
+    for (k, n) in [(8usize, 10usize), (1, 30), (15, 30), (29, 30), (3, 7)] {
+        let (kf, nf) = (k as f64, n as f64);
+        let ph = kf / nf;
+        let (a, b, c) = (1.0 + z * z / nf, -(2.0 * ph + z * z / nf), ph * ph);
+        let root = (b * b - 4.0 * a * c).sqrt();
+        let (lo, hi) = ((-b - root) / (2.0 * a), (-b + root) / (2.0 * a));
+        let (p, l, h) = wilson(k, n).expect("an interval");
+        assert_eq!(p, ph);
+        assert!(
+            (l - lo).abs() < 1e-12 && (h - hi).abs() < 1e-12,
+            "{k}/{n}: ({l}, {h}) vs ({lo}, {hi})"
+        );
+    }
+    // 8 of 10: the textbook (0.490, 0.943).
+    let (_, l, h) = wilson(8, 10).unwrap();
+    assert_eq!(
+        (format!("{l:.3}"), format!("{h:.3}")),
+        ("0.490".into(), "0.943".into())
+    );
+    // At the ends: 0 of n starts at 0 and n of n ends at 1 (to rounding:
+    // centre − half is 0 in exact arithmetic), inside [0, 1] either way.
+    let zero = wilson(0, 12).unwrap().1;
+    assert!((0.0..1e-15).contains(&zero), "{zero}");
+    let one = wilson(12, 12).unwrap().2;
+    assert!(one <= 1.0 && one > 1.0 - 1e-15, "{one}");
+    // No interval without runs, or with more successes than runs.
+    assert_eq!(wilson(0, 0), None);
+    assert_eq!(wilson(5, 4), None);
+    assert!(wilson(4, 4).is_some());
+}
+
+#[test]
+fn t_cdf_at_infinity_is_zero_or_one() {
+    for df in [1.0, 4.5, 30.0] {
+        assert_eq!(t_cdf(f64::INFINITY, df), 1.0);
+        assert_eq!(t_cdf(f64::NEG_INFINITY, df), 0.0);
     }
 }
