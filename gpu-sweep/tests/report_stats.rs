@@ -5,7 +5,9 @@
 
 use acrl_gpu_sweep::report::findings::{Claim, Outcome, Side, compare};
 use acrl_gpu_sweep::report::select::ConfigStats;
-use acrl_gpu_sweep::report::stats::{incomplete_beta, mean_se, t_cdf, welch_greater};
+use acrl_gpu_sweep::report::stats::{
+    incomplete_beta, ln_gamma, mean_se, t_cdf, variance, welch_greater, wilson,
+};
 
 #[test]
 fn t_cdf_with_one_degree_of_freedom_is_the_cauchy_cdf() {
@@ -299,4 +301,101 @@ fn the_all_and_any_rules_read_every_combination_as_the_protocol_words_them() {
     let mut context = with_outcome(C);
     context.decides = false;
     assert_eq!(Rule::All.apply(&[with_outcome(S), context]), Verdict::Holds);
+}
+
+/// The n − 1 variance and the standard error s/√n on samples worked by hand,
+/// two values (the smallest with a variance) included: the mutation run of
+/// issue 36 found `variance` and `mean_se` unchecked at n = 2 and in their
+/// sums (Welch's own test recomputes them itself).
+#[test]
+fn variance_and_standard_error_by_hand() {
+    assert_eq!(variance(&[]), 0.0);
+    assert_eq!(variance(&[5.0]), 0.0);
+    // (1 − 2)² + (3 − 2)² = 2, over n − 1 = 1.
+    assert_eq!(variance(&[1.0, 3.0]), 2.0);
+    // Mean 5; squared deviations 9+1+1+1+0+0+4+16 = 32, over 7.
+    let xs = [2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0];
+    assert!((variance(&xs) - 32.0 / 7.0).abs() < 1e-15);
+    // Shifted far from 0, so that a sum of (x + m)(x − m) is not (x − m)².
+    let ys: Vec<f64> = xs.iter().map(|x| x + 1000.0).collect();
+    assert!((variance(&ys) - 32.0 / 7.0).abs() < 1e-9);
+
+    let two = mean_se(&[1.0, 3.0]);
+    assert_eq!((two.mean, two.se, two.n), (2.0, 1.0, 2), "√(2/2) = 1");
+    let one = mean_se(&[4.0]);
+    assert_eq!((one.mean, one.se, one.n), (4.0, 0.0, 1));
+    let empty = mean_se(&[]);
+    assert_eq!((empty.mean, empty.se, empty.n), (0.0, 0.0, 0));
+    let eight = mean_se(&xs);
+    assert_eq!(eight.mean, 5.0);
+    assert!(
+        (eight.se - (4.0f64 / 7.0).sqrt()).abs() < 1e-15,
+        "√(32/7/8)"
+    );
+}
+
+/// ln Γ at known values, the reflection branch (x < 1/2) included: Γ(5) = 4!,
+/// Γ(1/2) = √π, and Γ(1/4), Γ(1/10) as an independent implementation gives
+/// them (`python3 -c "import math; print(math.gamma(0.25), math.gamma(0.1))"`:
+/// 3.6256099082219087 9.513507698668732).
+#[test]
+fn ln_gamma_at_known_values() {
+    let cases = [
+        (5.0, 24.0f64.ln()),
+        (0.5, std::f64::consts::PI.sqrt().ln()),
+        (1.0, 0.0),
+        (0.25, 3.625_609_908_221_908_7_f64.ln()),
+        (0.1, 9.513_507_698_668_732_f64.ln()),
+    ];
+    for (x, want) in cases {
+        let got = ln_gamma(x);
+        assert!((got - want).abs() < 1e-13, "ln Γ({x}) = {got}, want {want}");
+    }
+}
+
+/// Wilson's interval as the roots of its defining quadratic, solved here:
+/// the p with (p̂ − p)² = z² p (1 − p) / n, i.e.
+/// (1 + z²/n) p² − (2p̂ + z²/n) p + p̂² = 0 (the code uses the closed form
+/// of centre and half-width instead). The mutation run of issue 36 found
+/// `wilson`, which the reports' divergence tables print, untested.
+#[test]
+fn wilson_interval_is_the_roots_of_its_quadratic() {
+    let z = 1.959_963_984_540_054_f64;
+    for (k, n) in [(8usize, 10usize), (1, 30), (15, 30), (29, 30), (3, 7)] {
+        let (kf, nf) = (k as f64, n as f64);
+        let ph = kf / nf;
+        let (a, b, c) = (1.0 + z * z / nf, -(2.0 * ph + z * z / nf), ph * ph);
+        let root = (b * b - 4.0 * a * c).sqrt();
+        let (lo, hi) = ((-b - root) / (2.0 * a), (-b + root) / (2.0 * a));
+        let (p, l, h) = wilson(k, n).expect("an interval");
+        assert_eq!(p, ph);
+        assert!(
+            (l - lo).abs() < 1e-12 && (h - hi).abs() < 1e-12,
+            "{k}/{n}: ({l}, {h}) vs ({lo}, {hi})"
+        );
+    }
+    // 8 of 10: the textbook (0.490, 0.943).
+    let (_, l, h) = wilson(8, 10).unwrap();
+    assert_eq!(
+        (format!("{l:.3}"), format!("{h:.3}")),
+        ("0.490".into(), "0.943".into())
+    );
+    // At the ends: 0 of n starts at 0 and n of n ends at 1 (to rounding:
+    // centre − half is 0 in exact arithmetic), inside [0, 1] either way.
+    let zero = wilson(0, 12).unwrap().1;
+    assert!((0.0..1e-15).contains(&zero), "{zero}");
+    let one = wilson(12, 12).unwrap().2;
+    assert!(one <= 1.0 && one > 1.0 - 1e-15, "{one}");
+    // No interval without runs, or with more successes than runs.
+    assert_eq!(wilson(0, 0), None);
+    assert_eq!(wilson(5, 4), None);
+    assert!(wilson(4, 4).is_some());
+}
+
+#[test]
+fn t_cdf_at_infinity_is_zero_or_one() {
+    for df in [1.0, 4.5, 30.0] {
+        assert_eq!(t_cdf(f64::INFINITY, df), 1.0);
+        assert_eq!(t_cdf(f64::NEG_INFINITY, df), 0.0);
+    }
 }
