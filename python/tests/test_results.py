@@ -151,3 +151,15 @@ def test_read_findings_gives_the_reports_verdicts_and_intervals(repo, tmp_path):
         acrl.read_findings(tmp_path)
     with pytest.raises(OSError):
         acrl.read_findings(tmp_path / "nowhere")
+
+
+def test_quiet_silences_the_notes_and_unused_axes_are_nan(finished, capfd):
+    spec, out = finished
+    capfd.readouterr()
+    acrl.sweep(spec, out, threads=1)  # already done: the command says it resumes
+    assert "resuming: 24 of 24 instances already done" in capfd.readouterr().err
+    acrl.sweep(spec, out, threads=1, quiet=True)
+    acrl.read_sweep(out, quiet=True)
+    assert capfd.readouterr() == ("", "")
+    configs = acrl.read_sweep(out, quiet=True).configs
+    assert configs["alpha_w"].dtype == "float64" and configs["alpha_w"].isna().all()  # AC, AC-S: no α_w

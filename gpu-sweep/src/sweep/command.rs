@@ -222,19 +222,22 @@ pub fn main(args: &SweepArgs) -> Result<(), CliError> {
     dir.output()
         .stage(TIMING_JSON, format!("{timing:#}\n").as_bytes())?;
     dir.output().commit(TIMING_JSON)?;
-    print!(
-        "{}",
-        report(
-            &spec,
-            &configs,
-            &records,
-            &summary,
-            &backend_name,
-            ran,
-            &progress,
-            &dir_path
-        )
-    );
+    // The summary is a note too: the Python package's quiet=True silences it.
+    if !crate::notes::silenced() {
+        print!(
+            "{}",
+            report(
+                &spec,
+                &configs,
+                &records,
+                &summary,
+                &backend_name,
+                ran,
+                &progress,
+                &dir_path
+            )
+        );
+    }
     Ok(())
 }
 
