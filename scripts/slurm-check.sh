@@ -292,7 +292,23 @@ cancel_and_resubmit() {
   wait_idle
   final_report_matches "cancel + resubmit"
 }
+# Slurm's requeue can miss its task: one that finishes, or is still being
+# launched, when `scontrol requeue` arrives runs once only (seen once in CI
+# on 2026-12-25: the round took 10 s, no second attempt). That is the
+# harness's race, not acrl's behaviour, which is what the round checks: so
+# up to three tries, from a fresh project each, until a second attempt runs.
 requeue() {
+  local try
+  for try in 1 2 3; do
+    [ "$try" -gt 1 ] && fresh
+    requeue_once && return 0
+    [ $? -ne 2 ] && return 1
+    echo "slurm-check: requeue: try $try: the requeue did not reach task 2 (no second attempt); again" >&2
+  done
+  echo "slurm-check: requeue: task 2's log has no second attempt after 3 tries" >&2
+  return 1
+}
+requeue_once() { # 0: pass; 1: a failed check; 2: the requeue did not happen
   local job
   job=$(submit_array 0-$((N - 1)))
   for _ in $(seq 300); do
@@ -309,10 +325,7 @@ requeue() {
   scontrol update JobId="${job}_2" StartTime=now
   wait_idle
   # The log of a requeued task keeps both attempts (--open-mode=append).
-  grep -q "attempt 1" "$P/logs/acrl-sweep-${job}_2.out" || {
-    echo "slurm-check: requeue: task 2's log has no second attempt" >&2
-    return 1
-  }
+  grep -q "attempt 1" "$P/logs/acrl-sweep-${job}_2.out" || return 2
   check_status_truthful "requeue" && final_report_matches "requeue"
 }
 kill_acrl() {
