@@ -147,8 +147,15 @@ fn welch_degenerate_cases_are_spelled_out() {
     assert!(welch_greater(&[1.0], &[0.0, 1.0]).is_none());
     let w = welch_greater(&[1.0, 1.0], &[0.0, 0.0]).unwrap();
     assert_eq!((w.t, w.p_greater, w.p_less()), (f64::INFINITY, 0.0, 1.0));
+    assert_eq!(w.df, 2.0, "both variances 0: nₓ + nᵧ − 2");
+    let w = welch_greater(&[0.0; 3], &[1.0; 4]).unwrap();
+    assert_eq!(
+        (w.t, w.p_greater, w.p_less()),
+        (f64::NEG_INFINITY, 1.0, 0.0)
+    );
+    assert_eq!(w.df, 5.0);
     let w = welch_greater(&[-5000.0; 3], &[-5000.0; 3]).unwrap();
-    assert_eq!((w.t, w.p_greater), (0.0, 0.5));
+    assert_eq!((w.t, w.p_greater, w.p_less(), w.df), (0.0, 0.5, 0.5, 4.0));
 }
 
 fn stats(config: usize, scores: &[f64]) -> ConfigStats {
@@ -316,9 +323,15 @@ fn variance_and_standard_error_by_hand() {
     // Mean 5; squared deviations 9+1+1+1+0+0+4+16 = 32, over 7.
     let xs = [2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0];
     assert!((variance(&xs) - 32.0 / 7.0).abs() < 1e-15);
-    // Shifted far from 0, so that a sum of (x + m)(x − m) is not (x − m)².
-    let ys: Vec<f64> = xs.iter().map(|x| x + 1000.0).collect();
-    assert!((variance(&ys) - 32.0 / 7.0).abs() < 1e-9);
+    // Shifted far from 0 and off the integers, so that a sum of
+    // (x + m)(x − m), equal in exact arithmetic, rounds away from the
+    // squares' (it gives 0.04545 here): the variance of 0.1·x is 0.32/7.
+    let ys: Vec<f64> = xs.iter().map(|x| 0.1 * x + 1e6).collect();
+    assert!(
+        (variance(&ys) - 0.32 / 7.0).abs() < 1e-9,
+        "{}",
+        variance(&ys)
+    );
 
     let two = mean_se(&[1.0, 3.0]);
     assert_eq!((two.mean, two.se, two.n), (2.0, 1.0, 2), "√(2/2) = 1");

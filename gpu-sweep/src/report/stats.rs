@@ -78,58 +78,48 @@ pub fn ln_gamma(x: f64) -> f64 {
     0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
 }
 
-/// The continued fraction of the incomplete beta function (modified Lentz).
+/// The continued fraction of the incomplete beta function (modified Lentz,
+/// as Numerical Recipes' `betacf`); NaN if it has not converged to 1e-15
+/// in 10,000 terms (never seen: on the side [`incomplete_beta`] picks it
+/// takes O(√max(a, b)) terms).
 fn beta_cf(a: f64, b: f64, x: f64) -> f64 {
-    const TINY: f64 = 1e-300;
     const EPS: f64 = 1e-15;
     let (qab, qap, qam) = (a + b, a + 1.0, a - 1.0);
     let mut c = 1.0;
-    let mut d = 1.0 - qab * x / qap;
-    if d.abs() < TINY {
-        d = TINY;
-    }
-    d = 1.0 / d;
+    let mut d = 1.0 / away_from_zero(1.0 - qab * x / qap);
     let mut h = d;
     for m in 1..=10_000 {
         let m = f64::from(m);
         let m2 = 2.0 * m;
         let aa = m * (b - m) * x / ((qam + m2) * (a + m2));
-        d = 1.0 + aa * d;
-        if d.abs() < TINY {
-            d = TINY;
-        }
-        c = 1.0 + aa / c;
-        if c.abs() < TINY {
-            c = TINY;
-        }
-        d = 1.0 / d;
+        d = 1.0 / away_from_zero(1.0 + aa * d);
+        c = away_from_zero(1.0 + aa / c);
         h *= d * c;
         let aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
-        d = 1.0 + aa * d;
-        if d.abs() < TINY {
-            d = TINY;
-        }
-        c = 1.0 + aa / c;
-        if c.abs() < TINY {
-            c = TINY;
-        }
-        d = 1.0 / d;
+        d = 1.0 / away_from_zero(1.0 + aa * d);
+        c = away_from_zero(1.0 + aa / c);
         let del = d * c;
         h *= del;
         if (del - 1.0).abs() < EPS {
-            break;
+            return h;
         }
     }
-    h
+    f64::NAN
+}
+
+/// Lentz's guard: a partial denominator within 10⁻³⁰⁰ of 0 replaced by
+/// 10⁻³⁰⁰, so that no step divides by zero.
+fn away_from_zero(v: f64) -> f64 {
+    const TINY: f64 = 1e-300;
+    if v.abs() < TINY { TINY } else { v }
 }
 
 /// The regularized incomplete beta function I_x(a, b), for a, b > 0 and x
 /// in [0, 1] (clamped).
 pub fn incomplete_beta(a: f64, b: f64, x: f64) -> f64 {
+    // At x = 0 or 1 a·ln x or b·ln(1 − x) is −∞, the front factor 0, and
+    // the value 0 or 1 − 0 = 1 without a case of its own.
     let x = x.clamp(0.0, 1.0);
-    if x == 0.0 || x == 1.0 {
-        return x;
-    }
     let ln_front = ln_gamma(a + b) - ln_gamma(a) - ln_gamma(b) + a * x.ln() + b * (1.0 - x).ln();
     let front = ln_front.exp();
     if x < (a + 1.0) / (a + b + 2.0) {
@@ -142,9 +132,7 @@ pub fn incomplete_beta(a: f64, b: f64, x: f64) -> f64 {
 /// P(T ≤ t) for Student's t with `df` > 0 degrees of freedom (df may be
 /// fractional, as Welch's is).
 pub fn t_cdf(t: f64, df: f64) -> f64 {
-    if t.is_infinite() {
-        return if t > 0.0 { 1.0 } else { 0.0 };
-    }
+    // t = ±∞: x = df/(df + ∞) = 0, so the tail is 0, the value 1 or 0.
     let tail = 0.5 * incomplete_beta(df / 2.0, 0.5, df / (df + t * t));
     if t >= 0.0 { 1.0 - tail } else { tail }
 }
@@ -187,9 +175,6 @@ pub struct Welch {
 impl Welch {
     /// The p-value of the opposite one-sided alternative (mean of x < mean of y).
     pub fn p_less(&self) -> f64 {
-        if self.t.is_infinite() {
-            return if self.t > 0.0 { 1.0 } else { 0.0 };
-        }
         t_cdf(self.t, self.df)
     }
 }
@@ -241,18 +226,17 @@ pub fn welch_greater(x: &[f64], y: &[f64]) -> Option<Welch> {
 }
 
 /// The `p`-quantile of Student's t with `df` > 0 degrees of freedom, for p
-/// in (0, 1): the t with [`t_cdf`]`(t, df) = p`, by bisection to 1e-12.
+/// in (0, 1): the t with [`t_cdf`]`(t, df) = p`, by 61 bisections of
+/// [−10⁶, 10⁶], the fewest that narrow it below 1e-12 (2·10⁶ / 2⁶¹ ≈
+/// 8.7e-13).
 pub fn t_quantile(p: f64, df: f64) -> f64 {
     let (mut lo, mut hi) = (-1e6, 1e6);
-    for _ in 0..200 {
+    for _ in 0..61 {
         let mid = 0.5 * (lo + hi);
         if t_cdf(mid, df) < p {
             lo = mid;
         } else {
             hi = mid;
-        }
-        if hi - lo < 1e-12 {
-            break;
         }
     }
     0.5 * (lo + hi)
