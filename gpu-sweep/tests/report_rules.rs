@@ -1,0 +1,396 @@
+//! The findings' rules that `report_stats.rs` (the comparisons' turning
+//! points, the all and any rules) leaves out, each on data built to sit on
+//! either side of its threshold, the expectations from the protocol's words
+//! (`report::findings`' module docs, docs/reproduction/protocol.md) written
+//! out here:
+//!
+//! - when a comparison is not testable (a side missing, run counts unequal
+//!   or below two);
+//! - the Bonferroni level's family, finding 4's margin from each task's
+//!   best possible score;
+//! - Welch's one-sided direction at α, and the disagreement shown;
+//! - finding 2 by the paper's criterion (the best τ exactly 1, the paper's
+//!   exception on mountain car) and which comparisons decide it;
+//! - what would change each verdict, with its counts.
+
+use acrl_gpu_sweep::experiment::Task;
+use acrl_gpu_sweep::report::findings::{
+    ALPHA, Claim, Comparison, Direction, Finding, Outcome, Rule, Side, Verdict, compare, findings,
+    level, margin,
+};
+use acrl_gpu_sweep::report::read::ConfigRow;
+use acrl_gpu_sweep::report::score::RunScore;
+use acrl_gpu_sweep::report::select::{ConfigStats, config_stats_of};
+use acrl_gpu_sweep::report::stats::{MeanSe, Welch};
+use acrl_reference::algorithm::Algorithm;
+
+fn side(config: Option<usize>) -> Side {
+    Side {
+        label: config.map_or("none".into(), |c| format!("c{c}")),
+        config,
+    }
+}
+
+/// A comparison with only its outcome and whether it decides set.
+fn with_outcome(outcome: Outcome, decides: bool) -> Comparison {
+    Comparison {
+        x: side(Some(0)),
+        y: side(Some(1)),
+        claim: Claim::Greater,
+        decides,
+        family: 1,
+        level: 0.95,
+        delta: None,
+        poi: None,
+        diverged: None,
+        welch: None,
+        direction: None,
+        outcome,
+        note: None,
+    }
+}
+
+/// Configuration `config`'s runs with these scores (none diverged).
+fn stats(config: usize, scores: &[f64]) -> ConfigStats {
+    let runs: Vec<RunScore> = scores
+        .iter()
+        .enumerate()
+        .map(|(run, &score)| RunScore {
+            run: run as u32,
+            diverged: false,
+            completed: 1,
+            curve: vec![score],
+            score,
+        })
+        .collect();
+    config_stats_of(config, &runs)
+}
+
+#[test]
+fn comparisons_are_testable_only_with_two_or_more_runs_a_side_in_equal_numbers() {
+    let s = [
+        stats(0, &[1.0, 2.0]),
+        stats(1, &[0.0, 0.5]),
+        stats(2, &[1.0, 2.0, 3.0]),
+        stats(3, &[1.0]),
+        stats(4, &[0.0]),
+    ];
+    let cmp = |x, y| compare(&s, side(x), side(y), Claim::Greater, true, 1);
+    let two = cmp(Some(0), Some(1));
+    assert_ne!(two.outcome, Outcome::NotTestable, "two runs a side");
+    assert!(two.delta.is_some() && two.poi.is_some() && two.welch.is_some());
+    assert_eq!(two.diverged.map(|d| d.map(|s| s.runs)), Some([2, 2]));
+    for (x, y) in [
+        (Some(0), Some(2)),
+        (Some(3), Some(4)),
+        (None, Some(1)),
+        (Some(0), None),
+        (Some(0), Some(9)),
+    ] {
+        let c = cmp(x, y);
+        assert_eq!(c.outcome, Outcome::NotTestable, "{x:?} against {y:?}");
+        assert!(c.delta.is_none() && c.direction.is_none() && c.welch.is_none());
+    }
+    // A family of comparisons that cannot be tested is not testable, by
+    // either rule, even beside a context comparison that could be.
+    let mut context = cmp(Some(0), Some(1));
+    context.decides = false;
+    let cs = [cmp(None, Some(1)), context];
+    assert_eq!(Rule::All.apply(&cs), Verdict::NotTestable);
+    assert_eq!(Rule::Any.apply(&cs), Verdict::NotTestable);
+}
+
+#[test]
+fn the_decision_level_is_bonferronis_and_the_margin_one_percent_of_the_range() {
+    for m in 1..=5usize {
+        assert_eq!(level(m), 1.0 - 0.05 / m as f64);
+    }
+    assert_eq!(level(0), 0.95, "an empty family counts as one");
+    assert_eq!(ALPHA, 0.05);
+    // Pendulum: from −1 (the divergence value) to 1; mountain car: from
+    // −5000 to 0.
+    assert!((margin(Task::Pendulum, -1.0) - 0.02).abs() < 1e-15);
+    assert!((margin(Task::MountainCar, -5000.0) - 50.0).abs() < 1e-12);
+    // A deciding comparison in a family of two has its interval at 97.5 %,
+    // a context one at 95 % whatever family it is given.
+    let x: Vec<f64> = (0..20).map(|i| (f64::from(i) * 0.37).sin()).collect();
+    let y: Vec<f64> = (0..20).map(|i| (f64::from(i) * 0.61).cos()).collect();
+    let s = [stats(0, &x), stats(1, &y)];
+    let c = compare(&s, side(Some(0)), side(Some(1)), Claim::Greater, true, 2);
+    assert_eq!((c.family, c.level), (2, 0.975));
+    let c = compare(&s, side(Some(0)), side(Some(1)), Claim::Greater, false, 2);
+    assert_eq!((c.family, c.level), (1, 0.95));
+    // A wider level, a wider interval (the same draws).
+    let wide = compare(&s, side(Some(0)), side(Some(1)), Claim::Greater, true, 5)
+        .delta
+        .unwrap();
+    let narrow = compare(&s, side(Some(0)), side(Some(1)), Claim::Greater, true, 1)
+        .delta
+        .unwrap();
+    assert!(
+        wide.lo <= narrow.lo
+            && wide.hi >= narrow.hi
+            && (wide.lo < narrow.lo || wide.hi > narrow.hi)
+    );
+}
+
+fn welch_of(p_greater: f64, t: f64) -> Welch {
+    let m = MeanSe {
+        mean: 0.0,
+        se: 1.0,
+        n: 2,
+    };
+    Welch {
+        x: m,
+        y: m,
+        t,
+        df: 3.0,
+        p_greater,
+    }
+}
+
+#[test]
+fn welchs_direction_is_one_sided_at_alpha_and_shown_where_it_disagrees() {
+    let mut c = with_outcome(Outcome::Inconclusive, true);
+    c.direction = Some(Direction::NoDifference);
+    let dir = |c: &mut Comparison, w| {
+        c.welch = Some(w);
+        c.mean_direction()
+    };
+    assert_eq!(dir(&mut c, welch_of(0.049, 2.0)), Some(Direction::Better));
+    assert!(
+        c.disagreement()
+            .unwrap()
+            .contains("by Welch's test of means better")
+    );
+    // p exactly α is not below α.
+    assert_eq!(
+        dir(&mut c, welch_of(ALPHA, 2.0)),
+        Some(Direction::NoDifference)
+    );
+    assert_eq!(c.disagreement(), None);
+    // t = −∞: P(T ≤ t) = 0.
+    assert_eq!(
+        dir(&mut c, welch_of(1.0, f64::NEG_INFINITY)),
+        Some(Direction::Worse)
+    );
+    // t = +∞: P(T ≤ t) = 1, and p_greater decides.
+    assert_eq!(
+        dir(&mut c, welch_of(0.0, f64::INFINITY)),
+        Some(Direction::Better)
+    );
+    // t = 0 with 3 df: P(T ≤ 0) = ½.
+    assert_eq!(
+        dir(&mut c, welch_of(0.5, 0.0)),
+        Some(Direction::NoDifference)
+    );
+    c.welch = None;
+    assert_eq!(c.mean_direction(), None);
+}
+
+/// A finding of these (outcome, decides) comparisons under `rule`.
+fn finding_of(rule: Rule, cs: &[(Outcome, bool)]) -> Finding {
+    let comparisons: Vec<Comparison> = cs.iter().map(|&(o, d)| with_outcome(o, d)).collect();
+    Finding {
+        number: 1,
+        claim: "",
+        rule_text: "",
+        rule,
+        verdict: rule.apply(&comparisons),
+        comparisons,
+        paper_criterion: None,
+    }
+}
+
+/// What would change a verdict names the rule's turning point with the
+/// counts of the deciding, testable comparisons: a context comparison
+/// (which would agree) and a deciding one that cannot be tested are in
+/// every list, and counted nowhere.
+#[test]
+fn what_would_change_a_verdict_counts_only_the_deciding_testable_comparisons() {
+    use Outcome::{Contradicted as C, Inconclusive as I, NotTestable as N, Supported as S};
+    let with_noise = |cs: &[Outcome]| -> Vec<(Outcome, bool)> {
+        let mut v: Vec<(Outcome, bool)> = cs.iter().map(|&o| (o, true)).collect();
+        v.extend([(S, false), (N, true), (C, false)]);
+        v
+    };
+    let cases: [(Rule, &[Outcome], Verdict, &str); 7] = [
+        (
+            Rule::All,
+            &[S, S],
+            Verdict::Holds,
+            "any of the 2 deciding interval(s)",
+        ),
+        (
+            Rule::All,
+            &[C, S, I],
+            Verdict::Contradicted,
+            "1 deciding comparison(s) contradict it",
+        ),
+        (
+            Rule::All,
+            &[S, I],
+            Verdict::Inconclusive,
+            "1 of 2 deciding comparison(s) agree",
+        ),
+        (
+            Rule::Any,
+            &[S, I, I],
+            Verdict::Holds,
+            "1 of 3 comparison(s) agree",
+        ),
+        (
+            Rule::Any,
+            &[C, I],
+            Verdict::Contradicted,
+            "stays contradicted while",
+        ),
+        (
+            Rule::Any,
+            &[S, C, I],
+            Verdict::Inconclusive,
+            "1 agree and 1 contradict of 3",
+        ),
+        (
+            Rule::All,
+            &[],
+            Verdict::NotTestable,
+            "a sweep with both sides",
+        ),
+    ];
+    for (rule, cs, verdict, words) in cases {
+        let f = finding_of(rule, &with_noise(cs));
+        assert_eq!(f.verdict, verdict, "{rule:?} {cs:?}");
+        let text = f.what_would_change();
+        assert!(text.contains(words), "{rule:?} {cs:?}: {text}");
+        assert_eq!(
+            f.family(),
+            cs.len() + 1,
+            "the deciding ones, testable or not"
+        );
+    }
+}
+
+/// A configuration row of `algorithm` with this τ.
+fn row(id: u64, algorithm: Algorithm, tau: f64) -> ConfigRow {
+    ConfigRow {
+        id,
+        algorithm,
+        tau,
+        alpha_v: Some(0.1),
+        alpha_u: 0.01,
+        alpha_r: Some(0.001),
+        alpha_w: Some(0.0001),
+    }
+}
+
+/// Every algorithm at τ = 1 and τ = 4; each configuration's runs at its
+/// score plus a small spread shared by all (so comparisons are clear).
+fn grid(score: impl Fn(Algorithm, f64) -> f64) -> (Vec<ConfigRow>, Vec<ConfigStats>) {
+    let mut configs = Vec::new();
+    let mut st = Vec::new();
+    for alg in Algorithm::ALL {
+        for tau in [1.0, 4.0] {
+            let id = configs.len();
+            configs.push(row(id as u64, alg, tau));
+            let s = score(alg, tau);
+            let runs: Vec<f64> = (0..10).map(|r| s + f64::from(r) * 1e-3).collect();
+            st.push(stats(id, &runs));
+        }
+    }
+    (configs, st)
+}
+
+fn finding(fs: &[Finding], number: u32) -> &Finding {
+    fs.iter().find(|f| f.number == number).unwrap()
+}
+
+#[test]
+fn finding_2_by_the_papers_criterion_counts_a_best_tau_of_exactly_1_against_it() {
+    // Traces help every algorithm: holds, by the criterion and by the tests.
+    let (configs, st) = grid(|_, tau| if tau > 1.0 { 0.5 } else { 0.1 });
+    let fs = findings(Task::Pendulum, -1.0, &configs, &st);
+    let f2 = finding(&fs, 2);
+    assert_eq!(f2.paper_criterion.as_ref().unwrap().verdict, Verdict::Holds);
+    assert_eq!(f2.verdict, Verdict::Holds);
+    assert_eq!(f2.family(), 5, "every algorithm decides on the pendulum");
+    // AC does best at τ = 1 exactly: contradicted by both readings.
+    let (configs, st) = grid(|alg, tau| {
+        if (alg == Algorithm::AC) != (tau > 1.0) {
+            0.5
+        } else {
+            0.1
+        }
+    });
+    let fs = findings(Task::Pendulum, -1.0, &configs, &st);
+    let f2 = finding(&fs, 2);
+    let crit = f2.paper_criterion.as_ref().unwrap();
+    assert_eq!(crit.verdict, Verdict::Contradicted, "{}", crit.text);
+    assert!(crit.text.ends_with("τ = 1 is best for AC"), "{}", crit.text);
+    assert_eq!(f2.verdict, Verdict::Contradicted);
+}
+
+#[test]
+fn inac_s_on_mountain_car_is_the_papers_exception_and_decides_nothing() {
+    // Only INAC-S does best without traces.
+    let (configs, st) = grid(|alg, tau| {
+        let traces = tau > 1.0;
+        if (alg == Algorithm::INACS) != traces {
+            -100.0
+        } else {
+            -500.0
+        }
+    });
+    // On mountain car that is the exception: finding 2 holds, with four
+    // deciding comparisons and INAC-S's shown, noted, not deciding.
+    let fs = findings(Task::MountainCar, -5000.0, &configs, &st);
+    let f2 = finding(&fs, 2);
+    assert_eq!(f2.family(), 4);
+    let inacs = f2
+        .comparisons
+        .iter()
+        .find(|c| c.x.label.starts_with("INAC-S"))
+        .unwrap();
+    assert!(!inacs.decides && inacs.note.is_some());
+    assert_eq!(inacs.outcome, Outcome::Contradicted, "worse with traces");
+    assert_eq!(f2.verdict, Verdict::Holds);
+    assert_eq!(f2.paper_criterion.as_ref().unwrap().verdict, Verdict::Holds);
+    for c in &f2.comparisons {
+        if c.decides {
+            assert_eq!(c.level, 1.0 - 0.05 / 4.0, "{}", c.x.label);
+        }
+    }
+    // On the pendulum the same runs contradict it.
+    let fs = findings(Task::Pendulum, -1.0, &configs, &st);
+    let f2 = finding(&fs, 2);
+    assert_eq!(f2.family(), 5);
+    assert_eq!(f2.verdict, Verdict::Contradicted);
+    assert_eq!(
+        f2.paper_criterion.as_ref().unwrap().verdict,
+        Verdict::Contradicted
+    );
+}
+
+#[test]
+fn a_sweep_of_one_algorithm_tests_only_what_it_can() {
+    // Only AC at τ = 1: no comparison of finding 1 (no A), 2 (no τ > 1), 3
+    // or 4 can be tested; by the paper's criterion finding 2 is
+    // contradicted (AC's best τ is 1).
+    let configs = vec![row(0, Algorithm::AC, 1.0)];
+    let st = vec![stats(0, &[0.1, 0.2, 0.3])];
+    let fs = findings(Task::Pendulum, -1.0, &configs, &st);
+    for f in &fs {
+        assert_eq!(f.verdict, Verdict::NotTestable, "finding {}", f.number);
+    }
+    assert_eq!(
+        finding(&fs, 2).paper_criterion.as_ref().unwrap().verdict,
+        Verdict::Contradicted
+    );
+    // Only the exception: nothing to read by the criterion either.
+    let configs = vec![row(0, Algorithm::INACS, 4.0)];
+    let fs = findings(Task::MountainCar, -5000.0, &configs, &st);
+    assert_eq!(
+        finding(&fs, 2).paper_criterion.as_ref().unwrap().verdict,
+        Verdict::NotTestable
+    );
+}
