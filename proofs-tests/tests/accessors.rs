@@ -408,3 +408,48 @@ fn an_episode_start_leaves_no_feature_live() {
         assert_eq!(agent.live_features(), 0, "{algorithm:?}");
     }
 }
+
+/// With γλ = 0 (τ = 1) and an actor that is not natural, compact mode
+/// touches each step's own features alone, so no feature stays live
+/// (`FastAgent::live_features`' docs: 0); the natural actor keeps its live
+/// window. Either way a transition that repeats a feature is refused,
+/// naming it, for every algorithm (A included: no critic trace to stand in
+/// for the active flags).
+#[test]
+fn compact_mode_without_traces_keeps_no_feature_live_and_refuses_repeats() {
+    use acrl_reference::fast::Mode;
+    for algorithm in Algorithm::ALL {
+        let mut cfg = config(algorithm, 1001);
+        cfg.lambda = 0.0;
+        let mut agent = FastAgent::<f64>::new(cfg).unwrap();
+        assert_eq!(agent.mode(), Mode::Compact, "{algorithm:?}");
+        let run = transitions(1001, 20);
+        feed(&mut agent, &run);
+        let natural = matches!(algorithm, Algorithm::INAC | Algorithm::INACS);
+        if natural {
+            assert!(agent.live_features() > 0, "{algorithm:?}: its live window");
+        } else {
+            assert_eq!(agent.live_features(), 0, "{algorithm:?}: memoryless");
+        }
+        for x in [[9u32, 3, 9], [3, 3, 5]] {
+            let mut agent = FastAgent::<f64>::new(cfg).unwrap();
+            feed(&mut agent, &run[..3]);
+            let refused = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                agent.update(&Transition {
+                    x: &x,
+                    a: 0.5,
+                    r: 1.0,
+                    x_next: Some(&[40]),
+                });
+            }))
+            .expect_err(&format!("{algorithm:?}: {x:?} repeats a feature"));
+            let message = refused
+                .downcast_ref::<String>()
+                .expect("a formatted message");
+            assert!(
+                message.contains(&format!("feature {} is active more than once", x[0])),
+                "{algorithm:?}: {message}"
+            );
+        }
+    }
+}
