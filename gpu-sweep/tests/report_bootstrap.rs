@@ -8,7 +8,7 @@
 //! Mann–Whitney U from ranks, and the cases with no interval.
 
 use acrl_gpu_sweep::report::bootstrap::{
-    BOOTSTRAP_SEED, LEVEL, RESAMPLES, draw, iqm, iqm_difference, iqm_interval, iqm_replicates,
+    BOOTSTRAP_SEED, LEVEL, RESAMPLES, draw, iqm_difference, iqm_gap, iqm_interval, iqm_replicates,
     paired_interval, probability_of_improvement,
 };
 
@@ -188,17 +188,16 @@ fn an_interval_needs_both_sides_and_pairing_needs_equal_sizes() {
         iqm_difference(&[1.0], &[2.0, 3.0], 0).is_some(),
         "unpaired: sizes may differ"
     );
-    let gap = |x: &[f64], y: &[f64]| iqm(x) - iqm(y);
-    assert_eq!(paired_interval(&[], &[], 0, LEVEL, gap), None);
+    assert_eq!(paired_interval(&[], &[], 0, LEVEL, iqm_gap), None);
     assert_eq!(
-        paired_interval(&[1.0, 2.0], &[1.0, 2.0, 3.0], 0, LEVEL, gap),
+        paired_interval(&[1.0, 2.0], &[1.0, 2.0, 3.0], 0, LEVEL, iqm_gap),
         None
     );
     assert_eq!(
-        paired_interval(&[1.0, 2.0, 3.0], &[1.0, 2.0], 0, LEVEL, gap),
+        paired_interval(&[1.0, 2.0, 3.0], &[1.0, 2.0], 0, LEVEL, iqm_gap),
         None
     );
-    let one = paired_interval(&[1.0], &[0.25], 0, LEVEL, gap).unwrap();
+    let one = paired_interval(&[1.0], &[0.25], 0, LEVEL, iqm_gap).unwrap();
     assert_eq!(
         (one.lo, one.point, one.hi),
         (0.75, 0.75, 0.75),

@@ -6,7 +6,7 @@
 //!
 //! - when a comparison is not testable (a side missing, run counts unequal
 //!   or below two);
-//! - the Bonferroni level's family, finding 4's margin from each task's
+//! - the Bonferroni level 1 − α/m, finding 4's margin from each task's
 //!   best possible score;
 //! - Welch's one-sided direction at α, and the disagreement shown;
 //! - finding 2 by the paper's criterion (the best τ exactly 1, the paper's
@@ -111,27 +111,8 @@ fn the_decision_level_is_bonferronis_and_the_margin_one_percent_of_the_range() {
     // −5000 to 0.
     assert!((margin(Task::Pendulum, -1.0) - 0.02).abs() < 1e-15);
     assert!((margin(Task::MountainCar, -5000.0) - 50.0).abs() < 1e-12);
-    // A deciding comparison in a family of two has its interval at 97.5 %,
-    // a context one at 95 % whatever family it is given.
-    let x: Vec<f64> = (0..20).map(|i| (f64::from(i) * 0.37).sin()).collect();
-    let y: Vec<f64> = (0..20).map(|i| (f64::from(i) * 0.61).cos()).collect();
-    let s = [stats(0, &x), stats(1, &y)];
-    let c = compare(&s, side(Some(0)), side(Some(1)), Claim::Greater, true, 2);
-    assert_eq!((c.family, c.level), (2, 0.975));
-    let c = compare(&s, side(Some(0)), side(Some(1)), Claim::Greater, false, 2);
-    assert_eq!((c.family, c.level), (1, 0.95));
-    // A wider level, a wider interval (the same draws).
-    let wide = compare(&s, side(Some(0)), side(Some(1)), Claim::Greater, true, 5)
-        .delta
-        .unwrap();
-    let narrow = compare(&s, side(Some(0)), side(Some(1)), Claim::Greater, true, 1)
-        .delta
-        .unwrap();
-    assert!(
-        wide.lo <= narrow.lo
-            && wide.hi >= narrow.hi
-            && (wide.lo < narrow.lo || wide.hi > narrow.hi)
-    );
+    // Each comparison's level and family: report_stats.rs'
+    // a_deciding_comparison_is_bonferroni_corrected_within_its_family.
 }
 
 fn welch_of(p_greater: f64, t: f64) -> Welch {
