@@ -436,10 +436,12 @@ impl<R: Real> Compact<R> {
     /// up at every feature read, where the live window spares it most of
     /// that): the pass's formulas with γλ = 0 give every trace outside `x`
     /// prune(0·e + 0) = 0 and leave its weights as they are (w + c·0 = w); at
-    /// `x` they give prune(0·e + add), which is prune(add) whatever e was
-    /// (0·e is ±0 for a finite e, and ±0 + add is add, or ±0 pruned to +0
-    /// when add is ±0). So the last step's traces are zeroed, and `x`'s
-    /// computed from a zero e with the pass's own expressions at a = 1.
+    /// `x` they give prune(0·e + 1·add), which is prune(add) bit for bit
+    /// whatever e was (0·e is ±0 for a finite e; ±0 + add is add, or ±0,
+    /// which the pruning bound, never below the trace floor, makes +0 as it
+    /// does add itself). So the last step's traces are zeroed, and every
+    /// feature of `x` gets the same three traces, prune(1), prune(ψ_μ) and
+    /// prune(ψ_σ), and the same three weight increments, computed once.
     #[inline(never)]
     fn step_memoryless(&mut self, x: &[u32], s: &Step<R>) {
         assert!(s.gl == R::ZERO, "a memoryless step needs γλ = 0");
@@ -452,7 +454,13 @@ impl<R: Real> Compact<R> {
         let flat = self.blocks.as_flattened_mut().as_flattened_mut();
         zero_traces(flat, slot, last);
         let bound = prune_bound(s.theta);
-        let (gl, a, cu) = (s.gl, R::ONE, s.actor_step);
+        let critic = s.critic_step.map(|cv| {
+            let e = prune_le(R::ONE, bound);
+            (e, cv * e)
+        });
+        let m = prune_le(s.psi_mean, bound);
+        let g = prune_le(s.psi_sigma, bound);
+        let (dm, dg) = (s.actor_step * m, s.actor_step * g);
         // A repeat is refused as in the pass (the a found already 1), after
         // the loop: the agent is not used after the panic.
         let mut set = R::ZERO;
@@ -460,16 +468,13 @@ impl<R: Real> Compact<R> {
             let f = fields_at_mut(flat, slot[i as usize] as usize);
             set += f[ACTIVE * LANES];
             f[ACTIVE * LANES] = R::ONE;
-            if let Some(cv) = s.critic_step {
-                let e = prune_le(gl * f[E_V * LANES] + a, bound);
+            if let Some((e, dv)) = critic {
                 f[E_V * LANES] = e;
-                f[V * LANES] += cv * e;
+                f[V * LANES] += dv;
             }
-            let m = prune_le(gl * f[E_MU * LANES] + a * s.psi_mean, bound);
-            let g = prune_le(gl * f[E_SIGMA * LANES] + a * s.psi_sigma, bound);
             (f[E_MU * LANES], f[E_SIGMA * LANES]) = (m, g);
-            f[U_MU * LANES] += cu * m;
-            f[U_SIGMA * LANES] += cu * g;
+            f[U_MU * LANES] += dm;
+            f[U_SIGMA * LANES] += dg;
         }
         for &i in x {
             flat[slot[i as usize] as usize + ACTIVE * LANES] = R::ZERO;
