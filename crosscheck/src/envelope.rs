@@ -291,3 +291,138 @@ fn stochastic_config<R: Base>(cfg: &AgentConfig<R>) -> AgentConfig<Stochastic<R>
 pub(crate) fn epsilon<R: Real>() -> f64 {
     (-(R::FRACTION_BITS as f64)).exp2()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use acrl_reference::algorithm::{Algorithm, Setting};
+
+    fn ensemble(envelope: Envelope) -> Ensemble<f64> {
+        let cfg = AgentConfig::<f64>::new(
+            Algorithm::AC,
+            Setting::AverageReward,
+            8,
+            0.5,
+            0.1,
+            0.01,
+            0.01,
+        );
+        Ensemble::new(envelope, &cfg).unwrap()
+    }
+
+    /// Twenty steps over 8 features, the action and reward inexact in
+    /// binary, so every update rounds.
+    fn steps() -> Vec<Input> {
+        (0..20u64)
+            .map(|p| Input {
+                position: p,
+                episode_start: p == 0,
+                x: vec![(p % 8) as u32, ((p + 3) % 8) as u32],
+                x_next: Some(vec![((p + 1) % 8) as u32, ((p + 4) % 8) as u32]),
+                a: 0.1 * p as f64 - 0.3,
+                r: -1.0 + 0.01 * p as f64,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_rule_names_the_drift_exactly_when_there_are_directed_replays() {
+        let with = Envelope::default();
+        assert!(with.drift > 0.0);
+        assert!(with.describe().contains("+ 2·d +"), "{}", with.describe());
+        let without = Envelope { drift: 0.0, ..with };
+        assert!(!without.describe().contains("·d"), "{}", without.describe());
+        assert!(
+            without
+                .describe()
+                .starts_with("|ours − theirs| ≤ 10·s + 64·ε")
+        );
+    }
+
+    #[test]
+    fn the_directed_replays_exist_exactly_when_the_drift_counts() {
+        let k = Envelope::default().replays;
+        let roundings =
+            |e: &Ensemble<f64>| e.replays.iter().map(|r| r.rounding).collect::<Vec<_>>();
+        let mut want = vec![Rounding::Stochastic; k];
+        assert_eq!(
+            roundings(&ensemble(Envelope {
+                drift: 0.0,
+                ..Envelope::default()
+            })),
+            want
+        );
+        want.extend([Rounding::Upward, Rounding::Downward]);
+        assert_eq!(roundings(&ensemble(Envelope::default())), want);
+    }
+
+    /// Each replay has its own random stream at every step, the first
+    /// included, whatever the seed's bits: at no step do all replays report
+    /// the same values.
+    #[test]
+    fn no_two_replays_share_a_stream_at_any_step() {
+        for seed in [1, u64::MAX, 1 << 40] {
+            let mut e = ensemble(Envelope {
+                replays: 4,
+                seed,
+                drift: 0.0,
+                ..Envelope::default()
+            });
+            e.run(&steps(), &[true; FIELDS.len()]);
+            for i in 0..steps().len() {
+                let rows: Vec<_> = e
+                    .replays
+                    .iter()
+                    .map(|r| r.values[i].map(f64::to_bits))
+                    .collect();
+                assert!(
+                    rows.iter().any(|row| *row != rows[0]),
+                    "seed {seed}: every replay reports the same values at step {i}"
+                );
+            }
+        }
+    }
+
+    /// The spread over hand-set values: departures 1, 1, 1, 5, −1, −1 from
+    /// ours of the live stochastic replays (two more NaN, the directed ones
+    /// far off) give the root mean square √(30/6) = √5.
+    #[test]
+    fn the_spread_is_the_rms_departure_of_the_live_stochastic_replays() {
+        let mut e = ensemble(Envelope::default());
+        let ours = 1.0;
+        let values = [
+            2.0,
+            2.0,
+            2.0,
+            6.0,
+            f64::NAN,
+            f64::NAN,
+            0.0,
+            0.0,
+            100.0,
+            -100.0,
+        ];
+        assert_eq!(e.replays.len(), values.len());
+        for (r, v) in e.replays.iter_mut().zip(values) {
+            r.values = vec![[v; FIELDS.len()]];
+        }
+        assert_eq!(e.spread(0, 3, ours), 5f64.sqrt());
+        assert_eq!(e.drift(0, 3, ours), 101.0);
+        for r in &mut e.replays {
+            r.values = vec![[f64::NAN; FIELDS.len()]];
+        }
+        assert_eq!(e.spread(0, 3, ours).to_bits(), 0f64.to_bits());
+        assert_eq!(e.drift(0, 3, ours).to_bits(), 0f64.to_bits());
+    }
+
+    #[test]
+    fn the_first_stop_is_the_earliest_divergence_of_any_replay() {
+        let mut e = ensemble(Envelope::default());
+        assert_eq!(e.first_stop(), None);
+        e.replays[2].diverged = Some(7);
+        e.replays[9].diverged = Some(3);
+        e.replays[5].diverged = Some(11);
+        assert_eq!(e.first_stop(), Some(3));
+        assert_eq!(e.diverged().collect::<Vec<_>>(), [(2, 7), (5, 11), (9, 3)]);
+    }
+}
