@@ -231,6 +231,24 @@ fn a_compact_mountain_car_sweep_reports_as_the_merged_one() {
     compact_equals_merged(MOUNTAIN_CAR, 2);
 }
 
+/// A mountain car return is a sum of rewards −1: a score above 0, the best
+/// a run can have there, is refused (0.5 would be in range on the pendulum).
+#[test]
+fn a_mountain_car_score_above_zero_is_refused() {
+    let tmp = temp();
+    let sweep = sharded(tmp.path(), MOUNTAIN_CAR, 1);
+    let compact = tmp.path().join("compact");
+    acrl_ok(&["compact", s(&sweep), "--into", s(&compact)]);
+    let file = compact.join("shard-0-of-1.csv.gz");
+    let mut rows: Vec<String> = gunzip(&file).lines().map(String::from).collect();
+    let mut cells: Vec<String> = rows[1].split(',').map(String::from).collect();
+    cells[8] = "0.5".into();
+    rows[1] = cells.join(",");
+    gzip_to(&file, &(rows.join("\n") + "\n"));
+    let msg = report_fails(&compact, "score 0.5 is outside the task's range [");
+    assert!(msg.contains(", 0]"), "{msg}");
+}
+
 /// A compact directory of the pendulum sweep in 3 shards, and the sweep.
 fn compacted(tmp: &Path) -> (PathBuf, PathBuf) {
     let sweep = sharded(tmp, PENDULUM, 3);
@@ -370,6 +388,28 @@ fn damaged_or_incomplete_compact_results_are_refused() {
     bad[1] = cells.join(",");
     with(&bad);
     report_fails(&compact, "score -1.5 is outside the task's range [-1, 1]");
+    // Above the best a pendulum run can score (1; exactly 1 is in range:
+    // a_forged_winning_score_is_caught_by_the_rerun).
+    let mut bad = orig.clone();
+    let mut cells: Vec<String> = bad[1].split(',').map(String::from).collect();
+    cells[8] = "1.5".into();
+    bad[1] = cells.join(",");
+    with(&bad);
+    report_fails(&compact, "score 1.5 is outside the task's range [-1, 1]");
+
+    // A run number past the spec's runs, even where config × runs + run
+    // gives the row's instance.
+    let mut bad = orig.clone();
+    let i = (1..bad.len())
+        .find(|&i| bad[i].split(',').nth(2) != Some("0"))
+        .unwrap();
+    let mut cells: Vec<String> = bad[i].split(',').map(String::from).collect();
+    let (config, runs): (u64, u64) = (cells[2].parse().unwrap(), 4); // FIVE_ALGORITHMS: 4 runs
+    cells[2] = (config - 1).to_string();
+    cells[3] = (cells[3].parse::<u64>().unwrap() + runs).to_string();
+    bad[i] = cells.join(",");
+    with(&bad);
+    report_fails(&compact, "is not config");
 
     // Not gzip at all.
     fs::write(&file, text.as_bytes()).unwrap();
@@ -400,7 +440,9 @@ fn a_forged_winning_score_is_caught_by_the_rerun() {
         .map(|b| b["config"].as_u64().unwrap())
         .collect();
     // A's configurations come first; config 1 of A is not its best
-    // (or config 0 is not): raise every run of one that is not to 0.9.
+    // (or config 0 is not): raise every run of one that is not to 1, the
+    // best score a pendulum run can have (in range: only the rerun shows
+    // the forgery).
     let loser = (0..4).find(|c| !best.contains(c)).unwrap();
     for k in 0..3 {
         let file = compact.join(format!("shard-{k}-of-3.csv.gz"));
@@ -413,7 +455,7 @@ fn a_forged_winning_score_is_caught_by_the_rerun() {
                     cells[5] = "false".into();
                     cells[6] = String::new();
                     cells[7] = "4".into();
-                    cells[8] = "0.9".into();
+                    cells[8] = "1".into();
                 }
                 cells.join(",")
             })
@@ -422,7 +464,7 @@ fn a_forged_winning_score_is_caught_by_the_rerun() {
     }
     let msg = report_fails(&compact, "but rerunning the instance gives");
     assert!(
-        msg.contains(&format!("(config {loser}, run ")) && msg.contains(",false,,4,0.9,"),
+        msg.contains(&format!("(config {loser}, run ")) && msg.contains(",false,,4,1,"),
         "{msg}"
     );
 }
@@ -448,14 +490,44 @@ fn compact_refuses_foreign_and_skips_unfinished_shards() {
     assert_refused(&out, "is a sweep directory (it holds summary.json)");
     assert!(!shard0.join("shard-0-of-3.csv.gz").exists());
     // An unfinished shard is named and skipped; the finished ones are written.
+    // Beside the shards, what is not a shard-K-of-N directory is not one,
+    // finished or not: a file of such a name, directories named half so.
     fs::remove_file(sweep.join("shard-2-of-3").join("summary.json")).unwrap();
+    fs::write(sweep.join("shard-5-of-9"), b"a file").unwrap();
+    fs::create_dir_all(sweep.join("notes-of-runs")).unwrap();
+    fs::create_dir_all(sweep.join("shard-notes")).unwrap();
     let fresh = tmp.path().join("fresh");
     let out = acrl_ok(&["compact", s(&sweep), "--into", s(&fresh)]);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("skipped 1 unfinished shard(s)") && stderr.contains("shard-2-of-3"));
+    assert!(
+        stderr.contains("skipped 1 unfinished shard(s)") && stderr.contains("shard-2-of-3"),
+        "{stderr}"
+    );
+    for stray in ["shard-5-of-9", "notes-of-runs", "shard-notes"] {
+        assert!(
+            !stderr.contains(stray),
+            "{stray} taken for a shard: {stderr}"
+        );
+    }
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains(&format!("wrote 2 file(s) into {}", fresh.display())),
+        "{stdout}"
+    );
     assert!(fresh.join("shard-0-of-3.csv.gz").is_file());
     assert!(!fresh.join("shard-2-of-3.csv.gz").exists());
     report_fails(&fresh, "1 of 3 shards missing: shard-2-of-3.csv.gz");
+    // The unfinished shard itself (no summary.json, no compact files) is
+    // an unfinished sweep to `acrl report`, not compact results.
+    let unfinished = sweep.join("shard-2-of-3");
+    let out = acrl(&[
+        "report",
+        s(&unfinished),
+        "--out",
+        s(&tmp.path().join("r")),
+        "--no-progress",
+    ]);
+    assert_refused(&out, "is not a finished sweep");
 }
 
 /// Shards that finish together compact into one directory at once: each

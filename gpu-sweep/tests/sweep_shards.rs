@@ -80,3 +80,38 @@ fn merge_refuses_missing_and_unfinished_shards() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("not complete"));
     assert!(!out_dir.join("summary.json").exists());
 }
+
+/// A shard's journal holds only that shard's instances: a record of another
+/// shard's instance is named as such, one past the sweep's last instance as
+/// not in the sweep at all (whichever shard reads it).
+#[test]
+fn a_shard_journal_holding_an_instance_not_its_own_is_refused() {
+    let dir = temp();
+    let spec = write_spec(dir.path(), "s.toml", &small_spec(1000));
+    let spec = spec.to_str().unwrap();
+    let sharded = dir.path().join("sharded");
+    let out = sharded.to_str().unwrap();
+    acrl_ok(&sweep_args(spec, out, &["--shard", "0/3"]));
+    let journal = sharded.join("shard-0-of-3").join("journal.jsonl");
+    let records = journal_records(&journal);
+    let held: Vec<u64> = records
+        .iter()
+        .map(|r| r["index"].as_u64().unwrap())
+        .collect();
+    let other = (0..60).find(|i| !held.contains(i)).unwrap();
+    for (index, needle) in [
+        (
+            other,
+            format!("instance {other}, which is not in shard 0/3"),
+        ),
+        (
+            60,
+            "instance 60, which is not in this sweep (60 instances)".into(),
+        ),
+    ] {
+        let mut forged = records.clone();
+        forged[0]["index"] = serde_json::Value::from(index);
+        write_journal(&journal, &forged);
+        assert_refused(&acrl(&sweep_args(spec, out, &["--shard", "0/3"])), &needle);
+    }
+}

@@ -972,3 +972,41 @@ impl Compact {
         Ok(best)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn message(r: Result<String, CliError>) -> String {
+        match r {
+            Ok(_) => "ok".into(),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    /// A shard of 2 rows may take (2 + 1)·256 = 768 bytes, compressed or
+    /// not: exactly that much is read on, one byte more is refused.
+    #[test]
+    fn a_file_may_take_exactly_its_rows_bound_and_no_more() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("shard-0-of-1.csv.gz");
+        let limit = 3 * MAX_ROW_BYTES as usize;
+        // Compressed: junk of the bound's size goes on to the gzip check.
+        std::fs::write(&path, vec![b'x'; limit]).unwrap();
+        let m = message(read_text(&path, 2));
+        assert!(m.contains("not a whole gzip file"), "{m}");
+        std::fs::write(&path, vec![b'x'; limit + 1]).unwrap();
+        let m = message(read_text(&path, 2));
+        assert!(
+            m.contains("769 bytes or more, more than a shard of 2 rows"),
+            "{m}"
+        );
+        // Decompressed: text of the bound's size is read whole.
+        let text = "a".repeat(limit);
+        std::fs::write(&path, gzip(&text)).unwrap();
+        assert_eq!(read_text(&path, 2).unwrap(), text);
+        std::fs::write(&path, gzip(&(text + "a"))).unwrap();
+        let m = message(read_text(&path, 2));
+        assert!(m.contains("decompresses to more than 768 bytes"), "{m}");
+    }
+}
