@@ -19,8 +19,17 @@ failed), timeout (a test ran 4x the time it takes with the same switched code
 and no mutant on, its function's probe: counted as caught, as cargo-mutants
 does), or missed (every such test passed, or none calls the function).
 
+A mutant listed in docs/mutation-equivalents.tsv (argued equivalent there:
+no test can tell it from the original) is not run: it counts as missed, as
+if it had run and survived, so the score never gains from the list, and the
+run is shorter by the whole of its reaching tests. An entry names its mutant
+by file, function, mutation and the text of its source line (and which of
+several alike on that line), never by id or line number, so an edit of the
+line makes the entry stale: the mutant runs again and the entry is reported.
+
 Prints caught / missed / unviable, overall and by set, with the list of
-survivors and writes target/mutants/{outcomes,progress,baseline}.tsv.
+survivors and writes target/mutants/{outcomes,progress,baseline}.tsv
+(outcomes and progress with each mutant's seconds of test time).
 Python's standard library only.
 """
 
@@ -63,11 +72,11 @@ SETS = [
                 "report/score.rs", "report/compact.rs", "sweep/admit.rs"],
          targets=["gpu-sweep:lib", "gpu-sweep:report_*", "gpu-sweep:sweep_integrity",
                   "gpu-sweep:sweep_resume", "gpu-sweep:sweep_mutations", "gpu-sweep:sweep_shards",
-                  "gpu-sweep:committed_results"],
+                  "gpu-sweep:sweep_migrate", "gpu-sweep:committed_results"],
          names={"gpu-sweep:lib": ["report::", "sweep::"]}),
     dict(name="crosscheck", src="crosscheck/src",
          files=["compare.rs", "envelope.rs"],
-         targets=["crosscheck:*"]),
+         targets=["crosscheck:*", "gpu-sweep:crosscheck_cli", "gpu-sweep:crosscheck_vectors"]),
 ]
 
 
@@ -127,6 +136,42 @@ def write_schemata(tool, tree, pristine, skip, sets):
                      copy=(int(copy_start), int(copy_end)))
             )
     return mutants
+
+
+EQUIVALENTS = ROOT / "docs" / "mutation-equivalents.tsv"
+
+
+def equivalence_keys(mutants, pristine):
+    """Each mutant's key in docs/mutation-equivalents.tsv: (file, function,
+    mutation, its source line's text, stripped, and which of the mutants
+    alike in the first four it is, from 1, in id order)."""
+    lines, seen, keys = {}, {}, {}
+    for m in mutants:
+        if m["file"] not in lines:
+            lines[m["file"]] = (pristine / m["file"]).read_text().splitlines()
+        text = lines[m["file"]][int(m["where"].rsplit(":", 1)[1]) - 1].strip()
+        alike = (m["file"], m["function"], m["what"], text)
+        seen[alike] = seen.get(alike, 0) + 1
+        keys[m["id"]] = alike + (str(seen[alike]),)
+    return keys
+
+
+def read_equivalents():
+    """docs/mutation-equivalents.tsv: {key: argument}. Columns: file,
+    function, mutation, nth, line text, argument; '#' lines are comments."""
+    if not EQUIVALENTS.exists():
+        return {}
+    table = {}
+    for n, line in enumerate(EQUIVALENTS.read_text().splitlines(), 1):
+        if not line.strip() or line.startswith("#"):
+            continue
+        cols = line.split("\t")
+        if len(cols) != 6 or not cols[3].isdigit() or not cols[5].strip():
+            sys.exit(f"scripts/mutants.py: {EQUIVALENTS.relative_to(ROOT)} line {n}: want six "
+                     "tab-separated columns (file, function, mutation, nth, line text, argument)")
+        file, function, what, nth, text, argument = cols
+        table[(file, function, what, text, nth)] = argument
+    return table
 
 
 def metadata(tree):
@@ -294,6 +339,9 @@ def main():
     ap.add_argument("--jobs", type=int, default=2, help="mutants run at once (default 2)")
     ap.add_argument("--only", help="comma-separated mutant ids to run (default: all)")
     ap.add_argument("--list", action="store_true", help="list the mutants and stop")
+    ap.add_argument("--run-equivalents", action="store_true",
+                    help="run the mutants docs/mutation-equivalents.tsv lists too, and report any "
+                    "a test catches (its argument is wrong)")
     ap.add_argument("--sets", help="comma-separated set names to mutate (default: all: "
                     + ", ".join(st["name"] for st in SETS) + ")")
     args = ap.parse_args()
@@ -394,6 +442,12 @@ def main():
     log(f"unmutated: {len(order)} tests in {len(wanted)} binaries pass in "
         f"{sum(baseline.values()):.0f} s")
 
+    keys = equivalence_keys(mutants, pristine)
+    argued = read_equivalents()
+    stale = set(argued) - set(keys.values())
+    for k in sorted(stale):
+        log(f"{EQUIVALENTS.relative_to(ROOT)}: no mutant is {k[0]} {k[1]} {k[2]!r} (#{k[4]}) "
+            f"on the line {k[3]!r} any more: the code changed; the entry is stale")
     todo = mutants
     if args.only:
         wanted = {int(i) for i in args.only.split(",")}
@@ -418,26 +472,32 @@ def main():
         return secs
 
     def judge(m):
+        if keys[m["id"]] in argued and not args.run_equivalents:
+            return m, "equivalent", "(argued in docs/mutation-equivalents.tsv: not run)", 0.0
         runs = [t for t in order if m["id"] in reaches[t] and m["set"] in guards[t]]
         if not runs:
-            return m, "missed", "(no test reaches it)"
+            return m, "missed", "(no test reaches it)", 0.0
+        spent = 0.0
         for t in runs:
             limit = max(10.0, 5 * baseline[t])
-            outcome, _ = run_test(t, m["id"], limit, tree)
+            outcome, secs = run_test(t, m["id"], limit, tree)
+            spent += secs
             if outcome == "timeout":
                 fair = max(10.0, 4 * probe_time(t, m["probe"]))
                 if fair > limit:
-                    outcome, _ = run_test(t, m["id"], fair, tree)
+                    outcome, secs = run_test(t, m["id"], fair, tree)
+                    spent += secs
             if outcome != "passed":
-                return m, outcome, test_label(t)
-        return m, "missed", ""
+                return m, outcome, test_label(t), spent
+        return m, "missed", "", spent
 
     results = []
     progress = open(work / "progress.tsv", "w")
     with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
-        for k, (m, outcome, by) in enumerate(pool.map(judge, todo), 1):
-            results.append((m, outcome, by))
-            progress.write(f"{m['id']}\t{m['set']}\t{m['where']}\t{m['function']}\t{m['what']}\t{outcome}\t{by}\n")
+        for k, (m, outcome, by, spent) in enumerate(pool.map(judge, todo), 1):
+            results.append((m, outcome, by, spent))
+            progress.write(f"{m['id']}\t{m['set']}\t{m['where']}\t{m['function']}\t{m['what']}\t"
+                           f"{outcome}\t{by}\t{spent:.1f}\n")
             progress.flush()
             if outcome == "missed":
                 log(f"[{k}/{len(todo)}] MISSED {m['id']} {m['where']} {m['function']}: {m['what']} {by}")
@@ -445,28 +505,40 @@ def main():
                 log(f"[{k}/{len(todo)}] {time.monotonic() - started:.0f} s")
 
     with open(work / "outcomes.tsv", "w") as f:
-        f.write("id\tset\twhere\tfunction\tmutation\toutcome\tcaught_by\n")
-        for m, outcome, by in results:
-            f.write(f"{m['id']}\t{m['set']}\t{m['where']}\t{m['function']}\t{m['what']}\t{outcome}\t{by}\n")
+        f.write("id\tset\twhere\tfunction\tmutation\toutcome\tcaught_by\tseconds\n")
+        for m, outcome, by, spent in results:
+            f.write(f"{m['id']}\t{m['set']}\t{m['where']}\t{m['function']}\t{m['what']}\t{outcome}\t"
+                    f"{by}\t{spent:.1f}\n")
         for m in unviable:
-            f.write(f"{m['id']}\t{m['set']}\t{m['where']}\t{m['function']}\t{m['what']}\tunviable\t\n")
-    caught = sum(o in ("failed", "timeout") for _, o, _ in results)
-    timeouts = sum(o == "timeout" for _, o, _ in results)
-    missed = [m for m, o, _ in results if o == "missed"]
+            f.write(f"{m['id']}\t{m['set']}\t{m['where']}\t{m['function']}\t{m['what']}\tunviable\t\t\n")
+    caught = sum(o in ("failed", "timeout") for _, o, _, _ in results)
+    timeouts = sum(o == "timeout" for _, o, _, _ in results)
+    # An argued equivalent counts as missed: the list never raises the score.
+    missed = [m for m, o, _, _ in results if o in ("missed", "equivalent")]
+    equivalent = sum(o == "equivalent" for _, o, _, _ in results)
     viable = caught + len(missed)
     print(f"mutants: {viable + len(unviable)} ({len(unviable)} unviable); "
-          f"caught {caught} (of which {timeouts} by timeout), missed {len(missed)}: "
-          f"{100 * caught / max(viable, 1):.1f} % of viable mutants caught")
+          f"caught {caught} (of which {timeouts} by timeout), missed {len(missed)} "
+          f"(of which {equivalent} argued equivalent, not run): "
+          f"{100 * caught / max(viable, 1):.1f} % of viable mutants caught; "
+          f"{100 * caught / max(viable - equivalent, 1):.1f} % of those not argued equivalent")
     for n in sets:
-        mine = [(m, o) for m, o, _ in results if m["set"] == n]
+        mine = [(m, o) for m, o, _, _ in results if m["set"] == n]
         c = sum(o in ("failed", "timeout") for _, o in mine)
+        e = sum(o == "equivalent" for _, o in mine)
         u = sum(m["set"] == n for m in unviable)
         print(f"  {n}: {len(mine) + u} mutants ({u} unviable); caught {c} of {len(mine)} viable: "
-              f"{100 * c / max(len(mine), 1):.1f} %")
+              f"{100 * c / max(len(mine), 1):.1f} % ({e} argued equivalent)")
     print(f"time: {time.monotonic() - started:.0f} s (build {build_s:.0f} s)")
-    for m, o, by in results:
-        if o == "missed":
-            print(f"missed\t{m['id']}\t{m['set']}\t{m['where']}\t{m['function']}\t{m['what']}\t{by}")
+    for m, o, by, _ in results:
+        if keys[m["id"]] in argued and o in ("failed", "timeout"):
+            print(f"NOT EQUIVALENT\t{m['id']}\t{m['where']}\t{m['function']}\t{m['what']}\t"
+                  f"caught by {by}: its entry in {EQUIVALENTS.relative_to(ROOT)} is wrong")
+    if stale:
+        print(f"stale entries in {EQUIVALENTS.relative_to(ROOT)}: {len(stale)} (above): their mutants ran")
+    for m, o, by, _ in results:
+        if o in ("missed", "equivalent"):
+            print(f"{o}\t{m['id']}\t{m['set']}\t{m['where']}\t{m['function']}\t{m['what']}\t{by}")
 
 
 if __name__ == "__main__":
