@@ -11,17 +11,20 @@
 //! - Welch's one-sided direction at α, and the disagreement shown;
 //! - finding 2 by the paper's criterion (the best τ exactly 1, the paper's
 //!   exception on mountain car) and which comparisons decide it;
-//! - what would change each verdict, with its counts.
+//! - what would change each verdict, with its counts;
+//! - each comparison's intervals: the paired bootstrap over the pair's own
+//!   stream, Δ IQM at the decision level and P(X > Y) at 95 %.
 
 use acrl_gpu_sweep::experiment::Task;
+use acrl_gpu_sweep::report::bootstrap::{iqm_gap, paired_interval, probability_of_improvement};
 use acrl_gpu_sweep::report::findings::{
-    ALPHA, Claim, Comparison, Direction, Finding, Outcome, Rule, Side, Verdict, compare, findings,
-    level, margin,
+    ALPHA, Claim, Comparison, Direction, Finding, Outcome, Rule, Side, Verdict, compare,
+    compared_configs, findings, level, margin, pair_stream,
 };
 use acrl_gpu_sweep::report::read::ConfigRow;
 use acrl_gpu_sweep::report::score::RunScore;
 use acrl_gpu_sweep::report::select::{ConfigStats, config_stats_of};
-use acrl_gpu_sweep::report::stats::{MeanSe, Welch};
+use acrl_gpu_sweep::report::stats::{MeanSe, Welch, t_cdf, t_quantile};
 use acrl_reference::algorithm::Algorithm;
 
 fn side(config: Option<usize>) -> Side {
@@ -167,6 +170,44 @@ fn welchs_direction_is_one_sided_at_alpha_and_shown_where_it_disagrees() {
     );
     c.welch = None;
     assert_eq!(c.mean_direction(), None);
+}
+
+/// The opposite direction's boundary too: a t whose P(T ≤ t) is exactly α
+/// (found beside the α-quantile) is not worse; the next t down is.
+#[test]
+fn welchs_worse_needs_p_less_strictly_below_alpha() {
+    let mut c = with_outcome(Outcome::Inconclusive, true);
+    let mut found = 0;
+    for df in 2..=40 {
+        let df = f64::from(df);
+        let mut t = t_quantile(ALPHA, df);
+        for _ in 0..4000 {
+            if t_cdf(t, df) == ALPHA {
+                break;
+            }
+            t = if t_cdf(t, df) > ALPHA {
+                t.next_down()
+            } else {
+                t.next_up()
+            };
+        }
+        if t_cdf(t, df) != ALPHA || t_cdf(t.next_down(), df) >= ALPHA {
+            continue;
+        }
+        let mut w = welch_of(0.5, t);
+        w.df = df;
+        c.welch = Some(w);
+        assert_eq!(
+            c.mean_direction(),
+            Some(Direction::NoDifference),
+            "t {t}, df {df}"
+        );
+        w.t = t.next_down();
+        c.welch = Some(w);
+        assert_eq!(c.mean_direction(), Some(Direction::Worse), "t {t}, df {df}");
+        found += 1;
+    }
+    assert!(found > 0, "no t with P(T ≤ t) exactly α for 2 to 40 df");
 }
 
 /// A finding of these (outcome, decides) comparisons under `rule`.
@@ -341,6 +382,27 @@ fn inac_s_on_mountain_car_is_the_papers_exception_and_decides_nothing() {
             assert_eq!(c.level, 1.0 - 0.05 / 4.0, "{}", c.x.label);
         }
     }
+    assert!(
+        inacs
+            .note
+            .as_ref()
+            .unwrap()
+            .ends_with("acrl's best INAC-S here has τ = 1 too"),
+        "{:?}",
+        inacs.note
+    );
+    // Where INAC-S does best with traces, the note says it is the opposite.
+    let (with_traces, st_traces) = grid(|_, tau| if tau > 1.0 { -100.0 } else { -500.0 });
+    let fs = findings(Task::MountainCar, -5000.0, &with_traces, &st_traces);
+    let note = finding(&fs, 2)
+        .comparisons
+        .iter()
+        .find_map(|c| c.note.clone())
+        .unwrap();
+    assert!(
+        note.ends_with("acrl's best INAC-S here has τ = 4, the opposite"),
+        "{note}"
+    );
     // On the pendulum the same runs contradict it.
     let fs = findings(Task::Pendulum, -1.0, &configs, &st);
     let f2 = finding(&fs, 2);
@@ -363,6 +425,17 @@ fn a_sweep_of_one_algorithm_tests_only_what_it_can() {
     for f in &fs {
         assert_eq!(f.verdict, Verdict::NotTestable, "finding {}", f.number);
     }
+    // Finding 2 compares the algorithms the sweep has, and only those.
+    let labels = |fs: &[Finding]| -> Vec<String> {
+        let f2 = finding(fs, 2);
+        f2.comparisons.iter().map(|c| c.x.label.clone()).collect()
+    };
+    assert_eq!(labels(&fs), ["AC (τ > 1)"]);
+    let two = vec![row(0, Algorithm::A, 1.0), row(1, Algorithm::AC, 4.0)];
+    let st2 = vec![stats(0, &[0.1, 0.2, 0.3]), stats(1, &[0.3, 0.4, 0.5])];
+    let fs2 = findings(Task::Pendulum, -1.0, &two, &st2);
+    assert_eq!(labels(&fs2), ["A (τ > 1)", "AC (τ > 1)"]);
+    assert_eq!(finding(&fs2, 2).family(), 2);
     assert_eq!(
         finding(&fs, 2).paper_criterion.as_ref().unwrap().verdict,
         Verdict::Contradicted
@@ -374,4 +447,74 @@ fn a_sweep_of_one_algorithm_tests_only_what_it_can() {
         finding(&fs, 2).paper_criterion.as_ref().unwrap().verdict,
         Verdict::NotTestable
     );
+}
+
+/// A stream of its own for every ordered pair of configurations: none of
+/// the 1,024² ordered pairs of a 1,024-configuration sweep shares one (an
+/// `|` or `&` for the `⊕` would give thousands of pairs the same resamples).
+#[test]
+fn every_ordered_pair_of_configurations_draws_its_own_stream() {
+    let n = 1024;
+    let mut seen = std::collections::HashSet::with_capacity(n * n);
+    for x in 0..n {
+        for y in 0..n {
+            assert!(
+                seen.insert(pair_stream(x, y)),
+                "({x}, {y}) shares its stream"
+            );
+        }
+    }
+}
+
+/// A comparison's intervals are the paired bootstrap over its pair's
+/// stream: Δ IQM at the decision level 1 − α/m, P(X > Y) at 95 % whatever
+/// the family (docs/reproduction/protocol.md), not the same stream for the
+/// pair reversed.
+#[test]
+fn a_comparisons_intervals_are_the_paired_bootstrap_at_their_levels() {
+    let s = [
+        stats(0, &[0.4, 0.35, 0.6, 0.2, 0.5, 0.1, 0.45, 0.3]),
+        stats(1, &[0.9, 0.1, 0.5, 0.7, 0.3, 0.8, 0.2, 0.6]),
+    ];
+    let poi = |p: &[f64], q: &[f64]| probability_of_improvement(p, q).unwrap();
+    for family in [1, 4] {
+        let c = compare(
+            &s,
+            side(Some(1)),
+            side(Some(0)),
+            Claim::Greater,
+            true,
+            family,
+        );
+        let (x, y) = (&s[1].scores, &s[0].scores);
+        let key = pair_stream(1, 0);
+        assert_eq!(
+            c.delta,
+            paired_interval(x, y, key, level(family), iqm_gap),
+            "m = {family}"
+        );
+        assert_eq!(c.poi, paired_interval(x, y, key, 0.95, poi), "m = {family}");
+        assert_ne!(c.poi, paired_interval(x, y, pair_stream(0, 1), 0.95, poi));
+        let p = c.poi.unwrap();
+        assert!(
+            0.0 < p.lo && p.lo < p.point && p.point < p.hi && p.hi < 1.0,
+            "{p:?}"
+        );
+    }
+}
+
+/// The configurations compared are each algorithm's best with τ > 1 and
+/// its best with τ = 1: here every one of the grid's ten, though every
+/// algorithm does best at τ = 1 and the τ = 4 ones rank apart.
+#[test]
+fn the_compared_configurations_are_each_algorithms_best_with_and_without_traces() {
+    let rank = |alg: Algorithm| Algorithm::ALL.iter().position(|&a| a == alg).unwrap() as f64;
+    let (configs, st) = grid(|alg, tau| {
+        if tau > 1.0 {
+            0.1 * rank(alg)
+        } else {
+            1.0 + rank(alg)
+        }
+    });
+    assert_eq!(compared_configs(&configs, &st), (0..10).collect::<Vec<_>>());
 }

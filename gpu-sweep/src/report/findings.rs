@@ -427,6 +427,14 @@ impl Finding {
 /// One side's runs, when the sweep has them.
 pub type Samples<'a> = &'a dyn Fn(usize) -> Option<&'a ConfigStats>;
 
+/// The bootstrap stream of the ordered pair (x, y) of configurations,
+/// x·0x9e3779b9 ⊕ y (mod 2³²): a stream of its own for every ordered pair
+/// of a sweep of up to 4,096 configurations (`report_rules.rs` checks
+/// 1,024), so that no two comparisons share their resamples.
+pub fn pair_stream(x: usize, y: usize) -> u32 {
+    (x as u32).wrapping_mul(0x9e37_79b9) ^ (y as u32)
+}
+
 /// Tests `x` against `y` for `claim` on the runs `samples(config)` gives
 /// (the sweep's runs, or the confirmation runs), its decision interval at
 /// [`level`]`(family)`.
@@ -447,8 +455,7 @@ pub fn compare_on(
         _ => None,
     };
     let key = match (x.config, y.config) {
-        // A stream per ordered pair of configurations.
-        (Some(a), Some(b)) => (a as u32).wrapping_mul(0x9e37_79b9) ^ (b as u32),
+        (Some(a), Some(b)) => pair_stream(a, b),
         _ => 0,
     };
     let delta = sides.and_then(|(a, b)| paired_interval(&a.scores, &b.scores, key, level, iqm_gap));
@@ -515,9 +522,10 @@ pub fn compare(
 /// runs): each algorithm's best and, per algorithm, its best with τ > 1 and
 /// with τ = 1; ascending, without repeats.
 pub fn compared_configs(configs: &[ConfigRow], stats: &[ConfigStats]) -> Vec<usize> {
+    // An algorithm's best is its best with τ > 1 or its best with τ = 1
+    // (a spec's τ is at least 1): the two cover it.
     let mut out = Vec::new();
     for alg in Algorithm::ALL {
-        out.extend(best_where(configs, stats, |c| c.algorithm == alg));
         out.extend(best_where(configs, stats, |c| {
             c.algorithm == alg && c.tau > 1.0
         }));
