@@ -117,9 +117,7 @@ impl<R: Base> Replay<R> {
                 self.values.push([f64::NAN; FIELDS.len()]);
                 continue;
             }
-            mca::set_stream(mca::mix(
-                mca::mix(seed ^ (self.index << 40)) ^ step.position,
-            ));
+            mca::set_stream(replay_stream(seed, self.index, step.position));
             if step.episode_start {
                 self.agent.begin_episode();
             }
@@ -148,6 +146,14 @@ impl<R: Base> Replay<R> {
         }
         mca::set_rounding(Rounding::Stochastic);
     }
+}
+
+/// The random stream of replay `replay` at step `position`:
+/// mix(mix(seed ⊕ replay·2⁴⁰) ⊕ position), mix a bijection, so every step of
+/// a replay has a stream of its own, and (with overwhelming odds, checked
+/// for the first 4,096 steps of 10 replays) so does every replay.
+fn replay_stream(seed: u64, replay: u64, position: u64) -> u64 {
+    mca::mix(mca::mix(seed ^ (replay << 40)) ^ position)
 }
 
 /// The K replays of one trace.
@@ -379,6 +385,21 @@ mod tests {
                     rows.iter().any(|row| *row != rows[0]),
                     "seed {seed}: every replay reports the same values at step {i}"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn every_step_of_every_replay_has_a_stream_of_its_own() {
+        for seed in [1, u64::MAX] {
+            let mut seen = std::collections::HashSet::new();
+            for replay in 0..10 {
+                for position in 0..4096 {
+                    assert!(
+                        seen.insert(replay_stream(seed, replay, position)),
+                        "seed {seed}: replay {replay} step {position} shares a stream"
+                    );
+                }
             }
         }
     }
