@@ -624,3 +624,28 @@ impl OutputAsync for std::process::Command {
             .unwrap()
     }
 }
+
+/// A sweep of a single instance compacts like any other: its file holds
+/// the header and that one row.
+#[test]
+fn a_sweep_of_one_instance_compacts() {
+    let tmp = temp();
+    let one = FIVE_ALGORITHMS
+        .replace(r#"["A", "AC", "AC-S", "INAC", "INAC-S"]"#, r#"["AC"]"#)
+        .replace("runs = 4", "runs = 1")
+        .replace("[0.1, 0.5]", "[0.1]")
+        .replace("[0.005, 5.0]", "[0.005]")
+        .replace("[1, 4]", "[4]");
+    let sweep = sharded(tmp.path(), &one, 1);
+    let compact = tmp.path().join("compact");
+    acrl_ok(&["compact", s(&sweep), "--into", s(&compact)]);
+    let text = gunzip(&compact.join("shard-0-of-1.csv.gz"));
+    assert_eq!(text.lines().count(), 2, "{text}");
+    assert!(
+        text.lines()
+            .nth(1)
+            .unwrap()
+            .contains(",0,0,0,2000,false,,4,"),
+        "{text}"
+    );
+}

@@ -112,6 +112,19 @@ fn memoryless_fast_agent_equals_reference_bit_for_bit() {
     check::<f64>(0.0);
 }
 
+/// γλ = 0 with a pruning threshold of 1, which prunes the critic's trace
+/// (γλ·e + 1 = 1) to 0 at every step: the fast agent's critic then learns
+/// nothing, as the reference's does, its step scaled by that 0 trace.
+#[test]
+fn memoryless_fast_agent_prunes_a_trace_of_one_as_the_reference_does() {
+    for algorithm in [Algorithm::AC, Algorithm::ACS] {
+        let s = spec::<f64>(Task::Pendulum, algorithm, (0.0, 1.0), (1.0, 1.0));
+        let reference = run_with_progress(&s, Implementation::Reference, &mut |_| {}).unwrap();
+        let fast = run_with_progress(&s, Implementation::Fast, &mut |_| {}).unwrap();
+        assert_eq!(reference, fast, "{algorithm}: fast path differs");
+    }
+}
+
 /// The sparse path (threshold > 0 and at least `SPARSE_MIN_FEATURES`
 /// features) against the reference: the pendulum with ten 30×30 tilings
 /// (9,001 features), every algorithm, 20,000 steps, comparing every weight

@@ -246,6 +246,18 @@ pub fn t_quantile(p: f64, df: f64) -> f64 {
 mod tests {
     use super::*;
 
+    /// Lentz's guard replaces what is strictly within 10⁻³⁰⁰ of 0 (either
+    /// sign) by +10⁻³⁰⁰ and leaves everything else, −10⁻³⁰⁰ included.
+    #[test]
+    fn the_guard_replaces_only_what_is_strictly_within_its_bound() {
+        for v in [0.0, -0.0, 1e-301, -1e-301, 5e-324] {
+            assert_eq!(away_from_zero(v).to_bits(), 1e-300f64.to_bits(), "{v:e}");
+        }
+        for v in [1e-300, -1e-300, 0.5, -2.0] {
+            assert_eq!(away_from_zero(v).to_bits(), v.to_bits(), "{v:e}");
+        }
+    }
+
     #[test]
     fn gamma_of_integers() {
         assert!((ln_gamma(5.0) - 24f64.ln()).abs() < 1e-12);
