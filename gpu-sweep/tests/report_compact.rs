@@ -373,7 +373,7 @@ fn damaged_or_incomplete_compact_results_are_refused() {
     with(&bad);
     report_fails(&compact, "is not in shard 1/3");
 
-    // A run that did not diverge with points missing; a score below the worst.
+    // A run that did not diverge with points missing.
     let mut bad = orig.clone();
     let i = bad.iter().position(|r| r.contains(",false,,")).unwrap();
     bad[i] = bad[i].replacen(",false,,4,", ",false,,3,", 1);
@@ -382,20 +382,19 @@ fn damaged_or_incomplete_compact_results_are_refused() {
         &compact,
         "3 completed points; the spec plans 4 for a run that did not diverge",
     );
-    let mut bad = orig.clone();
-    let mut cells: Vec<String> = bad[1].split(',').map(String::from).collect();
-    cells[8] = "-1.5".into();
-    bad[1] = cells.join(",");
-    with(&bad);
-    report_fails(&compact, "score -1.5 is outside the task's range [-1, 1]");
-    // Above the best a pendulum run can score (1; exactly 1 is in range:
-    // a_forged_winning_score_is_caught_by_the_rerun).
-    let mut bad = orig.clone();
-    let mut cells: Vec<String> = bad[1].split(',').map(String::from).collect();
-    cells[8] = "1.5".into();
-    bad[1] = cells.join(",");
-    with(&bad);
-    report_fails(&compact, "score 1.5 is outside the task's range [-1, 1]");
+    // Below the worst, and above the best a pendulum run can score (1;
+    // exactly 1 is in range: a_forged_winning_score_is_caught_by_the_rerun).
+    for score in ["-1.5", "1.5"] {
+        let mut bad = orig.clone();
+        let mut cells: Vec<String> = bad[1].split(',').map(String::from).collect();
+        cells[8] = score.into();
+        bad[1] = cells.join(",");
+        with(&bad);
+        report_fails(
+            &compact,
+            &format!("score {score} is outside the task's range [-1, 1]"),
+        );
+    }
 
     // A run number past the spec's runs, even where config × runs + run
     // gives the row's instance.
