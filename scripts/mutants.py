@@ -444,7 +444,9 @@ def main():
 
     keys = equivalence_keys(mutants, pristine)
     argued = read_equivalents()
-    stale = set(argued) - set(keys.values())
+    # An entry of a set not chosen (--sets) has no mutant here and is not stale.
+    chosen = tuple(st["src"] + "/" for st in SETS if st["name"] in sets)
+    stale = {k for k in argued if k[0].startswith(chosen)} - set(keys.values())
     for k in sorted(stale):
         log(f"{EQUIVALENTS.relative_to(ROOT)}: no mutant is {k[0]} {k[1]} {k[2]!r} (#{k[4]}) "
             f"on the line {k[3]!r} any more: the code changed; the entry is stale")
@@ -491,13 +493,16 @@ def main():
                 return m, outcome, test_label(t), spent
         return m, "missed", "", spent
 
+    def record(m, outcome, by, spent):
+        return (f"{m['id']}\t{m['set']}\t{m['where']}\t{m['function']}\t{m['what']}\t"
+                f"{outcome}\t{by}\t{spent}\n")
+
     results = []
     progress = open(work / "progress.tsv", "w")
     with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
         for k, (m, outcome, by, spent) in enumerate(pool.map(judge, todo), 1):
             results.append((m, outcome, by, spent))
-            progress.write(f"{m['id']}\t{m['set']}\t{m['where']}\t{m['function']}\t{m['what']}\t"
-                           f"{outcome}\t{by}\t{spent:.1f}\n")
+            progress.write(record(m, outcome, by, f"{spent:.1f}"))
             progress.flush()
             if outcome == "missed":
                 log(f"[{k}/{len(todo)}] MISSED {m['id']} {m['where']} {m['function']}: {m['what']} {by}")
@@ -507,10 +512,9 @@ def main():
     with open(work / "outcomes.tsv", "w") as f:
         f.write("id\tset\twhere\tfunction\tmutation\toutcome\tcaught_by\tseconds\n")
         for m, outcome, by, spent in results:
-            f.write(f"{m['id']}\t{m['set']}\t{m['where']}\t{m['function']}\t{m['what']}\t{outcome}\t"
-                    f"{by}\t{spent:.1f}\n")
+            f.write(record(m, outcome, by, f"{spent:.1f}"))
         for m in unviable:
-            f.write(f"{m['id']}\t{m['set']}\t{m['where']}\t{m['function']}\t{m['what']}\tunviable\t\t\n")
+            f.write(record(m, "unviable", "", ""))
     caught = sum(o in ("failed", "timeout") for _, o, _, _ in results)
     timeouts = sum(o == "timeout" for _, o, _, _ in results)
     # An argued equivalent counts as missed: the list never raises the score.
