@@ -22,10 +22,14 @@ use acrl_gpu_sweep::report::findings::{
     compared_configs, findings, level, margin, pair_stream,
 };
 use acrl_gpu_sweep::report::read::ConfigRow;
-use acrl_gpu_sweep::report::score::RunScore;
-use acrl_gpu_sweep::report::select::{ConfigStats, config_stats_of};
+use acrl_gpu_sweep::report::select::ConfigStats;
 use acrl_gpu_sweep::report::stats::{MeanSe, Welch, t_cdf, t_quantile};
 use acrl_reference::algorithm::Algorithm;
+
+mod report_support;
+
+// Configuration `config`'s runs with these scores (none diverged).
+use report_support::config_stats as stats;
 
 fn side(config: Option<usize>) -> Side {
     Side {
@@ -51,22 +55,6 @@ fn with_outcome(outcome: Outcome, decides: bool) -> Comparison {
         outcome,
         note: None,
     }
-}
-
-/// Configuration `config`'s runs with these scores (none diverged).
-fn stats(config: usize, scores: &[f64]) -> ConfigStats {
-    let runs: Vec<RunScore> = scores
-        .iter()
-        .enumerate()
-        .map(|(run, &score)| RunScore {
-            run: run as u32,
-            diverged: false,
-            completed: 1,
-            curve: vec![score],
-            score,
-        })
-        .collect();
-    config_stats_of(config, &runs)
 }
 
 #[test]

@@ -4,9 +4,12 @@
 //! mean score, a tie to the lowest configuration number.
 
 use acrl_gpu_sweep::report::read::ConfigRow;
-use acrl_gpu_sweep::report::score::RunScore;
-use acrl_gpu_sweep::report::select::{Axis, ConfigStats, config_stats_of, sensitivity};
+use acrl_gpu_sweep::report::select::{Axis, ConfigStats, sensitivity};
 use acrl_reference::algorithm::Algorithm;
+
+mod report_support;
+
+use report_support::config_stats;
 
 fn row(id: u64, algorithm: Algorithm, tau: f64, alpha_u: f64) -> ConfigRow {
     ConfigRow {
@@ -20,17 +23,9 @@ fn row(id: u64, algorithm: Algorithm, tau: f64, alpha_u: f64) -> ConfigRow {
     }
 }
 
+/// Configuration `config`: three runs, each scoring `score`.
 fn stats(config: usize, score: f64) -> ConfigStats {
-    let runs: Vec<RunScore> = (0..3)
-        .map(|run| RunScore {
-            run,
-            diverged: false,
-            completed: 1,
-            curve: vec![score],
-            score,
-        })
-        .collect();
-    config_stats_of(config, &runs)
+    config_stats(config, &[score; 3])
 }
 
 #[test]
