@@ -367,6 +367,7 @@ mod tests {
     /// the same values.
     #[test]
     fn no_two_replays_share_a_stream_at_any_step() {
+        let batch = steps();
         for seed in [1, u64::MAX, 1 << 40] {
             let mut e = ensemble(Envelope {
                 replays: 4,
@@ -374,8 +375,8 @@ mod tests {
                 drift: 0.0,
                 ..Envelope::default()
             });
-            e.run(&steps(), &[true; FIELDS.len()]);
-            for i in 0..steps().len() {
+            e.run(&batch, &[true; FIELDS.len()]);
+            for i in 0..batch.len() {
                 let rows: Vec<_> = e
                     .replays
                     .iter()

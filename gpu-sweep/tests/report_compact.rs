@@ -236,9 +236,7 @@ fn a_compact_mountain_car_sweep_reports_as_the_merged_one() {
 #[test]
 fn a_mountain_car_score_above_zero_is_refused() {
     let tmp = temp();
-    let sweep = sharded(tmp.path(), MOUNTAIN_CAR, 1);
-    let compact = tmp.path().join("compact");
-    acrl_ok(&["compact", s(&sweep), "--into", s(&compact)]);
+    let (_, compact) = compacted_of(tmp.path(), MOUNTAIN_CAR, 1);
     let file = compact.join("shard-0-of-1.csv.gz");
     let mut rows: Vec<String> = gunzip(&file).lines().map(String::from).collect();
     let mut cells: Vec<String> = rows[1].split(',').map(String::from).collect();
@@ -251,7 +249,12 @@ fn a_mountain_car_score_above_zero_is_refused() {
 
 /// A compact directory of the pendulum sweep in 3 shards, and the sweep.
 fn compacted(tmp: &Path) -> (PathBuf, PathBuf) {
-    let sweep = sharded(tmp, PENDULUM, 3);
+    compacted_of(tmp, PENDULUM, 3)
+}
+
+/// The sweep of `spec` in `shards` shards, and its compact directory.
+fn compacted_of(tmp: &Path, spec: &str, shards: u64) -> (PathBuf, PathBuf) {
+    let sweep = sharded(tmp, spec, shards);
     let compact = tmp.join("compact");
     acrl_ok(&["compact", s(&sweep), "--into", s(&compact)]);
     (sweep, compact)
@@ -635,9 +638,7 @@ fn a_sweep_of_one_instance_compacts() {
         .replace("[0.1, 0.5]", "[0.1]")
         .replace("[0.005, 5.0]", "[0.005]")
         .replace("[1, 4]", "[4]");
-    let sweep = sharded(tmp.path(), &one, 1);
-    let compact = tmp.path().join("compact");
-    acrl_ok(&["compact", s(&sweep), "--into", s(&compact)]);
+    let (_, compact) = compacted_of(tmp.path(), &one, 1);
     let text = gunzip(&compact.join("shard-0-of-1.csv.gz"));
     assert_eq!(text.lines().count(), 2, "{text}");
     assert!(
